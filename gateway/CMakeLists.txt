@@ -1,2 +1,4 @@
 # The gateway daemon: devices (serial port, CAN socket, Modbus server), threads, main.
-gyrogate_library(gateway DEPS gyrogate_protocol gyrogate_model)
+gyrogate_library(gateway DEPS gyrogate_config gyrogate_protocol gyrogate_model spdlog::spdlog)
+add_executable(gyrogate gyrogate_main.cpp)
+target_link_libraries(gyrogate PRIVATE gyrogate_gateway CLI11::CLI11 nlohmann_json::nlohmann_json)

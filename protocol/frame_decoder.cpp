@@ -71,6 +71,15 @@ void FrameDecoder::reset() {
   counters_ = {};
 }
 
+void FrameDecoder::restart_stream() {
+  counters_.bytes_skipped += fill_;
+  fill_ = 0;
+  buffer_pos_ = stream_pos_;
+  locked_ = false;
+  in_suffix_ = false;
+  suffix_matched_ = 0;
+}
+
 double FrameDecoder::value(const Slot& slot, const std::uint8_t* frame) const {
   const std::uint32_t u = read_frame_unsigned(frame + slot.offset, slot.size, slot.order);
   return raw_value(slot.type, u, slot.size) * slot.scale + slot.physical_offset;

@@ -98,6 +98,11 @@ class FrameDecoder {
   [[nodiscard]] std::size_t buffered_bytes() const { return fill_; }
   [[nodiscard]] const FrameLayout& layout() const { return layout_; }
 
+  // The byte stream was interrupted (the device was reopened): the buffered partial frame is
+  // dropped and counted in bytes_skipped, and the next frame is hunted for afresh (no frame is
+  // expected at a position any more). Counters and the gyro counter history are kept, so the
+  // frames missed during the interruption show in lost_frames at the next good frame.
+  void restart_stream();
   // Back to the state right after construction: buffer, lock, counter history and counters.
   void reset();
 

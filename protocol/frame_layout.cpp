@@ -81,6 +81,10 @@ std::optional<std::string> validate_role(const FrameField& f, const std::string&
       return who + ": role status is at most 16 bits wide (got " + std::string(to_string(f.type)) +
              ")";
     }
+    if (f.role == FrameFieldRole::kStatus && (f.status_ok_value & ~f.status_ok_mask) != 0) {
+      return who + ": status_ok_value " + std::to_string(f.status_ok_value) +
+             " has bits outside status_ok_mask " + std::to_string(f.status_ok_mask);
+    }
   }
   if (is_value_role(f.role)) {
     if (!std::isfinite(f.scale) || f.scale == 0.0) {

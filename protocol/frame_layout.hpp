@@ -81,6 +81,15 @@ struct FrameField {
   // internal counter). counter_modulus must be a multiple of counter_step.
   std::uint64_t counter_modulus = 0;
   std::uint32_t counter_step = 1;
+  // Status only: the device reports "all OK" when (status & status_ok_mask) == status_ok_value
+  // (default: every bit clear). status_ok_value must not have bits outside status_ok_mask.
+  std::uint16_t status_ok_mask = 0xFFFF;
+  std::uint16_t status_ok_value = 0;
+
+  // The status rule above applied to `status` (for any role: true when the rule holds).
+  [[nodiscard]] bool status_ok(std::uint16_t status) const {
+    return (status & status_ok_mask) == status_ok_value;
+  }
 };
 
 struct FrameChecksum {

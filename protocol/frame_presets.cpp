@@ -23,6 +23,15 @@ FrameField field(std::string name, Role role, std::size_t offset, Type type, dou
   return f;
 }
 
+// A status field whose "all OK" is (status & ok_mask) == ok_value.
+FrameField status_field(std::string name, std::size_t offset, Type type, std::uint16_t ok_mask,
+                        std::uint16_t ok_value) {
+  FrameField f = field(std::move(name), Role::kStatus, offset, type);
+  f.status_ok_mask = ok_mask;
+  f.status_ok_value = ok_value;
+  return f;
+}
+
 FrameField counter(std::string name, std::size_t offset, Type type, std::uint64_t modulus) {
   FrameField f = field(std::move(name), Role::kCounter, offset, type);
   f.counter_modulus = modulus;
@@ -62,7 +71,7 @@ FrameLayout kvh_dsp1760_layout() {
       field("rate_x", Role::kRateX, 4, Type::kFloat32),
       field("rate_y", Role::kRateY, 8, Type::kFloat32),
       field("rate_z", Role::kRateZ, 12, Type::kFloat32),
-      field("status", Role::kStatus, 28, Type::kUint8),
+      status_field("status", 28, Type::kUint8, /*ok_mask=*/0x03, /*ok_value=*/0x03),
       counter("sequence", 29, Type::kUint8, 128),
       field("temperature", Role::kTemperature, 30, Type::kInt16),
   };
@@ -76,7 +85,7 @@ FrameLayout epson_g370pdf1_burst_layout() {
   l.sync = {0x80};
   l.length = 22;
   l.fields = {
-      field("nd_flags", Role::kStatus, 1, Type::kUint16),
+      status_field("nd_flags", 1, Type::kUint16, /*ok_mask=*/0x0001, /*ok_value=*/0),
       field("temperature", Role::kTemperature, 3, Type::kInt16, kEpsonG370Pdf1TempScaleDegCPerLsb,
             kEpsonG370Pdf1TempOffsetDegC),
       field("gyro_x", Role::kRateX, 5, Type::kInt16, kEpsonG370Pdf1GyroScaleDpsPerLsb),

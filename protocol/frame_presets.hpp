@@ -6,7 +6,7 @@
 //   1-3    rate X   int24, 2^-14 deg/s per LSB (angular-rate output unit; in incremental-angle
 //   4-6    rate Y   int24   mode the same bits mean 2^-21 deg and this preset does not apply)
 //   7-9    rate Z   int24
-//   10     gyro status (0 = OK)
+//   10     gyro status (0 = OK: the default rule, status_ok_mask 0xFFFF, status_ok_value 0)
 //   11     counter, modulo 256
 //   12-13  latency, microseconds
 //   14-17  CRC-32/MPEG-2 over bytes 0-13 followed by 2 zero dummy bytes (pad to multiple of 4)
@@ -18,14 +18,16 @@
 //          for rate output (=rotfmt RATE) in degrees (=rotunits DEG). In delta-angle or radian
 //          configurations the same bytes mean something else: use a config layout then.
 //   16-27  reserved here (accelerations on the IMU variants; not decoded)
-//   28     status (bit n set: axis n valid)
+//   28     status (bit n set: axis n valid). "All OK" for the gateway: bits 0 and 1 set (X
+//          and Y valid; the gateway publishes only X and Y), status_ok_mask 0x03 = value
 //   29     sequence number 0..127 (counter, modulo 128)
 //   30-31  temperature int16, assumed whole degC (=tempunits C)
 //   32-35  CRC-32/MPEG-2 over bytes 0-31 (poly 0x04C11DB7, init 0xFFFFFFFF, no final XOR)
 //
 // "epson_g370pdf1_burst": Epson M-G370PDF1 UART burst with 16-bit outputs, 22 bytes
 //   0      0x80 (sync: the burst header / register address)
-//   1-2    ND/EA flags uint16 (status)
+//   1-2    ND/EA flags uint16 (status). "All OK": the EA bit (bit 0, "error all") clear,
+//          status_ok_mask 0x0001, status_ok_value 0; the ND (new data) bits may be anything
 //   3-4    temperature int16: degC = (raw - 2634) * -0.0037918 + 25, i.e. scale -0.0037918
 //          and physical_offset 25 + 2634 * 0.0037918 = 34.9876012
 //   5-10   gyro X, Y, Z int16, 0.0151515 deg/s per LSB (G370PDF1 16-bit scale; other M-G3xx

@@ -287,6 +287,28 @@ std::optional<CsvError> validate_recording(const Recording& recording, std::stri
   return std::nullopt;
 }
 
+namespace {
+
+void append_number(std::string& buffer, double value) {
+  std::array<char, 32> number{};
+  const auto result = std::to_chars(number.data(), number.data() + number.size(), value);
+  buffer.append(number.data(), result.ptr);
+}
+
+}  // namespace
+
+void append_recording_row(std::string& buffer, double time_s, double raw_x_dps, double raw_y_dps,
+                          double temp_degC) {
+  append_number(buffer, time_s);
+  buffer += ',';
+  append_number(buffer, raw_x_dps);
+  buffer += ',';
+  append_number(buffer, raw_y_dps);
+  buffer += ',';
+  append_number(buffer, temp_degC);
+  buffer += '\n';
+}
+
 std::optional<CsvError> write_recording(std::ostream& out, const Recording& recording,
                                         std::string_view destination) {
   if (std::optional<CsvError> error = validate_recording(recording, destination)) return error;
@@ -296,23 +318,18 @@ std::optional<CsvError> write_recording(std::ostream& out, const Recording& reco
   buffer.reserve(kFlushBytes + 256);
   buffer += kRecordingHeader;
   buffer += '\n';
-  std::array<char, 32> number{};
-  const auto append = [&](double value) {
-    const auto result = std::to_chars(number.data(), number.data() + number.size(), value);
-    buffer.append(number.data(), result.ptr);
-  };
   for (std::size_t i = 0; i < recording.size(); ++i) {
-    append(recording.time_s[i]);
+    append_number(buffer, recording.time_s[i]);
     buffer += ',';
-    append(recording.raw_x_dps[i]);
+    append_number(buffer, recording.raw_x_dps[i]);
     buffer += ',';
-    append(recording.raw_y_dps[i]);
+    append_number(buffer, recording.raw_y_dps[i]);
     buffer += ',';
-    append(recording.temp_degC[i]);
+    append_number(buffer, recording.temp_degC[i]);
     buffer += ',';
-    if (recording.has_reference) append(recording.ref_x_dps[i]);
+    if (recording.has_reference) append_number(buffer, recording.ref_x_dps[i]);
     buffer += ',';
-    if (recording.has_reference) append(recording.ref_y_dps[i]);
+    if (recording.has_reference) append_number(buffer, recording.ref_y_dps[i]);
     buffer += '\n';
     if (buffer.size() >= kFlushBytes) {
       out.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));

@@ -108,4 +108,11 @@ class [[nodiscard]] RecordingReadResult {
 [[nodiscard]] std::optional<CsvError> write_recording(std::ostream& out, const Recording& recording,
                                                       std::string_view destination);
 
+// Appends one row without reference columns, "time_s,raw_x_dps,raw_y_dps,temp_degc\n", in the
+// writer's number format, to `buffer`: the streaming form of the format, for a recorder that
+// writes kRecordingHeaderNoReference and then one row per sample. The caller keeps time_s
+// strictly increasing and the values finite (what read_recording will demand).
+void append_recording_row(std::string& buffer, double time_s, double raw_x_dps, double raw_y_dps,
+                          double temp_degC);
+
 }  // namespace gyrogate::protocol

@@ -192,6 +192,31 @@ TEST(FrameDecoderTest, DamagedSuffixIsSkippedWithoutLosingFrames) {
   EXPECT_EQ(d.counters.damaged_frames(), 0U);
 }
 
+// A reopened device: the half frame before the interruption is skipped, the frames missed while
+// unplugged count as lost, and the counters still add up.
+TEST(FrameDecoderTest, RestartStreamDropsThePartialFrameAndCountsTheGap) {
+  for (const FrameLayout& layout : all_presets()) {
+    const Bytes before = encode_frames(layout, 10, 0, nullptr, 21);
+    const Bytes after = encode_frames(layout, 10, 15, nullptr, 22);  // counters 15..24
+    FrameDecoder decoder(layout);
+    std::size_t samples = 0;
+    const auto count = [&](const GyroSample&) { ++samples; };
+    const std::size_t half = layout.length / 2;
+    decoder.feed(std::span<const std::uint8_t>(before.data(), before.size() - half), count);
+    EXPECT_EQ(decoder.buffered_bytes(), layout.length - half) << layout.name;
+    decoder.restart_stream();
+    EXPECT_EQ(decoder.buffered_bytes(), 0U) << layout.name;
+    decoder.feed(after, count);
+    const FrameDecoderCounters& c = decoder.counters();
+    EXPECT_EQ(samples, 19U) << layout.name;
+    EXPECT_EQ(c.good_frames, 19U) << layout.name;
+    EXPECT_EQ(c.lost_frames, 6U) << layout.name;  // frame 9 (cut) and 10..14
+    EXPECT_EQ(c.bytes_skipped, layout.length - half) << layout.name;
+    EXPECT_EQ(c.damaged_frames(), 0U) << layout.name;
+    EXPECT_EQ(c.bytes_fed, c.good_frames * layout.length + c.bytes_skipped) << layout.name;
+  }
+}
+
 TEST(FrameDecoderTest, ResyncAfterGarbageWithoutSyncBytes) {
   for (const FrameLayout& layout : all_presets()) {
     std::mt19937 rng(99);

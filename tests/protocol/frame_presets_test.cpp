@@ -283,5 +283,41 @@ TEST(FramePresetsTest, UnknownPresetErrorListsTheKnownNames) {
   EXPECT_FALSE(find_frame_preset("").has_value());  // error pointer optional
 }
 
+// Each preset's "all OK" status rule, on the values its device sends.
+
+TEST(FramePresetStatusRule, TellsOkFromProblemPerDevice) {
+  const auto rule = [](const FrameLayout& layout) {
+    const FrameField* f = layout.field_for(FrameFieldRole::kStatus);
+    EXPECT_NE(f, nullptr) << layout.name;
+    return f ? *f : FrameField{};
+  };
+  const FrameField stim = rule(stim300_rate_layout());
+  EXPECT_TRUE(stim.status_ok(0x00));
+  EXPECT_FALSE(stim.status_ok(0x01));
+  EXPECT_FALSE(stim.status_ok(0x80));
+  const FrameField kvh = rule(kvh_dsp1760_layout());
+  EXPECT_TRUE(kvh.status_ok(0x07));   // X, Y, Z valid
+  EXPECT_TRUE(kvh.status_ok(0x03));   // X, Y valid (Z is not published)
+  EXPECT_FALSE(kvh.status_ok(0x05));  // Y invalid
+  EXPECT_FALSE(kvh.status_ok(0x00));
+  const FrameField epson = rule(epson_g370pdf1_burst_layout());
+  EXPECT_TRUE(epson.status_ok(0x7E00));   // new-data flags, no error
+  EXPECT_FALSE(epson.status_ok(0x7E01));  // EA: error all
+}
+
+TEST(FramePresetStatusRule, ValueOutsideMaskIsRefused) {
+  FrameLayout l = stim300_rate_layout();
+  for (FrameField& f : l.fields) {
+    if (f.role == FrameFieldRole::kStatus) {
+      f.status_ok_mask = 0x0F;
+      f.status_ok_value = 0x10;
+    }
+  }
+  const auto error = l.validate();
+  ASSERT_TRUE(error.has_value());
+  EXPECT_NE(error->find("status_ok_value 16 has bits outside status_ok_mask 15"), std::string::npos)
+      << *error;
+}
+
 }  // namespace
 }  // namespace gyrogate::protocol

@@ -1,0 +1,134 @@
+// The gateway's real-time data path as pure logic: serial bytes in, CAN frames out.
+//
+//   bytes --FrameDecoder--> GyroSample --Compensator (x, y)--> corrected sample
+//         --transmission policy (every sample / decimated / averaged / on SYNC)--> rate frame
+//
+// No I/O, no clock, no thread: the caller (gateway/gateway.hpp) reads the serial port, passes
+// the bytes in, and sends the frames the DataPath hands to its DataPathOutput. Each call runs to
+// completion without allocating, so the path can be tested byte for byte without a device.
+//
+// Rules (the integration tests check them end to end):
+// - Every good frame is compensated; nothing is published from a damaged frame (the decoder
+//   drops it). Both axes' compensators see exactly the good samples, in order.
+// - Rate frame counter: +1 per published rate frame, modulo 256, continuous across reconnects.
+// - Status bits (protocol/can_layout.hpp kCanStatus*): model loaded, compensation on (the rates
+//   are the model's output), after gap (frames were lost or damaged since the previous
+//   published frame), saturated (set by the encoder), fault (set_fault_active), gyro status (the
+//   sample's status fails the layout's status rule), model rejected (set_model_rejected).
+// - Transmission modes: every_sample publishes each sample; decimated publishes samples
+//   N, 2N, ... (the N-th, 2N-th good sample since start); averaged publishes the mean of each N
+//   consecutive good samples (the aux frame then carries the means of the raw rates too); sync
+//   publishes nothing by itself: on_sync() sends the rate frame of the latest sample, followed by
+//   its aux frame when the aux frame is enabled, which is then not sent periodically (both are
+//   synchronous PDOs, as CANopen drives expect them). Before the first sample a SYNC gets no
+//   answer.
+// - The delay lines of the compensators restart (Compensator::reset) on reset_stream() (the
+//   serial device was reopened) and when models are set. A lost frame inside a stream does not
+//   restart them: the next good sample is fed as the next input.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "config/settings.hpp"
+#include "model/compensator.hpp"
+#include "model/expected.hpp"
+#include "protocol/can_layout.hpp"
+#include "protocol/frame_decoder.hpp"
+#include "protocol/frame_layout.hpp"
+#include "protocol/gyro_sample.hpp"
+
+namespace gyrogate::gateway {
+
+// One compensated sample as the data path saw it.
+struct CompensatedSample {
+  protocol::GyroSample raw;
+  double corrected_x_dps = 0.0;
+  double corrected_y_dps = 0.0;
+  bool gyro_status_ok = true;
+};
+
+// Where the data path's results go. Called synchronously from on_bytes / on_sync / send_*; the
+// implementation must not call back into the DataPath.
+class DataPathOutput {
+ public:
+  virtual ~DataPathOutput() = default;
+  // A CAN frame to transmit (rate, aux, heartbeat or error frame).
+  virtual void send_frame(const protocol::CanFrameBytes& frame) = 0;
+  // Every good sample, after compensation, before any frame it leads to is sent.
+  virtual void on_sample(const CompensatedSample& sample) = 0;
+};
+
+struct DataPathOptions {
+  protocol::FrameLayout frame;  // must pass validate()
+  protocol::CanLayout can;      // must pass validate()
+  config::CanTxMode mode = config::CanTxMode::kEverySample;
+  std::uint32_t decimation = 10;  // >= 1; decimated and averaged only
+  bool compensation = true;       // false: publish the raw rates even with a model
+};
+
+class DataPath {
+ public:
+  // Fails when a layout does not validate or decimation is 0 (the Error names which).
+  [[nodiscard]] static Expected<DataPath> create(const DataPathOptions& options);
+
+  // Replaces both axes' compensators (fresh delay lines); `model_loaded` sets the status bit.
+  void set_models(model::Compensator x, model::Compensator y, bool model_loaded);
+  void set_model_rejected(bool rejected) { model_rejected_ = rejected; }
+  void set_fault_active(bool active) { fault_active_ = active; }
+
+  // Decodes `bytes` (any split), compensates each good sample and publishes per the mode.
+  void on_bytes(std::span<const std::uint8_t> bytes, DataPathOutput& out);
+  // A SYNC frame arrived: in sync mode, the frame set of the latest sample (see above).
+  void on_sync(DataPathOutput& out);
+  // The periodic aux frame of the latest sample (nothing before the first sample, nothing in
+  // sync mode, where it follows the SYNC answer). The caller keeps the period.
+  void send_aux(DataPathOutput& out);
+  // A heartbeat frame with the current status bits.
+  void send_heartbeat(std::uint32_t uptime_s, std::uint16_t can_dropped, DataPathOutput& out);
+  // An error (EMCY) frame.
+  void send_error(const protocol::CanErrorValues& values, DataPathOutput& out);
+
+  // The serial device was reopened: forget the partial frame and restart the delay lines. The
+  // bytes of the partial frame count as skipped; the gyro counter's jump shows as lost frames.
+  void reset_stream();
+
+  // Status bits as the next rate frame would carry them (without saturated and after-gap).
+  [[nodiscard]] std::uint8_t status_bits() const;
+  [[nodiscard]] const protocol::FrameDecoderCounters& decoder_counters() const {
+    return decoder_.counters();
+  }
+  [[nodiscard]] std::uint64_t rate_frames_published() const { return rate_frames_; }
+  [[nodiscard]] bool has_sample() const { return has_latest_; }
+  [[nodiscard]] const CompensatedSample& latest() const { return latest_; }
+  [[nodiscard]] const DataPathOptions& options() const { return options_; }
+
+ private:
+  explicit DataPath(const DataPathOptions& options);
+  void on_sample(const protocol::GyroSample& sample, DataPathOutput& out);
+  void publish(double x_dps, double y_dps, DataPathOutput& out);
+  void publish_aux(double raw_x_dps, double raw_y_dps, double temp_degC, DataPathOutput& out);
+
+  DataPathOptions options_;
+  protocol::FrameDecoder decoder_;
+  protocol::FrameField status_rule_;  // the layout's status field (its "all OK" rule)
+  model::Compensator comp_x_, comp_y_;
+  bool model_loaded_ = false;
+  bool model_rejected_ = false;
+  bool fault_active_ = false;
+
+  CompensatedSample latest_;
+  bool has_latest_ = false;
+  bool gyro_status_ok_ = true;
+  std::uint64_t errors_at_last_publish_ = 0;  // lost + damaged frames
+  std::uint64_t good_samples_ = 0;
+  std::uint64_t rate_frames_ = 0;
+  std::uint8_t counter_ = 0;
+  // Averaged mode: sums over the current block.
+  double sum_x_ = 0.0, sum_y_ = 0.0, sum_raw_x_ = 0.0, sum_raw_y_ = 0.0, sum_temp_ = 0.0;
+  std::uint32_t in_block_ = 0;
+  // Averaged mode: the means of the last block, for the aux frame.
+  double mean_raw_x_ = 0.0, mean_raw_y_ = 0.0, mean_temp_ = 0.0;
+};
+
+}  // namespace gyrogate::gateway

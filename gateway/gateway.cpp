@@ -1,0 +1,420 @@
+#include "gateway/gateway.hpp"
+
+#include <linux/can/error.h>
+#include <signal.h>
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <utility>
+
+#include <spdlog/spdlog.h>
+
+#include "gateway/can_frame_bytes.hpp"
+
+namespace gyrogate::gateway {
+
+namespace {
+
+using protocol::CanFaultCode;
+
+constexpr std::uint64_t kTagSerial = 1;
+constexpr std::uint64_t kTagCan = 2;
+constexpr std::uint64_t kTagSignals = 3;
+
+// Reads per serial wake-up before the loop looks at the other descriptors again.
+constexpr int kMaxReadsPerWake = 16;
+
+std::uint32_t saturate_u32(std::uint64_t v) {
+  return v > 0xFFFFFFFFULL ? 0xFFFFFFFFU : static_cast<std::uint32_t>(v);
+}
+
+SerialOptions serial_options(const config::SerialSettings& s) {
+  SerialOptions o;
+  o.path = s.device;
+  o.baud = s.baud;
+  o.parity = s.parity == config::Parity::kEven  ? Parity::kEven
+             : s.parity == config::Parity::kOdd ? Parity::kOdd
+                                                : Parity::kNone;
+  o.stop_bits = s.stop_bits == 2 ? StopBits::kTwo : StopBits::kOne;
+  // Bytes that waited in the driver while nobody read are a stale burst: keep them (they are
+  // real samples, and the decoder handles what is damaged).
+  o.discard_pending_input = false;
+  return o;
+}
+
+}  // namespace
+
+Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& settings,
+                                                   SignalFd signals) {
+  if (Status s = config::validate_settings(settings); !s) return s.error();
+  DataPathOptions options;
+  options.frame = config::resolved_frame_layout(settings.frame);
+  options.can = config::can_layout(settings.can);
+  options.mode = settings.can.mode;
+  options.decimation = settings.can.decimation;
+  options.compensation = settings.model.compensation;
+  auto path = DataPath::create(options);
+  if (!path) return path.error();
+  auto epoll = Epoll::create();
+  if (!epoll) return epoll.error();
+  auto backoff = ReconnectBackoff::create();
+  if (!backoff) return backoff.error();
+  std::unique_ptr<Gateway> g(new Gateway(settings, std::move(path).value(), std::move(signals),
+                                         std::move(epoll).value(), backoff.value()));
+  if (Status s = g->epoll_.add(g->signals_.fd(), EPOLLIN, kTagSignals); !s) return s.error();
+  if (!settings.record.path.empty()) {
+    auto rec = Recorder::open(settings.record.path);
+    if (!rec) return rec.error();
+    g->recorder_.emplace(std::move(rec).value());
+    spdlog::info("recording raw samples to {}", settings.record.path);
+  }
+  g->load_model(/*at_start=*/true);
+  return g;
+}
+
+Gateway::Gateway(const config::Settings& settings, DataPath path, SignalFd signals, Epoll epoll,
+                 ReconnectBackoff backoff)
+    : settings_(settings),
+      path_(std::move(path)),
+      signals_(std::move(signals)),
+      epoll_(std::move(epoll)),
+      backoff_(backoff),
+      started_(Clock::now()) {}
+
+Gateway::~Gateway() = default;
+
+void Gateway::emit_fault(const std::optional<protocol::CanErrorValues>& values) {
+  path_.set_fault_active(faults_.any_active());
+  if (!values) return;
+  if (values->fault_code == CanFaultCode::kNone) {
+    spdlog::info("faults cleared");
+  }
+  path_.send_error(*values, *this);
+}
+
+void Gateway::load_model(bool at_start) {
+  const std::string& file = settings_.model.path;
+  if (file.empty()) {
+    path_.set_models({}, {}, false);
+    if (at_start) spdlog::info("no model file configured: rates pass through uncompensated");
+    return;
+  }
+  const auto now = Clock::now();
+  if (Status s = models_.load(file); !s) {
+    ++model_rejections_;
+    spdlog::error("model file refused, {}: {}",
+                  models_.loaded() ? "previous model kept" : "rates pass through",
+                  s.error().message());
+    path_.set_model_rejected(true);
+    emit_fault(faults_.raise(CanFaultCode::kModelRejected, model_rejections_, now));
+    return;
+  }
+  path_.set_models(models_.compensator("x"), models_.compensator("y"), true);
+  path_.set_model_rejected(false);
+  emit_fault(faults_.clear(CanFaultCode::kModelRejected));
+  spdlog::info("model loaded: {} (generation {}){}", models_.identity(), models_.generation(),
+               settings_.model.compensation ? "" : "; compensation is off");
+}
+
+void Gateway::try_open_serial(Clock::time_point now) {
+  auto port = SerialPort::open(serial_options(settings_.serial));
+  if (!port) {
+    const auto delay = backoff_.on_failure(now);
+    serial_retry_at_ = now + delay;
+    if (!serial_failure_logged_) {
+      spdlog::warn("{}; retrying (every {} ms at most)", port.error().message(), 1000);
+      serial_failure_logged_ = true;
+    } else {
+      spdlog::debug("{}; next attempt in {} ms", port.error().message(),
+                    std::chrono::duration_cast<std::chrono::milliseconds>(delay).count());
+    }
+    emit_fault(faults_.raise(CanFaultCode::kGyroDeviceLost, saturate_u32(serial_losses_), now));
+    return;
+  }
+  serial_.emplace(std::move(port).value());
+  if (Status s = epoll_.add(serial_->fd(), EPOLLIN, kTagSerial); !s) {
+    spdlog::error("{}", s.error().message());
+    serial_.reset();
+    serial_retry_at_ = now + backoff_.on_failure(now);
+    return;
+  }
+  backoff_.on_success();
+  ++serial_opens_;
+  serial_failure_logged_ = false;
+  path_.reset_stream();
+  last_good_sample_ = now;
+  spdlog::info("serial device {} open ({} bit/s{})", serial_->path(), serial_->applied().baud,
+               serial_->is_pseudo_terminal() ? ", pseudo-terminal" : "");
+  emit_fault(faults_.clear(CanFaultCode::kGyroDeviceLost));
+}
+
+void Gateway::close_serial(Clock::time_point now, const std::string& why) {
+  spdlog::warn("serial device {} lost ({}); reopening with backoff", serial_->path(), why);
+  epoll_.remove(serial_->fd());
+  serial_.reset();
+  ++serial_losses_;
+  serial_retry_at_ = now + backoff_.on_failure(now);
+  emit_fault(faults_.raise(CanFaultCode::kGyroDeviceLost, saturate_u32(serial_losses_), now));
+}
+
+void Gateway::read_serial(Clock::time_point now) {
+  std::array<std::uint8_t, 4096> buffer;
+  for (int i = 0; i < kMaxReadsPerWake && serial_; ++i) {
+    const ReadResult r = serial_->read(buffer);
+    if (r.status == ReadStatus::kWouldBlock) break;
+    if (r.status != ReadStatus::kData) {
+      close_serial(now, r.message());
+      break;
+    }
+    path_.on_bytes(std::span<const std::uint8_t>(buffer.data(), r.bytes), *this);
+  }
+  const protocol::FrameDecoderCounters& c = path_.decoder_counters();
+  const std::uint64_t errors = c.lost_frames + c.damaged_frames();
+  if (errors != damaged_seen_) {
+    damaged_seen_ = errors;
+    emit_fault(faults_.raise_event(CanFaultCode::kGyroFrameErrors, saturate_u32(errors), now));
+  }
+}
+
+void Gateway::on_sample(const CompensatedSample& sample) {
+  ++samples_;
+  last_good_sample_ = now_;
+  if (recorder_) {
+    const double t = std::chrono::duration<double>(now_.time_since_epoch()).count();
+    recorder_->add(t, sample.raw.rate_x_dps, sample.raw.rate_y_dps, sample.raw.temp_degC);
+  }
+  const bool gyro_fault = faults_.active(CanFaultCode::kGyroStatus);
+  if (!sample.gyro_status_ok && !gyro_fault) {
+    emit_fault(faults_.raise(CanFaultCode::kGyroStatus, sample.raw.status, now_));
+  } else if (sample.gyro_status_ok && gyro_fault) {
+    emit_fault(faults_.clear(CanFaultCode::kGyroStatus));
+  }
+  if (faults_.active(CanFaultCode::kGyroTimeout)) {
+    emit_fault(faults_.clear(CanFaultCode::kGyroTimeout));
+  }
+}
+
+void Gateway::send_frame(const protocol::CanFrameBytes& frame) {
+  if (!can_) {
+    ++can_dropped_;
+    return;
+  }
+  const SendResult r =
+      can_->can_fd() ? can_->send(to_canfd_frame(frame)) : can_->send(to_can_frame(frame));
+  if (r.ok()) {
+    ++can_sent_;
+    if (can_down_) {
+      can_down_ = false;
+      spdlog::info("CAN output on {} resumed", can_->interface_name());
+    }
+    return;
+  }
+  ++can_dropped_;
+  if (r.status == SendStatus::kInterfaceDown) {
+    if (!can_down_)
+      spdlog::warn("CAN interface {} is down: dropping frames", can_->interface_name());
+    can_down_ = true;
+  } else if (r.status == SendStatus::kError) {
+    spdlog::error("CAN send on {} failed: {}", can_->interface_name(), r.message());
+  }
+  emit_fault(faults_.raise_event(CanFaultCode::kCanOverrun, saturate_u32(can_dropped_), now_));
+}
+
+void Gateway::try_open_can(Clock::time_point now) {
+  CanSocketOptions o;
+  o.can_fd = settings_.can.fd;
+  if (settings_.can.mode == config::CanTxMode::kSync) {
+    o.filters =
+        std::vector<CanFilter>{{settings_.can.sync_id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG}};
+  } else {
+    o.filters = std::vector<CanFilter>{};  // send only: the receive buffer never fills
+  }
+  o.error_mask = CAN_ERR_BUSOFF | CAN_ERR_RESTARTED;
+  auto socket = CanSocket::open(settings_.can.interface, o);
+  if (!socket) {
+    can_retry_at_ = now + kCanRetryPeriod;
+    if (!can_failure_logged_) {
+      spdlog::warn("{}; retrying every {} ms, frames are dropped meanwhile",
+                   socket.error().message(), kCanRetryPeriod.count());
+      can_failure_logged_ = true;
+    }
+    return;
+  }
+  can_.emplace(std::move(socket).value());
+  if (Status s = epoll_.add(can_->fd(), EPOLLIN, kTagCan); !s) {
+    spdlog::error("{}", s.error().message());
+    can_.reset();
+    can_retry_at_ = now + kCanRetryPeriod;
+    return;
+  }
+  can_failure_logged_ = false;
+  spdlog::info("CAN interface {} open ({}, mode {})", can_->interface_name(),
+               can_->can_fd() ? "CAN FD" : "classic frames", config::to_string(settings_.can.mode));
+}
+
+void Gateway::read_can(Clock::time_point now) {
+  for (int i = 0; i < 64 && can_; ++i) {
+    canfd_frame f{};
+    const ReceiveResult r = can_->receive(f);
+    if (r.status == ReceiveStatus::kWouldBlock) return;
+    if (r.status == ReceiveStatus::kInterfaceDown) {
+      if (!can_down_) spdlog::warn("CAN interface {} is down", can_->interface_name());
+      can_down_ = true;
+      continue;
+    }
+    if (r.status == ReceiveStatus::kError) {
+      spdlog::error("CAN receive on {} failed: {}", can_->interface_name(), r.message());
+      return;
+    }
+    if ((f.can_id & CAN_ERR_FLAG) != 0) {
+      if ((f.can_id & CAN_ERR_BUSOFF) != 0) {
+        spdlog::warn("CAN controller of {} is bus-off", can_->interface_name());
+        emit_fault(faults_.raise(CanFaultCode::kCanRecoveredBusOff, 0, now));
+      } else if ((f.can_id & CAN_ERR_RESTARTED) != 0) {
+        spdlog::info("CAN controller of {} restarted", can_->interface_name());
+        emit_fault(faults_.clear(CanFaultCode::kCanRecoveredBusOff));
+      }
+      continue;
+    }
+    if ((f.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) == 0 &&
+        (f.can_id & CAN_SFF_MASK) == settings_.can.sync_id) {
+      ++sync_frames_;
+      path_.on_sync(*this);
+    }
+  }
+}
+
+void Gateway::handle_signals(Clock::time_point now) {
+  while (const auto signal = signals_.next()) {
+    if (*signal == SIGHUP) {
+      spdlog::info("SIGHUP: reloading the model file");
+      load_model(/*at_start=*/false);
+    } else if (*signal == SIGTERM || *signal == SIGINT) {
+      spdlog::info("{}: shutting down", *signal == SIGTERM ? "SIGTERM" : "SIGINT");
+      stop_ = true;
+    }
+  }
+  (void)now;
+}
+
+void Gateway::on_timers(Clock::time_point now) {
+  const auto& can = settings_.can;
+  const auto every = [&](Clock::time_point& next, std::uint32_t period_ms) {
+    if (period_ms == 0 || now < next) return false;
+    const auto period = std::chrono::milliseconds(period_ms);
+    next += period;
+    if (next <= now) next = now + period;  // fell behind (e.g. suspended): no burst
+    return true;
+  };
+  if (every(next_aux_, can.aux_period_ms)) path_.send_aux(*this);
+  if (every(next_heartbeat_, can.heartbeat_period_ms)) {
+    const auto uptime = std::chrono::duration_cast<std::chrono::seconds>(now - started_);
+    path_.send_heartbeat(static_cast<std::uint32_t>(uptime.count()),
+                         static_cast<std::uint16_t>(can_dropped_), *this);
+  }
+  if (serial_ && now - last_good_sample_ >= kGyroTimeout &&
+      !faults_.active(CanFaultCode::kGyroTimeout)) {
+    spdlog::warn("no valid gyro frame for {} ms", kGyroTimeout.count());
+    emit_fault(faults_.raise(CanFaultCode::kGyroTimeout, 0, now));
+  }
+  while (const auto values = faults_.tick(now)) emit_fault(values);
+  if (recorder_ && now >= next_flush_) {
+    next_flush_ = now + kRecorderFlushPeriod;
+    if (Status s = recorder_->flush(); !s) spdlog::error("{}", s.error().message());
+  }
+}
+
+Gateway::Clock::time_point Gateway::next_deadline(Clock::time_point now) const {
+  Clock::time_point t = now + std::chrono::seconds(1);
+  const auto& can = settings_.can;
+  if (can.aux_period_ms != 0) t = std::min(t, next_aux_);
+  if (can.heartbeat_period_ms != 0) t = std::min(t, next_heartbeat_);
+  if (!serial_) t = std::min(t, serial_retry_at_);
+  if (!can_) t = std::min(t, can_retry_at_);
+  if (serial_ && !faults_.active(CanFaultCode::kGyroTimeout)) {
+    t = std::min(t, last_good_sample_ + kGyroTimeout);
+  }
+  if (recorder_) t = std::min(t, next_flush_);
+  return t;
+}
+
+void Gateway::publish_snapshot(Clock::time_point now) {
+  GatewaySnapshot s;
+  const CompensatedSample& latest = path_.latest();
+  s.has_sample = path_.has_sample();
+  s.raw_x_dps = latest.raw.rate_x_dps;
+  s.raw_y_dps = latest.raw.rate_y_dps;
+  s.corrected_x_dps = latest.corrected_x_dps;
+  s.corrected_y_dps = latest.corrected_y_dps;
+  s.temp_degC = latest.raw.temp_degC;
+  s.gyro_counter = latest.raw.counter;
+  s.gyro_status = latest.raw.status;
+  s.status_bits = path_.status_bits();
+  s.fault_code = static_cast<std::uint16_t>(faults_.last().fault_code);
+  s.fault_events = faults_.events();
+  s.decoder = path_.decoder_counters();
+  s.samples = samples_;
+  s.rate_frames = path_.rate_frames_published();
+  s.can_frames_sent = can_sent_;
+  s.can_frames_dropped = can_dropped_;
+  s.serial_opens = serial_opens_;
+  s.serial_losses = serial_losses_;
+  s.sync_frames = sync_frames_;
+  s.recorded_rows = recorder_ ? recorder_->rows() : 0;
+  s.model_generation = models_.generation();
+  s.model_rejections = model_rejections_;
+  s.uptime_s = static_cast<std::uint32_t>(
+      std::chrono::duration_cast<std::chrono::seconds>(now - started_).count());
+  s.serial_open = serial_.has_value();
+  s.can_open = can_.has_value();
+  const std::string& id = models_.identity();
+  std::memcpy(s.model_identity.data(), id.data(), std::min(id.size(), s.model_identity.size() - 1));
+  snapshot_.store(s);
+}
+
+Status Gateway::run() {
+  now_ = Clock::now();
+  next_aux_ = now_ + std::chrono::milliseconds(settings_.can.aux_period_ms);
+  next_heartbeat_ = now_;  // a heartbeat at once tells the bus the node is up
+  next_flush_ = now_ + kRecorderFlushPeriod;
+  try_open_can(now_);
+  try_open_serial(now_);
+  std::array<epoll_event, 8> events;
+  while (!stop_) {
+    now_ = Clock::now();
+    if (!serial_ && now_ >= serial_retry_at_) try_open_serial(now_);
+    if (!can_ && now_ >= can_retry_at_) try_open_can(now_);
+    on_timers(now_);
+    publish_snapshot(now_);
+    auto n = epoll_.wait(events, next_deadline(now_) - now_);
+    if (!n) return n.error();
+    now_ = Clock::now();
+    for (std::size_t i = 0; i < n.value(); ++i) {
+      switch (events[i].data.u64) {
+        case kTagSerial:
+          if (serial_) read_serial(now_);
+          break;
+        case kTagCan:
+          read_can(now_);
+          break;
+        case kTagSignals:
+          handle_signals(now_);
+          break;
+        default:
+          break;
+      }
+    }
+  }
+  // Shutdown: what the gyro already sent is processed, the recording flushed.
+  if (serial_) read_serial(Clock::now());
+  if (recorder_) {
+    if (Status s = recorder_->flush(); !s) spdlog::error("{}", s.error().message());
+  }
+  publish_snapshot(Clock::now());
+  spdlog::info("stopped: {} samples, {} rate frames, {} CAN frames sent, {} dropped", samples_,
+               path_.rate_frames_published(), can_sent_, can_dropped_);
+  return Done{};
+}
+
+}  // namespace gyrogate::gateway

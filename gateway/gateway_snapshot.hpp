@@ -1,0 +1,44 @@
+// The latest values and counters of the running gateway, as one trivially copyable value: the
+// real-time thread publishes it through a Seqlock after each serial read (and on every timer
+// pass), readers (the Modbus face, the final statistics) take copies. Units in the names.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "protocol/frame_decoder.hpp"
+
+namespace gyrogate::gateway {
+
+struct GatewaySnapshot {
+  // The latest good sample (valid when has_sample).
+  bool has_sample = false;
+  double raw_x_dps = 0.0;
+  double raw_y_dps = 0.0;
+  double corrected_x_dps = 0.0;
+  double corrected_y_dps = 0.0;
+  double temp_degC = 0.0;
+  std::uint32_t gyro_counter = 0;
+  std::uint16_t gyro_status = 0;
+
+  std::uint8_t status_bits = 0;    // protocol kCanStatus* bits as the next rate frame has them
+  std::uint16_t fault_code = 0;    // protocol::CanFaultCode of the last error frame
+  std::uint32_t fault_events = 0;  // faults raised since start
+  protocol::FrameDecoderCounters decoder;  // serial frame counters (cumulative)
+  std::uint64_t samples = 0;               // good samples compensated
+  std::uint64_t rate_frames = 0;           // rate frames published (sent or dropped)
+  std::uint64_t can_frames_sent = 0;       // every kind of frame
+  std::uint64_t can_frames_dropped = 0;    // queue full, interface down, no socket, errors
+  std::uint64_t serial_opens = 0;          // successful opens of the serial device
+  std::uint64_t serial_losses = 0;         // hangups / read errors that closed it
+  std::uint64_t sync_frames = 0;           // SYNC frames received
+  std::uint64_t recorded_rows = 0;
+  std::uint32_t model_generation = 0;  // +1 per successful model load
+  std::uint32_t model_rejections = 0;  // reloads refused
+  std::uint32_t uptime_s = 0;
+  bool serial_open = false;
+  bool can_open = false;
+  std::array<char, 48> model_identity{};  // NUL-terminated, truncated
+};
+
+}  // namespace gyrogate::gateway

@@ -1,0 +1,67 @@
+#include "gateway/recorder.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <utility>
+
+#include "gateway/errno_text.hpp"
+#include "protocol/recording_csv.hpp"
+
+namespace gyrogate::gateway {
+
+Expected<Recorder> Recorder::open(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    return Error{"record file '" + path.string() + "'", "open failed: " + describe_errno(errno)};
+  }
+  Recorder r(UniqueFd(fd), path.string());
+  r.pending_ += protocol::kRecordingHeaderNoReference;
+  r.pending_ += '\n';
+  if (Status s = r.flush(); !s) return s.error();
+  return r;
+}
+
+Recorder::Recorder(UniqueFd fd, std::string path) : fd_(std::move(fd)), path_(std::move(path)) {
+  pending_.reserve(kFlushBytes + 256);
+}
+
+Recorder::~Recorder() {
+  if (fd_.valid()) (void)flush();
+}
+
+void Recorder::add(double arrival_s, double raw_x_dps, double raw_y_dps, double temp_degC) {
+  if (pending_.size() >= kMaxPendingBytes) {
+    ++dropped_rows_;
+    return;
+  }
+  if (!have_origin_) {
+    have_origin_ = true;
+    origin_s_ = arrival_s;
+  }
+  double t = arrival_s - origin_s_;
+  if (rows_ > 0 && t <= last_time_s_) t = last_time_s_ + 1e-6;
+  last_time_s_ = t;
+  protocol::append_recording_row(pending_, t, raw_x_dps, raw_y_dps, temp_degC);
+  ++rows_;
+  if (pending_.size() >= kFlushBytes) (void)flush();
+}
+
+Status Recorder::flush() {
+  std::size_t done = 0;
+  while (done < pending_.size()) {
+    const ssize_t n = ::write(fd_.get(), pending_.data() + done, pending_.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int error = n < 0 ? errno : EIO;
+      pending_.erase(0, done);
+      return Error{"record file '" + path_ + "'", "write failed: " + describe_errno(error)};
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  pending_.clear();
+  return Done{};
+}
+
+}  // namespace gyrogate::gateway
