@@ -44,10 +44,12 @@ std::uint8_t DataPath::status_bits() const {
 }
 
 void DataPath::on_bytes(std::span<const std::uint8_t> bytes, DataPathOutput& out) {
-  std::array<protocol::GyroSample, 16> chunk;
+  // One sample at a time: the decoder stops right after each good frame, so its counters say
+  // exactly what was lost or damaged before this sample (the after-gap bit).
+  protocol::GyroSample sample;
   while (!bytes.empty()) {
-    const auto r = decoder_.feed(bytes, std::span<protocol::GyroSample>(chunk));
-    for (std::size_t i = 0; i < r.samples; ++i) on_sample(chunk[i], out);
+    const auto r = decoder_.feed(bytes, std::span<protocol::GyroSample>(&sample, 1));
+    if (r.samples == 1) on_sample(sample, out);
     bytes = bytes.subspan(r.bytes_consumed);
   }
 }

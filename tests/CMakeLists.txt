@@ -37,3 +37,7 @@ gyrogate_test(gateway/reconnect)
 gyrogate_test(gateway/pty_pair)
 gyrogate_test(protocol/can_layout)
 gyrogate_test(config/settings)
+gyrogate_test(gateway/data_path)
+gyrogate_test(gateway/fault_monitor)
+gyrogate_test(gateway/gyrogate_cli LIBS nlohmann_json::nlohmann_json)
+add_dependencies(gateway_gyrogate_cli_test gyrogate)  # the test runs the real binary

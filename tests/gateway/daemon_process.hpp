@@ -1,0 +1,233 @@
+// Test support: the real gyrogate binary as a child process, a scratch directory, and a gyro
+// feeding a pseudo-terminal at a fixed rate. Header-only; used by the host tests of the daemon
+// and by the vcan integration tests inside User-Mode Linux.
+#pragma once
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/ioctl.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "gateway/pty_pair.hpp"
+#include "model/model_file.hpp"
+#include "protocol/frame_encoder.hpp"
+#include "tests/gateway/test_model.hpp"
+
+namespace gyrogate::testing {
+
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline void write_text(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out << text;
+  ASSERT_TRUE(out.good()) << "cannot write " << p;
+}
+
+// A fresh directory under $TMPDIR (or /tmp), removed with its contents at destruction.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    const char* base = std::getenv("TMPDIR");
+    std::string templ = std::string(base && *base ? base : "/tmp") + "/gyrogate-test.XXXXXX";
+    if (::mkdtemp(templ.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = templ;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+  [[nodiscard]] std::filesystem::path operator/(const std::string& name) const {
+    return path_ / name;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+inline std::filesystem::path gyrogate_binary() {
+  return std::filesystem::path(GYROGATE_BINARY_DIR) / "gateway" / "gyrogate";
+}
+
+// The daemon as a child process; its stderr (the log) goes to a file. The destructor kills a
+// daemon that is still running (SIGKILL) so that a failing test leaves nothing behind.
+class Daemon {
+ public:
+  Daemon(std::vector<std::string> args, std::filesystem::path log) : log_(std::move(log)) {
+    args.insert(args.begin(), gyrogate_binary().string());
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        ::dup2(fd, 2);
+        ::dup2(fd, 1);
+      }
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+  }
+  ~Daemon() {
+    if (pid_ > 0 && !exited_) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  [[nodiscard]] pid_t pid() const { return pid_; }
+  [[nodiscard]] std::string log() const { return read_text(log_); }
+
+  // Waits until the log contains `text` (true), or the limit passed or the daemon exited.
+  bool wait_for_log(const std::string& text,
+                    std::chrono::milliseconds limit = std::chrono::seconds(20)) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    while (std::chrono::steady_clock::now() < end) {
+      if (log().find(text) != std::string::npos) return true;
+      if (!running()) return log().find(text) != std::string::npos;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return false;
+  }
+  // Counts occurrences of `text` in the log.
+  [[nodiscard]] std::size_t count_in_log(const std::string& text) const {
+    const std::string l = log();
+    std::size_t n = 0;
+    for (auto p = l.find(text); p != std::string::npos; p = l.find(text, p + 1)) ++n;
+    return n;
+  }
+
+  bool running() {
+    if (exited_) return false;
+    int status = 0;
+    const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+    if (r == pid_) {
+      exited_ = true;
+      status_ = status;
+      return false;
+    }
+    return true;
+  }
+  void signal(int sig) { ::kill(pid_, sig); }
+  // Sends SIGTERM and waits for the exit; the exit code, or -1 when killed by a signal or when
+  // it did not exit within the limit.
+  int stop(std::chrono::milliseconds limit = std::chrono::seconds(20)) {
+    if (!exited_) ::kill(pid_, SIGTERM);
+    return wait_exit(limit);
+  }
+  int wait_exit(std::chrono::milliseconds limit = std::chrono::seconds(20)) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    while (running() && std::chrono::steady_clock::now() < end) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (!exited_) return -1;
+    return WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
+  }
+
+ private:
+  std::filesystem::path log_;
+  pid_t pid_ = -1;
+  bool exited_ = false;
+  int status_ = 0;
+};
+
+// Runs the binary to completion with `args`; stdout+stderr and the exit code.
+struct RunResult {
+  int exit_code = -1;
+  std::string output;
+};
+inline RunResult run_gyrogate(const std::vector<std::string>& args,
+                              const std::filesystem::path& scratch) {
+  const auto log = scratch / "run.log";
+  Daemon d(args, log);
+  RunResult r;
+  r.exit_code = d.wait_exit(std::chrono::seconds(30));
+  r.output = read_text(log);
+  return r;
+}
+
+inline nlohmann::json read_json(const std::filesystem::path& p) {
+  return nlohmann::json::parse(read_text(p));
+}
+
+// Writes the test model file into `dir` and returns its path.
+inline std::filesystem::path write_test_model(const std::filesystem::path& dir,
+                                              const std::string& name = "model.json") {
+  const auto path = dir / name;
+  write_text(path, model::to_json(test_model_file()));
+  return path;
+}
+
+// Waits until the reader of the pty's slave (the daemon) has read every byte written so far:
+// the slave's input queue (FIONREAD on a descriptor of our own) stays empty for 50 ms. A pty
+// that is closed (unplugged) flushes what its reader did not read yet.
+inline ::testing::AssertionResult wait_until_read(
+    const gateway::PtyPair& pty, std::chrono::milliseconds limit = std::chrono::seconds(20)) {
+  const int fd = ::open(pty.slave_path().c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return ::testing::AssertionFailure() << "cannot open " << pty.slave_path();
+  const auto end = std::chrono::steady_clock::now() + limit;
+  int empty_polls = 0;
+  while (std::chrono::steady_clock::now() < end && empty_polls < 10) {
+    int pending = 0;
+    ::ioctl(fd, FIONREAD, &pending);
+    empty_polls = pending == 0 ? empty_polls + 1 : 0;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::close(fd);
+  if (empty_polls < 10) return ::testing::AssertionFailure() << "the reader did not read the pty";
+  return ::testing::AssertionSuccess();
+}
+
+// Writes gyro frames into a pty master at `rate_hz` on an absolute schedule (no drift).
+class PacedWriter {
+ public:
+  explicit PacedWriter(double rate_hz)
+      : period_(std::chrono::nanoseconds(static_cast<long long>(1e9 / rate_hz))) {
+    ::clock_gettime(CLOCK_MONOTONIC, &next_);
+  }
+  // Waits for the next slot and writes `bytes`.
+  ::testing::AssertionResult write(gateway::PtyPair& pty, std::span<const std::uint8_t> bytes) {
+    next_.tv_nsec += period_.count();
+    while (next_.tv_nsec >= 1'000'000'000) {
+      next_.tv_nsec -= 1'000'000'000;
+      ++next_.tv_sec;
+    }
+    ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next_, nullptr);
+    if (Status s = pty.write_all(bytes, std::chrono::seconds(5)); !s) {
+      return ::testing::AssertionFailure() << s.error().message();
+    }
+    return ::testing::AssertionSuccess();
+  }
+
+ private:
+  std::chrono::nanoseconds period_;
+  timespec next_{};
+};
+
+}  // namespace gyrogate::testing

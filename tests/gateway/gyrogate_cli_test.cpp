@@ -1,0 +1,190 @@
+// The real gyrogate binary on this host, fed through a pseudo-terminal. The host has no CAN, so
+// the daemon's CAN output is absent here (frames are dropped and counted, as the daemon does
+// whenever its interface is missing); what it carries is checked on vcan in
+// tests/integration/gateway_test.cpp. Here: command line, configuration errors, the record
+// mode, SIGHUP model reloads, SIGTERM, and reconnecting after an unplug.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "config/settings.hpp"
+#include "protocol/can_layout.hpp"
+#include "protocol/frame_decoder.hpp"
+#include "protocol/frame_presets.hpp"
+#include "protocol/recording_csv.hpp"
+#include "tests/gateway/daemon_process.hpp"
+
+namespace gyrogate::testing {
+namespace {
+
+using ::testing::HasSubstr;
+using namespace std::chrono_literals;
+
+std::vector<std::uint8_t> stim_frames(std::uint32_t first, std::size_t n,
+                                      std::vector<protocol::GyroSample>* sent = nullptr) {
+  const protocol::FrameEncoder encoder(protocol::stim300_rate_layout());
+  std::vector<std::uint8_t> bytes;
+  for (std::size_t i = 0; i < n; ++i) {
+    protocol::GyroSample s;
+    const double t = static_cast<double>(first + i);
+    s.rate_x_dps = 10.0 * std::sin(t * 0.01);
+    s.rate_y_dps = -5.0 + 0.001 * t;
+    s.counter = first + static_cast<std::uint32_t>(i);
+    (void)encoder.append(s, bytes);
+    if (sent) sent->push_back(s);
+  }
+  return bytes;
+}
+
+gateway::PtyPair open_pty(const std::filesystem::path& link) {
+  auto p = gateway::PtyPair::open({link.string()});
+  if (!p.ok()) throw std::runtime_error(p.error().message());
+  return std::move(p).value();
+}
+
+class GyrogateCli : public ::testing::Test {
+ protected:
+  ScratchDir dir_;
+};
+
+TEST_F(GyrogateCli, PrintDbcIsTheCommittedFile) {
+  const RunResult r = run_gyrogate({"--print-dbc"}, dir_.path());
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_EQ(r.output,
+            read_text(std::filesystem::path(GYROGATE_SOURCE_DIR) / "config" / "gyrogate.dbc"));
+}
+
+TEST_F(GyrogateCli, AnInvalidSettingNamesFileKeyValueAndRange) {
+  const auto cfg = dir_ / "bad.toml";
+  write_text(cfg, "[serial]\ndevice = \"/dev/ttyUSB0\"\nbaud = 0\n");
+  const RunResult r = run_gyrogate({"--config", cfg.string()}, dir_.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.output, HasSubstr(cfg.string() + ":3: serial.baud"));
+  EXPECT_THAT(r.output, HasSubstr("0 is out of range [1, 4000000]"));
+}
+
+TEST_F(GyrogateCli, AnInvalidOverrideIsNamedToo) {
+  const RunResult r = run_gyrogate({"--decimation", "0", "--check-config"}, dir_.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.output, HasSubstr("can.decimation"));
+  EXPECT_THAT(r.output, HasSubstr("the command line"));
+  const RunResult usage = run_gyrogate({"--can-mode", "often"}, dir_.path());
+  EXPECT_EQ(usage.exit_code, 2);
+  EXPECT_THAT(usage.output, HasSubstr("every_sample"));
+}
+
+TEST_F(GyrogateCli, PrintConfigLoadsBackAsTheSameSettings) {
+  const RunResult r =
+      run_gyrogate({"--print-config", "--baud", "460800", "--can-mode", "sync"}, dir_.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto s = config::load_settings(r.output, "printed");
+  ASSERT_TRUE(s.ok()) << s.error().message();
+  EXPECT_EQ(s.value().serial.baud, 460800U);
+  EXPECT_EQ(s.value().can.mode, config::CanTxMode::kSync);
+}
+
+// Record mode writes every decoded raw sample; SIGTERM processes what was sent and exits 0.
+TEST_F(GyrogateCli, RecordModeWritesEveryDecodedSampleAndSigtermExitsCleanly) {
+  const auto link = dir_ / "gyro";
+  gateway::PtyPair pty = open_pty(link);
+  const auto model = write_test_model(dir_.path());
+  Daemon d(
+      {"--device", link.string(), "--model", model.string(), "--can-interface", "vcan9", "--record",
+       (dir_ / "rec.csv").string(), "--stats-json", (dir_ / "stats.json").string()},
+      dir_ / "log.txt");
+  ASSERT_TRUE(d.wait_for_log("serial device")) << d.log();
+  std::vector<protocol::GyroSample> sent;
+  const auto bytes = stim_frames(0, 3000, &sent);
+  ASSERT_TRUE(pty.write_all(bytes, 10s).ok());
+  EXPECT_EQ(d.stop(), 0) << d.log();
+
+  const auto stats = read_json(dir_ / "stats.json");
+  EXPECT_EQ(stats["decoder"]["good_frames"], 3000);
+  EXPECT_EQ(stats["decoder"]["bytes_skipped"], 0);
+  EXPECT_EQ(stats["samples"], 3000);
+  EXPECT_EQ(stats["recorded_rows"], 3000);
+  EXPECT_EQ(stats["model_generation"], 1);
+  EXPECT_EQ(stats["rate_frames"], 3000);
+  // No CAN here: every frame was dropped and counted, none was lost silently.
+  EXPECT_EQ(stats["can_frames_sent"], 0);
+  EXPECT_GE(stats["can_frames_dropped"].get<std::uint64_t>(), 3000U);
+
+  std::ifstream in(dir_ / "rec.csv");
+  const auto rec = protocol::read_recording(in, "rec.csv");
+  ASSERT_TRUE(rec.ok()) << rec.error().message();
+  ASSERT_EQ(rec.value().size(), 3000U);
+  protocol::FrameDecoder decoder(protocol::stim300_rate_layout());
+  std::vector<protocol::GyroSample> decoded;
+  decoder.feed(bytes, [&](const protocol::GyroSample& s) { decoded.push_back(s); });
+  for (std::size_t i = 0; i < decoded.size(); ++i) {
+    ASSERT_EQ(rec.value().raw_x_dps[i], decoded[i].rate_x_dps) << i;
+    ASSERT_EQ(rec.value().raw_y_dps[i], decoded[i].rate_y_dps) << i;
+  }
+  EXPECT_THAT(d.log(), HasSubstr("SIGTERM: shutting down"));
+}
+
+TEST_F(GyrogateCli, SighupRefusesAGarbageModelKeepsTheOldOneAndLoadsAGoodOne) {
+  const auto link = dir_ / "gyro";
+  gateway::PtyPair pty = open_pty(link);
+  const auto model = write_test_model(dir_.path());
+  Daemon d({"--device", link.string(), "--model", model.string(), "--can-interface", "vcan9",
+            "--stats-json", (dir_ / "stats.json").string()},
+           dir_ / "log.txt");
+  ASSERT_TRUE(d.wait_for_log("model loaded")) << d.log();
+  write_text(model, "{\"schema\": 1, \"axes\": [");  // truncated
+  d.signal(SIGHUP);
+  ASSERT_TRUE(d.wait_for_log("model file refused, previous model kept")) << d.log();
+  write_text(model, model::to_json(test_model_file()));
+  d.signal(SIGHUP);
+  ASSERT_TRUE(d.wait_for_log("(generation 2)")) << d.log();
+  EXPECT_EQ(d.stop(), 0) << d.log();
+  const auto stats = read_json(dir_ / "stats.json");
+  EXPECT_EQ(stats["model_generation"], 2);
+  EXPECT_EQ(stats["model_rejections"], 1);
+  EXPECT_EQ(stats["status_bits"].get<int>() & protocol::kCanStatusModelRejected, 0);
+}
+
+TEST_F(GyrogateCli, AMissingModelAtStartIsRefusedAndRatesPassThrough) {
+  const auto link = dir_ / "gyro";
+  gateway::PtyPair pty = open_pty(link);
+  Daemon d({"--device", link.string(), "--model", (dir_ / "none.json").string(), "--can-interface",
+            "vcan9", "--stats-json", (dir_ / "stats.json").string()},
+           dir_ / "log.txt");
+  ASSERT_TRUE(d.wait_for_log("model file refused, rates pass through")) << d.log();
+  EXPECT_THAT(d.log(), HasSubstr("none.json"));
+  EXPECT_EQ(d.stop(), 0) << d.log();
+  const auto stats = read_json(dir_ / "stats.json");
+  EXPECT_NE(stats["status_bits"].get<int>() & protocol::kCanStatusModelRejected, 0);
+}
+
+// Unplug: the pty disappears and comes back under the same link; the daemon reopens it by
+// itself and decodes the new stream; the frames missed meanwhile count as lost.
+TEST_F(GyrogateCli, ResumesAfterTheDeviceIsUnpluggedAndPluggedBack) {
+  const auto link = dir_ / "gyro";
+  std::optional<gateway::PtyPair> pty = open_pty(link);
+  Daemon d({"--device", link.string(), "--can-interface", "vcan9", "--stats-json",
+            (dir_ / "stats.json").string()},
+           dir_ / "log.txt");
+  ASSERT_TRUE(d.wait_for_log("serial device")) << d.log();
+  ASSERT_TRUE(pty->write_all(stim_frames(0, 100), 10s).ok());
+  ASSERT_TRUE(wait_until_read(*pty));
+  pty.reset();  // unplug
+  ASSERT_TRUE(d.wait_for_log(" lost (")) << d.log();
+  pty = open_pty(link);  // plug back
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(pty->write_all(stim_frames(150, 100), 10s).ok());
+  while (d.count_in_log("open (") < 2 && std::chrono::steady_clock::now() - t0 < 10s) {
+    std::this_thread::sleep_for(5ms);
+  }
+  EXPECT_EQ(d.count_in_log("open ("), 2U) << d.log();
+  EXPECT_EQ(d.stop(), 0) << d.log();
+  const auto stats = read_json(dir_ / "stats.json");
+  EXPECT_EQ(stats["decoder"]["good_frames"], 200);
+  EXPECT_EQ(stats["decoder"]["lost_frames"], 50);
+  EXPECT_EQ(stats["serial_losses"], 1);
+  EXPECT_EQ(stats["serial_opens"], 2);
+}
+
+}  // namespace
+}  // namespace gyrogate::testing
