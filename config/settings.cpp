@@ -13,6 +13,7 @@
 
 #include <toml++/toml.h>
 
+#include "config/ipv4_network.hpp"
 #include "protocol/checksum.hpp"
 #include "protocol/frame_presets.hpp"
 
@@ -26,6 +27,7 @@ using protocol::FrameField;
 using protocol::FrameFieldRole;
 using protocol::FrameFieldType;
 using protocol::FrameLayout;
+using protocol::ModbusWordOrder;
 
 // ---- names ----------------------------------------------------------------------------------
 
@@ -93,6 +95,18 @@ std::string toml_double(double v) {
   return s;
 }
 
+// A TOML float written without exponent where that stays short ("-0.0005", not "-5e-04"),
+// reading back as the same double.
+std::string toml_decimal(double v) {
+  const double a = std::abs(v);
+  if (!(a == 0.0 || (a >= 1e-6 && a < 1e15))) return toml_double(v);
+  std::array<char, 64> buf{};
+  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::fixed);
+  std::string s(buf.data(), r.ptr);
+  if (s.find('.') == std::string::npos) s += ".0";
+  return s;
+}
+
 // A TOML basic string.
 std::string toml_string(std::string_view s) {
   std::string out = "\"";
@@ -116,6 +130,13 @@ std::string toml_string(std::string_view s) {
     }
   }
   return out + "\"";
+}
+
+// The shortest text that reads back as `v` ("5", "3.5", "nan").
+std::string real_text(double v) {
+  std::array<char, 32> buf{};
+  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  return std::string(buf.data(), r.ptr);
 }
 
 std::string range_text(const IntRange& r, bool as_hex) {
@@ -297,6 +318,18 @@ std::vector<std::uint8_t> read_bytes(const Table& t, std::string_view k) {
   return out;
 }
 
+std::vector<std::string> read_strings(const Table& t, std::string_view k) {
+  std::vector<std::string> out;
+  const toml::array* a = t.array(k);
+  if (a == nullptr) return out;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const toml::node& n = *a->get(i);
+    if (!n.is_string()) wrong_type(index_key(t.key(k), i), "a string", n);
+    out.push_back(n.as_string()->get());
+  }
+  return out;
+}
+
 // Byte positions and lengths are stored as size_t: negative or huge values stop here, the
 // layout's validate() checks the rest.
 constexpr IntRange kOffsetRange{0, static_cast<std::int64_t>(protocol::kMaxFrameLength)};
@@ -391,6 +424,8 @@ void read_frame(const Table& t, FrameSettings* f) {
 void read_model(const Table& t, ModelSettings* m) {
   t.get("path", &m->path);
   t.get("compensation", &m->compensation);
+  t.get("bias_trim_x_dps", &m->bias_trim_x_dps);
+  t.get("bias_trim_y_dps", &m->bias_trim_y_dps);
 }
 
 void read_can(const Table& t, CanSettings* c) {
@@ -416,8 +451,22 @@ void read_can(const Table& t, CanSettings* c) {
   t.get("fd", &c->fd);
 }
 
+void read_modbus(const Table& t, ModbusSettings* m) {
+  t.get("tcp_enabled", &m->tcp_enabled);
+  t.get("tcp_bind", &m->tcp_bind);
+  t.get("tcp_port", &m->tcp_port, kTcpPortRange);
+  t.get("max_clients", &m->max_clients, kMaxClientsRange);
+  if (t.has("allow")) m->allow = read_strings(t, "allow");
+  t.get("rtu_device", &m->rtu_device);
+  t.get("rtu_baud", &m->rtu_baud, kBaudRange);  // validate_all checks kModbusRtuBauds
+  t.get_enum("rtu_parity", &m->rtu_parity, kParities);
+  t.get("rtu_stop_bits", &m->rtu_stop_bits, kStopBitsRange);
+  t.get("unit_id", &m->unit_id, kUnitIdRange);
+  t.get_enum("word_order", &m->word_order, protocol::kModbusWordOrders);
+}
+
 Settings read_settings(const toml::table& root) {
-  const Table top(root, "", {"serial", "frame", "model", "can", "record", "log"});
+  const Table top(root, "", {"serial", "frame", "model", "can", "modbus", "record", "log"});
   Settings s;
   if (const toml::table* t = top.table("serial")) {
     read_serial(Table(*t, "serial", {"device", "baud", "parity", "stop_bits", "data_bits"}),
@@ -427,7 +476,8 @@ Settings read_settings(const toml::table& root) {
     read_frame(Table(*t, "frame", {"preset", "layout"}), &s.frame);
   }
   if (const toml::table* t = top.table("model")) {
-    read_model(Table(*t, "model", {"path", "compensation"}), &s.model);
+    read_model(Table(*t, "model", {"path", "compensation", "bias_trim_x_dps", "bias_trim_y_dps"}),
+               &s.model);
   }
   if (const toml::table* t = top.table("can")) {
     read_can(Table(*t, "can",
@@ -435,6 +485,12 @@ Settings read_settings(const toml::table& root) {
                     "extended_ids", "sync_id", "mode", "decimation", "aux_period_ms",
                     "heartbeat_period_ms", "fd"}),
              &s.can);
+  }
+  if (const toml::table* t = top.table("modbus")) {
+    read_modbus(Table(*t, "modbus",
+                      {"tcp_enabled", "tcp_bind", "tcp_port", "max_clients", "allow", "rtu_device",
+                       "rtu_baud", "rtu_parity", "rtu_stop_bits", "unit_id", "word_order"}),
+                &s.modbus);
   }
   if (const toml::table* t = top.table("record")) {
     Table(*t, "record", {"path"}).get("path", &s.record.path);
@@ -450,6 +506,56 @@ Settings read_settings(const toml::table& root) {
 std::optional<Error> check_range(const std::string& key, std::int64_t value, const IntRange& r,
                                  bool as_hex = false) {
   if (value < r.min || value > r.max) return Error{key, out_of_range(value, r, as_hex)};
+  return std::nullopt;
+}
+
+std::optional<Error> check_bias_trim(const std::string& key, double v) {
+  if (!(std::abs(v) <= kBiasTrimMaxDps)) {
+    return Error{key, real_text(v) + " is out of range [" + real_text(-kBiasTrimMaxDps) + ", " +
+                          real_text(kBiasTrimMaxDps) + "]"};
+  }
+  return std::nullopt;
+}
+
+std::optional<Error> validate_modbus(const Settings& s) {
+  const ModbusSettings& m = s.modbus;
+  const std::optional<std::uint32_t> bind = parse_ipv4_address(m.tcp_bind);
+  if (!bind) {
+    return Error{"modbus.tcp_bind",
+                 "'" + m.tcp_bind +
+                     "' is not an IPv4 address (a.b.c.d: numbers 0 to 255 without leading "
+                     "zeros; 0.0.0.0 = every interface)"};
+  }
+  if (*bind != 0 && (*bind >> 24) == 0) {
+    return Error{"modbus.tcp_bind", "'" + m.tcp_bind +
+                                        "' starts with 0, which libmodbus 3.1.6 binds to every "
+                                        "interface; write 0.0.0.0 for that"};
+  }
+  if (auto e = check_range("modbus.tcp_port", m.tcp_port, kTcpPortRange)) return e;
+  if (auto e = check_range("modbus.max_clients", m.max_clients, kMaxClientsRange)) return e;
+  for (std::size_t i = 0; i < m.allow.size(); ++i) {
+    const Expected<Ipv4Network> n = parse_ipv4_network(m.allow[i]);
+    if (!n.ok()) return Error{index_key("modbus.allow", i), n.error().what};
+  }
+  if (!m.rtu_device.empty() && m.rtu_device == s.serial.device) {
+    return Error{"modbus.rtu_device", "'" + m.rtu_device + "' is serial.device, the gyro's port"};
+  }
+  if (std::find(kModbusRtuBauds.begin(), kModbusRtuBauds.end(), m.rtu_baud) ==
+      kModbusRtuBauds.end()) {
+    std::string list;
+    for (const std::uint32_t b : kModbusRtuBauds) {
+      if (!list.empty()) list += ", ";
+      list += std::to_string(b);
+    }
+    return Error{"modbus.rtu_baud", std::to_string(m.rtu_baud) + " is not one of " + list +
+                                        " (the rates libmodbus 3.1.6 can set)"};
+  }
+  if (auto e = check_range("modbus.rtu_stop_bits", m.rtu_stop_bits, kStopBitsRange)) return e;
+  if (auto e = check_range("modbus.unit_id", m.unit_id, kUnitIdRange)) return e;
+  if (!protocol::modbus_word_order_from_register(static_cast<std::uint16_t>(m.word_order))) {
+    return Error{"modbus.word_order",
+                 std::to_string(static_cast<int>(m.word_order)) + " is not a word order"};
+  }
   return std::nullopt;
 }
 
@@ -471,6 +577,9 @@ std::optional<Error> validate_all(const Settings& s) {
   } else if (auto e = s.frame.layout->validate()) {
     return Error{"frame.layout", *e};
   }
+
+  if (auto e = check_bias_trim("model.bias_trim_x_dps", s.model.bias_trim_x_dps)) return e;
+  if (auto e = check_bias_trim("model.bias_trim_y_dps", s.model.bias_trim_y_dps)) return e;
 
   const CanSettings& c = s.can;
   if (c.interface.empty()) return Error{"can.interface", "must not be empty"};
@@ -508,7 +617,7 @@ std::optional<Error> validate_all(const Settings& s) {
   if (auto e = check_range("can.heartbeat_period_ms", c.heartbeat_period_ms, kPeriodMsRange)) {
     return e;
   }
-  return std::nullopt;
+  return validate_modbus(s);
 }
 
 // The line of `key` in the document, or of the nearest enclosing element that exists; 0 when
@@ -712,7 +821,9 @@ std::string to_toml(const Settings& s) {
 
   out += "[model]\n";
   out += "path = " + toml_string(s.model.path) + "\n";
-  out += "compensation = " + std::string(bool_text(s.model.compensation)) + "\n\n";
+  out += "compensation = " + std::string(bool_text(s.model.compensation)) + "\n";
+  out += "bias_trim_x_dps = " + toml_decimal(s.model.bias_trim_x_dps) + "\n";
+  out += "bias_trim_y_dps = " + toml_decimal(s.model.bias_trim_y_dps) + "\n\n";
 
   const CanSettings& c = s.can;
   out += "[can]\n";
@@ -729,6 +840,25 @@ std::string to_toml(const Settings& s) {
   out += "aux_period_ms = " + std::to_string(c.aux_period_ms) + "\n";
   out += "heartbeat_period_ms = " + std::to_string(c.heartbeat_period_ms) + "\n";
   out += "fd = " + std::string(bool_text(c.fd)) + "\n\n";
+
+  const ModbusSettings& m = s.modbus;
+  out += "[modbus]\n";
+  out += "tcp_enabled = " + std::string(bool_text(m.tcp_enabled)) + "\n";
+  out += "tcp_bind = " + toml_string(m.tcp_bind) + "\n";
+  out += "tcp_port = " + std::to_string(m.tcp_port) + "\n";
+  out += "max_clients = " + std::to_string(m.max_clients) + "\n";
+  out += "allow = [";
+  for (std::size_t i = 0; i < m.allow.size(); ++i) {
+    if (i > 0) out += ", ";
+    out += toml_string(m.allow[i]);
+  }
+  out += "]\n";
+  out += "rtu_device = " + toml_string(m.rtu_device) + "\n";
+  out += "rtu_baud = " + std::to_string(m.rtu_baud) + "\n";
+  out += "rtu_parity = " + toml_string(to_string(m.rtu_parity)) + "\n";
+  out += "rtu_stop_bits = " + std::to_string(m.rtu_stop_bits) + "\n";
+  out += "unit_id = " + std::to_string(m.unit_id) + "\n";
+  out += "word_order = " + toml_string(to_string(m.word_order)) + "\n\n";
 
   out += "[record]\npath = " + toml_string(s.record.path) + "\n\n";
   out += "[log]\nlevel = " + toml_string(to_string(s.log.level)) + "\n";

@@ -1,7 +1,7 @@
 // The gateway's settings: every setting of the data path (serial input, gyro frame format,
-// model, CAN output, recording, logging), their defaults and allowed ranges, TOML loading with
-// validation, and TOML writing. config/gyrogate.toml is the annotated example; it holds the
-// defaults below.
+// model, CAN output, Modbus server, recording, logging), their defaults and allowed ranges,
+// TOML loading with validation, and TOML writing. config/gyrogate.toml is the annotated example; it
+// holds the defaults below.
 //
 // TOML layout (every key optional; a missing key takes its default; an unknown key is an error):
 //
@@ -22,6 +22,10 @@
 //             The layout must pass protocol::FrameLayout::validate().
 //   [model]   path = ""                 model file from gyrocal; "" = no model (bypass)
 //             compensation = true       false: publish the raw rates even with a model
+//             bias_trim_x_dps = 0.0     [-3.2767, 3.2767] (kBiasTrimMaxDps): a residual bias
+//             bias_trim_y_dps = 0.0     subtracted from the published rate of the axis, with
+//                                       or without compensation (raw rates are not trimmed);
+//                                       the Modbus register holds it in steps of 1e-4 deg/s
 //   [can]     interface = "can0"        1 to 15 characters
 //             node_id = 1               [1, 127]; the default of each id below
 //             rate_id, aux_id, heartbeat_id, error_id
@@ -36,6 +40,26 @@
 //             aux_period_ms = 100       [0, 65535]; 0 = no aux frame
 //             heartbeat_period_ms = 1000  [0, 65535]; 0 = no heartbeat
 //             fd = false                send the frames as CAN FD frames
+//   [modbus]  tcp_enabled = true        serve Modbus TCP
+//             tcp_bind = "127.0.0.1"    IPv4 address a.b.c.d to listen on (no leading zeros);
+//                                       "0.0.0.0" = every interface; no other 0.x.x.x
+//                                       (libmodbus 3.1.6 binds any address starting with '0'
+//                                       to every interface)
+//             tcp_port = 1502           [1, 65535]
+//             max_clients = 8           [1, 64]: TCP connections served at once
+//             allow = []                TCP clients allowed: IPv4 addresses "a.b.c.d" or
+//                                       networks "a.b.c.d/n" (n in [0, 32], no host bits
+//                                       set); [] = every client
+//             rtu_device = ""           tty of the Modbus RTU port; "" = no RTU; not
+//                                       serial.device
+//             rtu_baud = 19200          one of kModbusRtuBauds (the rates libmodbus 3.1.6
+//                                       sets; any other would silently become 9600)
+//             rtu_parity = "even"       none | even | odd (Modbus serial line default: even)
+//             rtu_stop_bits = 1         1 | 2
+//             unit_id = 1               [1, 247]: the gateway's Modbus unit id (RTU address)
+//             word_order = "ABCD"       ABCD | BADC | CDAB | DCBA: the order of every 32-bit
+//                                       register value (protocol/modbus_word_order.hpp)
+//             TCP and RTU may both be on; both off = no Modbus server.
 //   [record]  path = ""                 recording CSV of decoded raw samples; "" = off
 //   [log]     level = "info"            trace | debug | info | warn | error | critical | off
 //
@@ -48,15 +72,18 @@
 // plain values are.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "model/expected.hpp"
 #include "protocol/can_layout.hpp"
 #include "protocol/frame_layout.hpp"
+#include "protocol/modbus_word_order.hpp"
 
 namespace gyrogate::config {
 
@@ -75,6 +102,17 @@ inline constexpr IntRange kExtendedIdRange{0, protocol::kCanMaxExtendedId};
 inline constexpr IntRange kDecimationRange{1, 65535};
 inline constexpr IntRange kPeriodMsRange{0, protocol::kCanMaxPeriodMs};
 inline constexpr std::size_t kMaxInterfaceNameLength = 15;  // IFNAMSIZ - 1
+inline constexpr IntRange kTcpPortRange{1, 65535};
+inline constexpr IntRange kMaxClientsRange{1, 64};
+inline constexpr IntRange kUnitIdRange{1, 247};  // 0 is broadcast, 248..255 reserved
+// The bias trims: +-32767 steps of 1e-4 deg/s (the Modbus bias_trim_* registers, int16).
+inline constexpr double kBiasTrimMaxDps = 3.2767;
+// The baud rates libmodbus 3.1.6 can set on Linux (_modbus_rtu_connect maps them to B*
+// constants; it replaces any other rate by 9600 without an error).
+inline constexpr std::array<std::uint32_t, 23> kModbusRtuBauds = {
+    110,     300,     600,     1200,    2400,    4800,    9600,   19200,
+    38400,   57600,   115200,  230400,  460800,  500000,  576000, 921600,
+    1000000, 1152000, 1500000, 2500000, 3000000, 3500000, 4000000};
 
 enum class Parity : std::uint8_t { kNone, kEven, kOdd };
 
@@ -110,6 +148,9 @@ struct FrameSettings {
 struct ModelSettings {
   std::string path;          // "" = no model: rates pass through
   bool compensation = true;  // false: bypass the model even when one is loaded
+  // Subtracted from the published rate of each axis; [-kBiasTrimMaxDps, kBiasTrimMaxDps].
+  double bias_trim_x_dps = 0.0;
+  double bias_trim_y_dps = 0.0;
 
   friend bool operator==(const ModelSettings&, const ModelSettings&) = default;
 };
@@ -132,6 +173,22 @@ struct CanSettings {
   friend bool operator==(const CanSettings&, const CanSettings&) = default;
 };
 
+struct ModbusSettings {
+  bool tcp_enabled = true;
+  std::string tcp_bind = "127.0.0.1";  // IPv4 a.b.c.d; "0.0.0.0" = every interface
+  std::uint16_t tcp_port = 1502;       // kTcpPortRange
+  std::uint8_t max_clients = 8;        // kMaxClientsRange
+  std::vector<std::string> allow;      // "a.b.c.d" or "a.b.c.d/n"; empty = every client
+  std::string rtu_device;              // "" = no RTU port
+  std::uint32_t rtu_baud = 19200;      // one of kModbusRtuBauds
+  Parity rtu_parity = Parity::kEven;
+  std::uint8_t rtu_stop_bits = 1;  // kStopBitsRange
+  std::uint8_t unit_id = 1;        // kUnitIdRange
+  protocol::ModbusWordOrder word_order = protocol::ModbusWordOrder::kABCD;
+
+  friend bool operator==(const ModbusSettings&, const ModbusSettings&) = default;
+};
+
 struct RecordSettings {
   std::string path;  // "" = no recording
 
@@ -149,6 +206,7 @@ struct Settings {
   FrameSettings frame;
   ModelSettings model;
   CanSettings can;
+  ModbusSettings modbus;
   RecordSettings record;
   LogSettings log;
 
@@ -156,8 +214,8 @@ struct Settings {
 };
 
 // Checks every range and cross-field rule listed at the top of this file. The Error's `where`
-// is the dotted key ("serial.baud", "can.aux_id", "frame.layout"), `what` the violated rule
-// with the value and the range. Done when the settings are usable.
+// is the dotted key ("serial.baud", "can.aux_id", "frame.layout", "modbus.allow[1]"), `what`
+// the violated rule with the value and the range. Done when the settings are usable.
 [[nodiscard]] Status validate_settings(const Settings& settings);
 
 // Parses TOML text (source_name names it in messages, e.g. the file path) and validates it.

@@ -169,6 +169,10 @@ void Gateway::read_serial(Clock::time_point now) {
     }
     path_.on_bytes(std::span<const std::uint8_t>(buffer.data(), r.bytes), *this);
   }
+  note_frame_errors(now);
+}
+
+void Gateway::note_frame_errors(Clock::time_point now) {
   const protocol::FrameDecoderCounters& c = path_.decoder_counters();
   const std::uint64_t errors = c.lost_frames + c.damaged_frames();
   if (errors != damaged_seen_) {
@@ -180,6 +184,8 @@ void Gateway::read_serial(Clock::time_point now) {
 void Gateway::on_sample(const CompensatedSample& sample) {
   ++samples_;
   last_good_sample_ = now_;
+  // Before the sample's rate frame goes out, so that the frame after a gap carries the fault.
+  note_frame_errors(now_);
   if (recorder_) {
     const double t = std::chrono::duration<double>(now_.time_since_epoch()).count();
     recorder_->add(t, sample.raw.rate_x_dps, sample.raw.rate_y_dps, sample.raw.temp_degC);

@@ -84,6 +84,8 @@ class Gateway final : private DataPathOutput {
   void try_open_serial(Clock::time_point now);
   void close_serial(Clock::time_point now, const std::string& why);
   void read_serial(Clock::time_point now);
+  // Raises kGyroFrameErrors when the decoder counted new lost or damaged frames.
+  void note_frame_errors(Clock::time_point now);
   void try_open_can(Clock::time_point now);
   void read_can(Clock::time_point now);
   void handle_signals(Clock::time_point now);

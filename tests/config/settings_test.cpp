@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -53,6 +54,8 @@ TEST(SettingsTest, DefaultsAreTheDocumentedOnes) {
   EXPECT_FALSE(s.frame.layout.has_value());
   EXPECT_EQ(s.model.path, "");
   EXPECT_TRUE(s.model.compensation);
+  EXPECT_EQ(s.model.bias_trim_x_dps, 0.0);
+  EXPECT_EQ(s.model.bias_trim_y_dps, 0.0);
   EXPECT_EQ(s.can.interface, "can0");
   EXPECT_EQ(s.can.node_id, 1);
   EXPECT_EQ(s.can.rate_id, 0x181U);
@@ -66,6 +69,17 @@ TEST(SettingsTest, DefaultsAreTheDocumentedOnes) {
   EXPECT_EQ(s.can.aux_period_ms, 100U);
   EXPECT_EQ(s.can.heartbeat_period_ms, 1000U);
   EXPECT_FALSE(s.can.fd);
+  EXPECT_TRUE(s.modbus.tcp_enabled);
+  EXPECT_EQ(s.modbus.tcp_bind, "127.0.0.1");
+  EXPECT_EQ(s.modbus.tcp_port, 1502);
+  EXPECT_EQ(s.modbus.max_clients, 8);
+  EXPECT_TRUE(s.modbus.allow.empty());
+  EXPECT_EQ(s.modbus.rtu_device, "");
+  EXPECT_EQ(s.modbus.rtu_baud, 19200U);
+  EXPECT_EQ(s.modbus.rtu_parity, Parity::kEven);
+  EXPECT_EQ(s.modbus.rtu_stop_bits, 1);
+  EXPECT_EQ(s.modbus.unit_id, 1);
+  EXPECT_EQ(s.modbus.word_order, protocol::ModbusWordOrder::kABCD);
   EXPECT_EQ(s.record.path, "");
   EXPECT_EQ(s.log.level, LogLevel::kInfo);
   EXPECT_TRUE(validate_settings(s).ok());
@@ -74,7 +88,8 @@ TEST(SettingsTest, DefaultsAreTheDocumentedOnes) {
 
 TEST(SettingsTest, EmptyFileAndEmptyTablesGiveTheDefaults) {
   EXPECT_EQ(load_ok(""), Settings{});
-  EXPECT_EQ(load_ok("# nothing\n[serial]\n[frame]\n[model]\n[can]\n[record]\n[log]\n"), Settings{});
+  EXPECT_EQ(load_ok("# nothing\n[serial]\n[frame]\n[model]\n[can]\n[modbus]\n[record]\n[log]\n"),
+            Settings{});
 }
 
 TEST(SettingsTest, MissingKeysTakeDefaults) {
@@ -102,7 +117,8 @@ TEST(SettingsTest, ExampleFileListsEveryKey) {
     EXPECT_THAT(example, HasSubstr("\n" + head)) << head;
     ++keys;
   }
-  EXPECT_EQ(keys, 6 + 5 + 1 + 2 + 13 + 1 + 1);  // tables + serial, frame, model, can, record, log
+  // tables + serial, frame, model, can, modbus, record, log
+  EXPECT_EQ(keys, 7 + 5 + 1 + 4 + 13 + 11 + 1 + 1);
 }
 
 // The commented-out [frame.layout] block of the example, uncommented in place of the preset,
@@ -297,6 +313,16 @@ TEST(SettingsTest, EachValidationMessageExactly) {
       // model
       {"[model]\ncompensation = \"yes\"\n",
        "t.toml:2: model.compensation: expected a boolean, got a string"},
+      {"[model]\nbias_trim_x_dps = 3.5\n",
+       "t.toml:2: model.bias_trim_x_dps: 3.5 is out of range [-3.2767, 3.2767]"},
+      {"[model]\nbias_trim_y_dps = -4\n",
+       "t.toml:2: model.bias_trim_y_dps: -4 is out of range [-3.2767, 3.2767]"},
+      {"[model]\nbias_trim_y_dps = -3.27671\n",
+       "t.toml:2: model.bias_trim_y_dps: -3.27671 is out of range [-3.2767, 3.2767]"},
+      {"[model]\nbias_trim_x_dps = nan\n",
+       "t.toml:2: model.bias_trim_x_dps: nan is out of range [-3.2767, 3.2767]"},
+      {"[model]\nbias_trim_x_dps = \"0.1\"\n",
+       "t.toml:2: model.bias_trim_x_dps: expected a number, got a string"},
       // can
       {"[can]\nmode = \"often\"\n",
        "t.toml:2: can.mode: 'often' is not one of every_sample, decimated, averaged, sync"},
@@ -319,6 +345,51 @@ TEST(SettingsTest, EachValidationMessageExactly) {
       {"[can]\nheartbeat_period_ms = 70000\n",
        "t.toml:2: can.heartbeat_period_ms: 70000 is out of range [0, 65535]"},
       {"[can]\nfd = 1\n", "t.toml:2: can.fd: expected a boolean, got an integer"},
+      // modbus
+      {"[modbus]\ntcp_enabled = 1\n",
+       "t.toml:2: modbus.tcp_enabled: expected a boolean, got an integer"},
+      {"[modbus]\ntcp_bind = \"localhost\"\n",
+       "t.toml:2: modbus.tcp_bind: 'localhost' is not an IPv4 address (a.b.c.d: numbers 0 to "
+       "255 without leading zeros; 0.0.0.0 = every interface)"},
+      {"[modbus]\ntcp_bind = \"127.0.0.01\"\n",
+       "t.toml:2: modbus.tcp_bind: '127.0.0.01' is not an IPv4 address (a.b.c.d: numbers 0 to "
+       "255 without leading zeros; 0.0.0.0 = every interface)"},
+      {"[modbus]\ntcp_bind = \"192.168.1.256\"\n",
+       "t.toml:2: modbus.tcp_bind: '192.168.1.256' is not an IPv4 address (a.b.c.d: numbers 0 "
+       "to 255 without leading zeros; 0.0.0.0 = every interface)"},
+      {"[modbus]\ntcp_bind = \"0.0.0.1\"\n",
+       "t.toml:2: modbus.tcp_bind: '0.0.0.1' starts with 0, which libmodbus 3.1.6 binds to "
+       "every interface; write 0.0.0.0 for that"},
+      {"[modbus]\ntcp_port = 0\n", "t.toml:2: modbus.tcp_port: 0 is out of range [1, 65535]"},
+      {"[modbus]\ntcp_port = 65536\n",
+       "t.toml:2: modbus.tcp_port: 65536 is out of range [1, 65535]"},
+      {"[modbus]\nmax_clients = 0\n", "t.toml:2: modbus.max_clients: 0 is out of range [1, 64]"},
+      {"[modbus]\nmax_clients = 65\n", "t.toml:2: modbus.max_clients: 65 is out of range [1, 64]"},
+      {"[modbus]\nallow = \"10.0.0.0/8\"\n",
+       "t.toml:2: modbus.allow: expected an array, got a string"},
+      {"[modbus]\nallow = [\"10.0.0.0/8\", 5]\n",
+       "t.toml:2: modbus.allow[1]: expected a string, got an integer"},
+      {"[modbus]\nallow = [\"10.0.0.0/8\",\n  \"10.0.0.1/33\"]\n",
+       "t.toml:3: modbus.allow[1]: '10.0.0.1/33' is not an IPv4 address or network (a.b.c.d or "
+       "a.b.c.d/n: numbers 0 to 255 without leading zeros, n 0 to 32)"},
+      {"[modbus]\nallow = [\"192.168.1.5/24\"]\n",
+       "t.toml:2: modbus.allow[0]: '192.168.1.5/24' has host bits set (the network is "
+       "192.168.1.0/24)"},
+      {"[modbus]\nrtu_device = \"/dev/ttyUSB0\"\n",
+       "t.toml:2: modbus.rtu_device: '/dev/ttyUSB0' is serial.device, the gyro's port"},
+      {"[modbus]\nrtu_baud = 14400\n",
+       "t.toml:2: modbus.rtu_baud: 14400 is not one of 110, 300, 600, 1200, 2400, 4800, 9600, "
+       "19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600, 1000000, 1152000, "
+       "1500000, 2500000, 3000000, 3500000, 4000000 (the rates libmodbus 3.1.6 can set)"},
+      {"[modbus]\nrtu_baud = 0\n", "t.toml:2: modbus.rtu_baud: 0 is out of range [1, 4000000]"},
+      {"[modbus]\nrtu_parity = \"mark\"\n",
+       "t.toml:2: modbus.rtu_parity: 'mark' is not one of none, even, odd"},
+      {"[modbus]\nrtu_stop_bits = 0\n", "t.toml:2: modbus.rtu_stop_bits: 0 is out of range [1, 2]"},
+      {"[modbus]\nunit_id = 0\n", "t.toml:2: modbus.unit_id: 0 is out of range [1, 247]"},
+      {"[modbus]\nunit_id = 248\n", "t.toml:2: modbus.unit_id: 248 is out of range [1, 247]"},
+      {"[modbus]\nword_order = \"abcd\"\n",
+       "t.toml:2: modbus.word_order: 'abcd' is not one of ABCD, BADC, CDAB, DCBA"},
+      {"modbus = []\n", "t.toml:1: modbus: expected a table, got an array"},
       // record, log
       {"[record]\npath = false\n", "t.toml:2: record.path: expected a string, got a boolean"},
       {"[log]\nlevel = \"verbose\"\n",
@@ -336,17 +407,22 @@ TEST(SettingsTest, UnknownKeysAreErrors) {
             "t.toml:2: serial.buad: unknown key (known keys here: device, baud, parity, "
             "stop_bits, data_bits)");
   EXPECT_EQ(load_error("# top\n[seriall]\nbaud = 460800\n"),
-            "t.toml:2: seriall: unknown key (known keys here: serial, frame, model, can, record, "
-            "log)");
+            "t.toml:2: seriall: unknown key (known keys here: serial, frame, model, can, modbus, "
+            "record, log)");
   EXPECT_EQ(load_error("baud = 460800\n"),
-            "t.toml:1: baud: unknown key (known keys here: serial, frame, model, can, record, "
-            "log)");
+            "t.toml:1: baud: unknown key (known keys here: serial, frame, model, can, modbus, "
+            "record, log)");
   EXPECT_EQ(load_error("[can]\nnode = 3\n"),
             "t.toml:2: can.node: unknown key (known keys here: interface, node_id, rate_id, "
             "aux_id, heartbeat_id, error_id, extended_ids, sync_id, mode, decimation, "
             "aux_period_ms, heartbeat_period_ms, fd)");
   EXPECT_EQ(load_error("[model]\npath = \"\"\ncompensate = false\n"),
-            "t.toml:3: model.compensate: unknown key (known keys here: path, compensation)");
+            "t.toml:3: model.compensate: unknown key (known keys here: path, compensation, "
+            "bias_trim_x_dps, bias_trim_y_dps)");
+  EXPECT_EQ(load_error("[modbus]\nport = 502\n"),
+            "t.toml:2: modbus.port: unknown key (known keys here: tcp_enabled, tcp_bind, "
+            "tcp_port, max_clients, allow, rtu_device, rtu_baud, rtu_parity, rtu_stop_bits, "
+            "unit_id, word_order)");
   std::string with_typo = kStim300Toml;
   with_typo += "scal = 2.0\n";  // in the last field table
   EXPECT_EQ(load_error(with_typo),
@@ -408,6 +484,52 @@ TEST(SettingsTest, ValidateSettingsNamesTheKeyWithoutFileOrLine) {
   s.can.extended_ids = true;
   s.can.rate_id = 0x080;  // a 29-bit id 0x080 does not collide with the 11-bit SYNC
   EXPECT_TRUE(validate_settings(s).ok());
+  s = Settings{};
+  s.modbus.allow = {"10.0.0.0/8", "10.0.0.0/"};
+  st = validate_settings(s);
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.error().message(),
+            "modbus.allow[1]: '10.0.0.0/' is not an IPv4 address or network (a.b.c.d or "
+            "a.b.c.d/n: numbers 0 to 255 without leading zeros, n 0 to 32)");
+  s = Settings{};
+  s.model.bias_trim_y_dps = std::numeric_limits<double>::infinity();
+  st = validate_settings(s);
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.error().message(), "model.bias_trim_y_dps: inf is out of range [-3.2767, 3.2767]");
+  s = Settings{};
+  s.modbus.rtu_baud = 2000000;  // B2000000 exists, but libmodbus 3.1.6 would set 9600
+  st = validate_settings(s);
+  ASSERT_FALSE(st.ok());
+  EXPECT_THAT(st.error().message(), StartsWith("modbus.rtu_baud: 2000000 is not one of "));
+}
+
+TEST(SettingsTest, ModbusValuesThatLoad) {
+  const Settings s = load_ok(
+      "[model]\nbias_trim_x_dps = 3.2767\nbias_trim_y_dps = -3.2767\n"
+      "[modbus]\ntcp_enabled = false\ntcp_bind = \"0.0.0.0\"\ntcp_port = 65535\n"
+      "max_clients = 64\nallow = [\"192.168.1.20\", \"10.0.0.0/8\", \"0.0.0.0/0\", "
+      "\"255.255.255.255/32\"]\nrtu_device = \"/dev/ttyUSB1\"\nrtu_baud = 4000000\n"
+      "rtu_parity = \"none\"\nrtu_stop_bits = 2\nunit_id = 247\nword_order = \"DCBA\"\n");
+  EXPECT_EQ(s.model.bias_trim_x_dps, 3.2767);
+  EXPECT_EQ(s.model.bias_trim_y_dps, -3.2767);
+  EXPECT_FALSE(s.modbus.tcp_enabled);
+  EXPECT_EQ(s.modbus.tcp_bind, "0.0.0.0");
+  EXPECT_EQ(s.modbus.tcp_port, 65535);
+  EXPECT_EQ(s.modbus.max_clients, 64);
+  EXPECT_EQ(s.modbus.allow, (std::vector<std::string>{"192.168.1.20", "10.0.0.0/8", "0.0.0.0/0",
+                                                      "255.255.255.255/32"}));
+  EXPECT_EQ(s.modbus.rtu_device, "/dev/ttyUSB1");
+  EXPECT_EQ(s.modbus.rtu_baud, 4000000U);
+  EXPECT_EQ(s.modbus.rtu_parity, Parity::kNone);
+  EXPECT_EQ(s.modbus.rtu_stop_bits, 2);
+  EXPECT_EQ(s.modbus.unit_id, 247);
+  EXPECT_EQ(s.modbus.word_order, protocol::ModbusWordOrder::kDCBA);
+  // Integers are accepted for the trims.
+  EXPECT_EQ(load_ok("[model]\nbias_trim_x_dps = 1\n").model.bias_trim_x_dps, 1.0);
+  // Every rate libmodbus can set loads.
+  for (const std::uint32_t baud : kModbusRtuBauds) {
+    EXPECT_EQ(load_ok("[modbus]\nrtu_baud = " + std::to_string(baud) + "\n").modbus.rtu_baud, baud);
+  }
 }
 
 Settings every_value_changed() {
@@ -433,6 +555,19 @@ Settings every_value_changed() {
   s.can.aux_period_ms = 0;
   s.can.heartbeat_period_ms = 65535;
   s.can.fd = true;
+  s.model.bias_trim_x_dps = -0.0123;
+  s.model.bias_trim_y_dps = 3.2767;
+  s.modbus.tcp_enabled = false;
+  s.modbus.tcp_bind = "0.0.0.0";
+  s.modbus.tcp_port = 502;
+  s.modbus.max_clients = 1;
+  s.modbus.allow = {"192.168.10.0/24", "172.16.5.9"};
+  s.modbus.rtu_device = "/dev/ttyRS485-\"1\"";
+  s.modbus.rtu_baud = 115200;
+  s.modbus.rtu_parity = Parity::kOdd;
+  s.modbus.rtu_stop_bits = 2;
+  s.modbus.unit_id = 200;
+  s.modbus.word_order = protocol::ModbusWordOrder::kCDAB;
   s.record.path = "/var/lib/gyrogate/run1.csv";
   s.log.level = LogLevel::kTrace;
   return s;
@@ -467,6 +602,19 @@ TEST(SettingsTest, RoundTripThroughToml) {
       EXPECT_EQ(load_ok(to_toml(s)), s) << name << " " << to_string(mode);
     }
   }
+  // Each word order and RTU parity.
+  for (const protocol::ModbusWordOrder order : protocol::kModbusWordOrders) {
+    for (const Parity parity : {Parity::kNone, Parity::kEven, Parity::kOdd}) {
+      Settings s;
+      s.modbus.word_order = order;
+      s.modbus.rtu_parity = parity;
+      EXPECT_EQ(load_ok(to_toml(s)), s) << protocol::to_string(order) << to_string(parity);
+    }
+  }
+  // A trim that is not a multiple of 1e-4 keeps its value in the file (the register rounds it).
+  Settings t;
+  t.model.bias_trim_x_dps = 0.000123456789;
+  EXPECT_EQ(load_ok(to_toml(t)), t);
 }
 
 TEST(SettingsTest, EqualityLooksAtTheLayout) {

@@ -1,0 +1,699 @@
+#include "protocol/modbus_register_map.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <initializer_list>
+#include <type_traits>
+
+#include "protocol/can_layout.hpp"
+
+namespace gyrogate::protocol {
+namespace {
+
+using Type = ModbusRegisterType;
+
+static_assert(std::is_trivially_copyable_v<ModbusInputValues>);
+
+constexpr std::uint32_t kQuietNanBits = 0x7FC00000U;
+
+// The nearest float; beyond the float range +-infinity (a plain cast would be undefined).
+float to_float(double v) {
+  constexpr double kMax = std::numeric_limits<float>::max();
+  if (v > kMax) return std::numeric_limits<float>::infinity();
+  if (v < -kMax) return -std::numeric_limits<float>::infinity();
+  return static_cast<float>(v);
+}
+
+// ---- the input table ------------------------------------------------------------------------
+
+using RealGetter = double (*)(const ModbusInputValues&);
+using IntegerGetter = std::uint64_t (*)(const ModbusInputValues&, ModbusWordOrder);
+
+struct InputEntry {
+  ModbusRegister reg;
+  RealGetter real = nullptr;        // float32, int16
+  IntegerGetter integer = nullptr;  // uint16, uint32
+};
+
+constexpr InputEntry u16(std::string_view name, std::uint16_t address, IntegerGetter get,
+                         std::string_view description) {
+  InputEntry e;
+  e.reg = {name, address, 1, Type::kUint16, 1.0, "", 0, 0, false, description};
+  e.integer = get;
+  return e;
+}
+
+constexpr InputEntry i16(std::string_view name, std::uint16_t address, double scale,
+                         std::string_view unit, RealGetter get, std::string_view description) {
+  InputEntry e;
+  e.reg = {name, address, 1, Type::kInt16, scale, unit, 0, 0, false, description};
+  e.real = get;
+  return e;
+}
+
+constexpr InputEntry f32(std::string_view name, std::uint16_t address, std::string_view unit,
+                         RealGetter get, std::string_view description) {
+  InputEntry e;
+  e.reg = {name, address, 2, Type::kFloat32, 1.0, unit, 0, 0, false, description};
+  e.real = get;
+  return e;
+}
+
+constexpr InputEntry u32(std::string_view name, std::uint16_t address, std::string_view unit,
+                         IntegerGetter get, std::string_view description) {
+  InputEntry e;
+  e.reg = {name, address, 2, Type::kUint32, 1.0, unit, 0, 0, false, description};
+  e.integer = get;
+  return e;
+}
+
+constexpr InputEntry text(std::string_view name, std::uint16_t address, std::uint16_t count,
+                          std::string_view description) {
+  InputEntry e;
+  e.reg = {name, address, count, Type::kString, 1.0, "", 0, 0, false, description};
+  return e;
+}
+
+using V = const ModbusInputValues&;
+using O = ModbusWordOrder;
+
+constexpr std::array kInputTable = {
+    u16(
+        "map_version", 0, [](V, O) -> std::uint64_t { return kModbusMapVersion; },
+        "Version of this register map (1); it changes whenever an address or a meaning does"),
+    u16(
+        "status", 1, [](V v, O) -> std::uint64_t { return v.status; },
+        "Status bits. 0: a model is in use; 1: compensation on; 2: gyro frames were lost "
+        "before the latest sample; 3: a rate was clamped on CAN; 4: a fault is active; 5: the "
+        "gyro's own status reports a problem; 6: the last model reload was refused; "
+        "8: configuration writes are unlocked; others 0"),
+    u16(
+        "fault_code", 2, [](V v, O) -> std::uint64_t { return v.fault_code; },
+        "Active fault, the code of the CAN error frame (CiA 301 classes; 0 = none)"),
+    u16(
+        "model_generation", 3, [](V v, O) -> std::uint64_t { return v.model_generation; },
+        "+1 at each model load or reload, wraps from 65535 to 0; 0 = no model loaded yet"),
+    u16(
+        "word_order", 4, [](V, O o) -> std::uint64_t { return static_cast<std::uint16_t>(o); },
+        "Order of every 32-bit value in both tables: 0 ABCD, 1 BADC, 2 CDAB, 3 DCBA"),
+    i16(
+        "temperature_degC_i16", 5, kModbusTemperatureDegCPerLsb, "degC",
+        [](V v) { return v.temp_degC; }, "Gyro temperature"),
+    i16(
+        "rate_x_dps_i16", 6, kModbusRateDpsPerLsb, "deg/s", [](V v) { return v.rate_x_dps; },
+        "Published (corrected) rate about X, saturated at +-327.67 deg/s"),
+    i16(
+        "rate_y_dps_i16", 7, kModbusRateDpsPerLsb, "deg/s", [](V v) { return v.rate_y_dps; },
+        "Published (corrected) rate about Y, saturated at +-327.67 deg/s"),
+    i16(
+        "raw_rate_x_dps_i16", 8, kModbusRateDpsPerLsb, "deg/s",
+        [](V v) { return v.raw_rate_x_dps; }, "Raw rate about X as the gyro sent it"),
+    i16(
+        "raw_rate_y_dps_i16", 9, kModbusRateDpsPerLsb, "deg/s",
+        [](V v) { return v.raw_rate_y_dps; }, "Raw rate about Y as the gyro sent it"),
+    f32(
+        "rate_x_dps", 10, "deg/s", [](V v) { return v.rate_x_dps; },
+        "Published (corrected) rate about X; the raw rate when compensation is off"),
+    f32(
+        "rate_y_dps", 12, "deg/s", [](V v) { return v.rate_y_dps; },
+        "Published (corrected) rate about Y; the raw rate when compensation is off"),
+    f32(
+        "raw_rate_x_dps", 14, "deg/s", [](V v) { return v.raw_rate_x_dps; },
+        "Raw rate about X as the gyro sent it"),
+    f32(
+        "raw_rate_y_dps", 16, "deg/s", [](V v) { return v.raw_rate_y_dps; },
+        "Raw rate about Y as the gyro sent it"),
+    f32(
+        "temperature_degC", 18, "degC", [](V v) { return v.temp_degC; }, "Gyro temperature"),
+    u32(
+        "published_samples", 20, "", [](V v, O) { return v.published_samples; },
+        "Samples published (rate frames and registers) since start"),
+    u32(
+        "good_frames", 22, "", [](V v, O) { return v.good_frames; },
+        "Gyro frames decoded since start"),
+    u32(
+        "bad_checksums", 24, "", [](V v, O) { return v.bad_checksums; },
+        "Gyro frames rejected for a bad checksum"),
+    u32(
+        "bytes_skipped", 26, "", [](V v, O) { return v.bytes_skipped; },
+        "Bytes skipped while resynchronising on the gyro's frames"),
+    u32(
+        "lost_frames", 28, "", [](V v, O) { return v.lost_frames; },
+        "Gyro frames missing from the gyro's frame counter"),
+    u32(
+        "can_frames_sent", 30, "", [](V v, O) { return v.can_frames_sent; }, "CAN frames sent"),
+    u32(
+        "can_frames_dropped", 32, "", [](V v, O) { return v.can_frames_dropped; },
+        "CAN frames dropped (queue full, interface down, bus-off)"),
+    u32(
+        "modbus_requests", 34, "", [](V v, O) { return v.modbus_requests; },
+        "Modbus requests answered, exceptions included"),
+    u32(
+        "modbus_exceptions", 36, "", [](V v, O) { return v.modbus_exceptions; },
+        "Modbus exception responses sent"),
+    u32(
+        "uptime_s", 38, "s", [](V v, O) { return v.uptime_s; }, "Time since the gateway started"),
+    text("model_identity", 40, 16,
+         "Identity of the loaded model, up to 32 ASCII characters, 2 per register (first in "
+         "the high byte), NUL-padded; empty without a model"),
+};
+
+// ---- the holding table ----------------------------------------------------------------------
+
+using HoldingGetter = std::int64_t (*)(const ModbusHoldingValues&);
+using HoldingSetter = void (*)(ModbusHoldingValues&, std::int64_t);  // value in [min, max]
+
+struct HoldingEntry {
+  ModbusRegister reg;
+  HoldingGetter get = nullptr;  // nullptr: unlock and command
+  HoldingSetter set = nullptr;
+};
+
+constexpr HoldingEntry holding(std::string_view name, std::uint16_t address, Type type,
+                               std::int64_t min, std::int64_t max, std::string_view unit,
+                               HoldingGetter get, HoldingSetter set, std::string_view description) {
+  HoldingEntry e;
+  const std::uint16_t count = type == Type::kUint32 ? 2 : 1;
+  const double scale = type == Type::kInt16 ? kModbusBiasTrimDpsPerLsb : 1.0;
+  e.reg = {name, address, count, type, scale, unit, min, max, type == Type::kUint32, description};
+  e.get = get;
+  e.set = set;
+  return e;
+}
+
+using H = const ModbusHoldingValues&;
+using M = ModbusHoldingValues&;
+using R = std::int64_t;
+
+constexpr std::int64_t kU16Max = 65535;
+
+constexpr std::array kHoldingTable = {
+    holding("unlock", kModbusHoldingUnlock, Type::kUint16, 0, kU16Max, "", nullptr, nullptr,
+            "Write 0xC0DE to unlock the other holding registers for 60 s (again to restart "
+            "the 60 s); any other value locks. Reads 0xC0DE while unlocked, 0 while locked. "
+            "Needs no unlock"),
+    holding("command", kModbusHoldingCommand, Type::kUint16, 0, 3, "", nullptr, nullptr,
+            "1 save the configuration to the settings file, 2 reload the model file, 3 reset "
+            "the counters; 0 nothing. Runs after the values of the same write. Reads 0"),
+    holding(
+        "compensation", 2, Type::kUint16, 0, 1, "", [](H v) -> R { return v.compensation; },
+        [](M v, R r) { v.compensation = r != 0; },
+        "1 publish the model's corrected rates, 0 bypass the model (TOML model.compensation)"),
+    holding(
+        "can_mode", 3, Type::kUint16, 0, 3, "", [](H v) -> R { return v.can_mode; },
+        [](M v, R r) { v.can_mode = static_cast<std::uint8_t>(r); },
+        "When rate frames go out: 0 every_sample, 1 decimated, 2 averaged, 3 sync (can.mode)"),
+    holding(
+        "decimation", 4, Type::kUint16, 1, kU16Max, "", [](H v) -> R { return v.decimation; },
+        [](M v, R r) { v.decimation = static_cast<std::uint16_t>(r); },
+        "N of modes decimated and averaged (can.decimation)"),
+    holding(
+        "aux_period_ms", 5, Type::kUint16, 0, kU16Max, "ms",
+        [](H v) -> R { return v.aux_period_ms; },
+        [](M v, R r) { v.aux_period_ms = static_cast<std::uint16_t>(r); },
+        "Period of the aux frame, 0 = none (can.aux_period_ms)"),
+    holding(
+        "heartbeat_period_ms", 6, Type::kUint16, 0, kU16Max, "ms",
+        [](H v) -> R { return v.heartbeat_period_ms; },
+        [](M v, R r) { v.heartbeat_period_ms = static_cast<std::uint16_t>(r); },
+        "Period of the heartbeat, 0 = none (can.heartbeat_period_ms)"),
+    holding(
+        "extended_ids", 7, Type::kUint16, 0, 1, "", [](H v) -> R { return v.extended_ids; },
+        [](M v, R r) { v.extended_ids = r != 0; },
+        "1: the four output ids are 29-bit (can.extended_ids)"),
+    holding(
+        "word_order", 8, Type::kUint16, 0, 3, "",
+        [](H v) -> R { return static_cast<std::uint16_t>(v.word_order); },
+        [](M v, R r) { v.word_order = kModbusWordOrders[static_cast<std::size_t>(r)]; },
+        "Order of every 32-bit value of both tables: 0 ABCD, 1 BADC, 2 CDAB, 3 DCBA "
+        "(modbus.word_order); applies from the next request"),
+    holding(
+        "unit_id", 9, Type::kUint16, 1, 247, "", [](H v) -> R { return v.unit_id; },
+        [](M v, R r) { v.unit_id = static_cast<std::uint8_t>(r); },
+        "Modbus unit id (RTU address) of the gateway (modbus.unit_id)"),
+    holding(
+        "bias_trim_x_dps", 10, Type::kInt16, -kModbusInt16Max, kModbusInt16Max, "deg/s",
+        [](H v) -> R { return v.bias_trim_x_lsb; },
+        [](M v, R r) { v.bias_trim_x_lsb = static_cast<std::int16_t>(r); },
+        "Bias subtracted from the published rate about X, +-3.2767 deg/s "
+        "(model.bias_trim_x_dps)"),
+    holding(
+        "bias_trim_y_dps", 11, Type::kInt16, -kModbusInt16Max, kModbusInt16Max, "deg/s",
+        [](H v) -> R { return v.bias_trim_y_lsb; },
+        [](M v, R r) { v.bias_trim_y_lsb = static_cast<std::int16_t>(r); },
+        "Bias subtracted from the published rate about Y, +-3.2767 deg/s "
+        "(model.bias_trim_y_dps)"),
+    holding(
+        "rate_id", 12, Type::kUint32, 0, kCanMaxExtendedId, "", [](H v) -> R { return v.rate_id; },
+        [](M v, R r) { v.rate_id = static_cast<std::uint32_t>(r); },
+        "CAN id of the rate frame; at most 0x7FF unless extended_ids (can.rate_id)"),
+    holding(
+        "aux_id", 14, Type::kUint32, 0, kCanMaxExtendedId, "", [](H v) -> R { return v.aux_id; },
+        [](M v, R r) { v.aux_id = static_cast<std::uint32_t>(r); },
+        "CAN id of the aux frame; at most 0x7FF unless extended_ids (can.aux_id)"),
+    holding(
+        "heartbeat_id", 16, Type::kUint32, 0, kCanMaxExtendedId, "",
+        [](H v) -> R { return v.heartbeat_id; },
+        [](M v, R r) { v.heartbeat_id = static_cast<std::uint32_t>(r); },
+        "CAN id of the heartbeat; at most 0x7FF unless extended_ids (can.heartbeat_id)"),
+    holding(
+        "error_id", 18, Type::kUint32, 0, kCanMaxExtendedId, "",
+        [](H v) -> R { return v.error_id; },
+        [](M v, R r) { v.error_id = static_cast<std::uint32_t>(r); },
+        "CAN id of the error frame; at most 0x7FF unless extended_ids (can.error_id)"),
+    holding(
+        "sync_id", 20, Type::kUint32, 0, kCanMaxStandardId, "", [](H v) -> R { return v.sync_id; },
+        [](M v, R r) { v.sync_id = static_cast<std::uint32_t>(r); },
+        "11-bit id of the SYNC frame listened to in mode sync (can.sync_id)"),
+};
+
+// Each table covers [0, count) in address order, without gap or overlap.
+template <typename Entry, std::size_t N>
+constexpr bool covers(const std::array<Entry, N>& table, std::uint16_t count) {
+  std::uint32_t next = 0;
+  for (const Entry& e : table) {
+    if (e.reg.address != next || e.reg.count == 0) return false;
+    next += e.reg.count;
+  }
+  return next == count;
+}
+static_assert(covers(kInputTable, kModbusInputRegisterCount));
+static_assert(covers(kHoldingTable, kModbusHoldingRegisterCount));
+static_assert(kHoldingTable[kModbusHoldingUnlock].reg.name == "unlock");
+static_assert(kHoldingTable[kModbusHoldingCommand].reg.name == "command");
+static_assert(kModbusBiasTrimDpsPerLsb * kModbusBiasTrimLsbPerDps == 1.0);
+
+template <typename Entry, std::size_t N>
+constexpr std::array<ModbusRegister, N> registers_of(const std::array<Entry, N>& table) {
+  std::array<ModbusRegister, N> out{};
+  for (std::size_t i = 0; i < N; ++i) out[i] = table[i].reg;
+  return out;
+}
+
+constexpr std::array kInputRegisters = registers_of(kInputTable);
+constexpr std::array kHoldingRegisters = registers_of(kHoldingTable);
+
+// The holding entry containing `address`, or nullptr.
+const HoldingEntry* holding_entry_at(std::uint32_t address) {
+  for (const HoldingEntry& e : kHoldingTable) {
+    if (address >= e.reg.address && address < e.reg.address + e.reg.count) return &e;
+  }
+  return nullptr;
+}
+
+// ---- formatting -----------------------------------------------------------------------------
+
+// 0x + upper-case hex, at least 3 digits (as the CAN ids are written elsewhere).
+std::string hex(std::int64_t v) {
+  if (v < 0) return std::to_string(v);
+  std::array<char, 24> buf{};
+  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v, 16);
+  std::string digits(buf.data(), r.ptr);
+  std::transform(digits.begin(), digits.end(), digits.begin(),
+                 [](char c) { return (c >= 'a' && c <= 'f') ? static_cast<char>(c - 32) : c; });
+  if (digits.size() < 3) digits.insert(0, 3 - digits.size(), '0');
+  return "0x" + digits;
+}
+
+std::string number(std::int64_t v, bool as_hex) { return as_hex ? hex(v) : std::to_string(v); }
+
+std::string range_text(std::int64_t min, std::int64_t max, bool as_hex) {
+  return "[" + number(min, as_hex) + ", " + number(max, as_hex) + "]";
+}
+
+// Shortest round-trip form without exponent ("0.01", "0.0001").
+std::string real_text(double v) {
+  std::array<char, 64> buf{};
+  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::fixed);
+  return std::string(buf.data(), r.ptr);
+}
+
+std::string holding_label(const ModbusRegister& r) {
+  return "holding register " + std::to_string(r.address) + " (" + std::string(r.name) + ")";
+}
+
+ModbusRejection reject(ModbusExceptionCode code, std::string reason) {
+  return ModbusRejection{code, std::move(reason)};
+}
+
+}  // namespace
+
+// ---- tables ---------------------------------------------------------------------------------
+
+std::span<const ModbusRegister> modbus_input_registers() { return kInputRegisters; }
+std::span<const ModbusRegister> modbus_holding_registers() { return kHoldingRegisters; }
+
+std::span<const ModbusRegister> modbus_registers(ModbusTable table) {
+  return table == ModbusTable::kInputRegisters ? modbus_input_registers()
+                                               : modbus_holding_registers();
+}
+
+const ModbusRegister* find_modbus_register(ModbusTable table, std::string_view name) {
+  for (const ModbusRegister& r : modbus_registers(table)) {
+    if (r.name == name) return &r;
+  }
+  return nullptr;
+}
+
+const ModbusRegister* modbus_register_at(ModbusTable table, std::uint16_t address) {
+  for (const ModbusRegister& r : modbus_registers(table)) {
+    if (address >= r.address && address < r.address + r.count) return &r;
+  }
+  return nullptr;
+}
+
+std::string_view to_string(ModbusRegisterType type) {
+  switch (type) {
+    case Type::kUint16:
+      return "uint16";
+    case Type::kInt16:
+      return "int16";
+    case Type::kUint32:
+      return "uint32";
+    case Type::kFloat32:
+      return "float32";
+    case Type::kString:
+      return "string";
+  }
+  return "?";
+}
+
+std::string_view to_string(ModbusCommand command) {
+  switch (command) {
+    case ModbusCommand::kNone:
+      return "none";
+    case ModbusCommand::kSaveConfiguration:
+      return "save_configuration";
+    case ModbusCommand::kReloadModel:
+      return "reload_model";
+    case ModbusCommand::kResetCounters:
+      return "reset_counters";
+  }
+  return "?";
+}
+
+// ---- input registers ------------------------------------------------------------------------
+
+void set_model_identity(ModbusInputValues& values, std::string_view identity) {
+  values.model_identity.fill('\0');
+  const std::size_t n = std::min(identity.size(), values.model_identity.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto u = static_cast<unsigned char>(identity[i]);
+    values.model_identity[i] = (u >= 0x20 && u <= 0x7E) ? identity[i] : '?';
+  }
+}
+
+std::uint16_t encode_modbus_scaled_int16(double physical, double scale) {
+  if (std::isnan(physical)) return kModbusInt16NotAvailable;
+  const double lsb = physical / scale;
+  constexpr double kMax = kModbusInt16Max;
+  if (!(lsb < kMax)) return static_cast<std::uint16_t>(kModbusInt16Max);
+  if (!(lsb > -kMax)) return static_cast<std::uint16_t>(-kModbusInt16Max);
+  const double rounded = std::round(lsb);  // half away from zero
+  return static_cast<std::uint16_t>(static_cast<std::int16_t>(rounded));
+}
+
+std::string decode_modbus_string(std::span<const std::uint16_t> registers) {
+  std::string out;
+  for (const std::uint16_t r : registers) {
+    for (const auto c : {static_cast<char>(r >> 8), static_cast<char>(r & 0xFF)}) {
+      if (c == '\0') return out;
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::array<std::uint16_t, kModbusInputRegisterCount> encode_input_registers(
+    const ModbusInputValues& values, ModbusWordOrder order) {
+  std::array<std::uint16_t, kModbusInputRegisterCount> out{};
+  for (const InputEntry& e : kInputTable) {
+    std::uint16_t* dest = out.data() + e.reg.address;
+    switch (e.reg.type) {
+      case Type::kUint16:
+        dest[0] = static_cast<std::uint16_t>(e.integer(values, order));
+        break;
+      case Type::kInt16:
+        dest[0] = encode_modbus_scaled_int16(e.real(values), e.reg.scale);
+        break;
+      case Type::kUint32: {
+        const auto low32 = static_cast<std::uint32_t>(e.integer(values, order) & 0xFFFFFFFFU);
+        const std::array<std::uint16_t, 2> w = encode_modbus_uint32(low32, order);
+        dest[0] = w[0];
+        dest[1] = w[1];
+        break;
+      }
+      case Type::kFloat32: {
+        const double v = e.real(values);
+        // One NaN bit pattern (the quiet NaN) whatever the input's sign and payload.
+        const std::array<std::uint16_t, 2> w = std::isnan(v)
+                                                   ? encode_modbus_uint32(kQuietNanBits, order)
+                                                   : encode_modbus_float32(to_float(v), order);
+        dest[0] = w[0];
+        dest[1] = w[1];
+        break;
+      }
+      case Type::kString: {
+        const auto& s = values.model_identity;
+        for (std::size_t i = 0; i < e.reg.count; ++i) {
+          const std::size_t c = 2 * i;
+          const auto hi = c < s.size() ? static_cast<unsigned char>(s[c]) : 0U;
+          const auto lo = c + 1 < s.size() ? static_cast<unsigned char>(s[c + 1]) : 0U;
+          dest[i] = static_cast<std::uint16_t>((hi << 8) | lo);
+        }
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+// ---- holding registers ----------------------------------------------------------------------
+
+std::optional<std::string> validate_holding_values(const ModbusHoldingValues& v) {
+  auto bad = [](std::string_view name, std::int64_t value, std::int64_t min, std::int64_t max,
+                bool as_hex) {
+    return std::string(name) + ": " + number(value, as_hex) + " is out of range " +
+           range_text(min, max, as_hex);
+  };
+  if (v.can_mode > 3) return bad("can_mode", v.can_mode, 0, 3, false);
+  if (v.decimation < 1) return bad("decimation", v.decimation, 1, kU16Max, false);
+  if (v.unit_id < 1 || v.unit_id > 247) return bad("unit_id", v.unit_id, 1, 247, false);
+  if (v.bias_trim_x_lsb < -kModbusInt16Max) {
+    return bad("bias_trim_x_dps", v.bias_trim_x_lsb, -kModbusInt16Max, kModbusInt16Max, false);
+  }
+  if (v.bias_trim_y_lsb < -kModbusInt16Max) {
+    return bad("bias_trim_y_dps", v.bias_trim_y_lsb, -kModbusInt16Max, kModbusInt16Max, false);
+  }
+  const std::int64_t id_max = v.extended_ids ? kCanMaxExtendedId : kCanMaxStandardId;
+  const std::array<std::pair<std::string_view, std::uint32_t>, 4> ids = {{
+      {"rate_id", v.rate_id},
+      {"aux_id", v.aux_id},
+      {"heartbeat_id", v.heartbeat_id},
+      {"error_id", v.error_id},
+  }};
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (ids[i].second > id_max) {
+      return bad(ids[i].first, ids[i].second, 0, id_max, true) +
+             (v.extended_ids ? "" : " (extended_ids is 0)");
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (ids[j].second == ids[i].second) {
+        return std::string(ids[i].first) + ": " + hex(ids[i].second) + " is already used by " +
+               std::string(ids[j].first);
+      }
+    }
+  }
+  if (v.sync_id > kCanMaxStandardId) {
+    return bad("sync_id", v.sync_id, 0, kCanMaxStandardId, true);
+  }
+  if (!v.extended_ids) {
+    for (const auto& [name, id] : ids) {
+      if (id == v.sync_id) return std::string(name) + ": " + hex(id) + " is the SYNC id (sync_id)";
+    }
+  }
+  return std::nullopt;
+}
+
+std::array<std::uint16_t, kModbusHoldingRegisterCount> encode_holding_registers(
+    const ModbusHoldingValues& values, const ModbusUnlock& unlock,
+    ModbusUnlock::Clock::time_point now) {
+  std::array<std::uint16_t, kModbusHoldingRegisterCount> out{};
+  for (const HoldingEntry& e : kHoldingTable) {
+    std::uint16_t* dest = out.data() + e.reg.address;
+    if (e.reg.address == kModbusHoldingUnlock) {
+      dest[0] = unlock.register_value(now);
+    } else if (e.reg.address == kModbusHoldingCommand) {
+      dest[0] = 0;
+    } else if (e.reg.type == Type::kUint32) {
+      const std::array<std::uint16_t, 2> w =
+          encode_modbus_uint32(static_cast<std::uint32_t>(e.get(values)), values.word_order);
+      dest[0] = w[0];
+      dest[1] = w[1];
+    } else {
+      dest[0] = static_cast<std::uint16_t>(e.get(values));  // int16: two's complement
+    }
+  }
+  return out;
+}
+
+ModbusWriteResult validate_holding_write(const ModbusHoldingValues& current, std::uint16_t address,
+                                         std::span<const std::uint16_t> values,
+                                         const ModbusUnlock& unlock,
+                                         ModbusUnlock::Clock::time_point now) {
+  using Code = ModbusExceptionCode;
+  // 1. Quantity.
+  if (values.empty() || values.size() > kModbusMaxWriteRegisters) {
+    return reject(Code::kIllegalDataValue, "a write of " + std::to_string(values.size()) +
+                                               " registers (1 to " +
+                                               std::to_string(kModbusMaxWriteRegisters) + ")");
+  }
+  // 2. Addresses: inside the table, no 32-bit register by halves.
+  const std::uint32_t begin = address;
+  const std::uint32_t end = begin + static_cast<std::uint32_t>(values.size());
+  if (end > kModbusHoldingRegisterCount) {
+    const std::uint32_t first_bad = std::max<std::uint32_t>(begin, kModbusHoldingRegisterCount);
+    return reject(Code::kIllegalDataAddress, "holding register " + std::to_string(first_bad) +
+                                                 " does not exist (holding registers are 0 to " +
+                                                 std::to_string(kModbusHoldingRegisterCount - 1) +
+                                                 ")");
+  }
+  for (const std::uint32_t edge : {begin, end}) {
+    const HoldingEntry* e = holding_entry_at(edge);
+    if (e != nullptr && e->reg.address != edge) {
+      return reject(Code::kIllegalDataAddress,
+                    "the write " + std::to_string(begin) + ".." + std::to_string(end - 1) +
+                        " splits " + holding_label(e->reg) + ", registers " +
+                        std::to_string(e->reg.address) + ".." +
+                        std::to_string(e->reg.address + e->reg.count - 1) +
+                        "; write both halves in one request");
+    }
+  }
+  // 3. The unlock register first, then the lock.
+  ModbusUnlock unlock_after = unlock;
+  if (begin == kModbusHoldingUnlock) unlock_after.write(values[0], now);
+  const bool touches_configuration = end > kModbusHoldingUnlock + 1U;
+  if (touches_configuration && !unlock_after.is_unlocked(now)) {
+    return reject(Code::kIllegalFunction, "configuration writes are locked: write " +
+                                              hex(kModbusUnlockKey) + " to holding register " +
+                                              std::to_string(kModbusHoldingUnlock) +
+                                              " (unlock) first");
+  }
+  // 4. Values: each register's range, then the cross-field rules on the result.
+  ModbusWriteAccepted accepted{current, ModbusCommand::kNone, unlock_after};
+  for (const HoldingEntry& e : kHoldingTable) {
+    if (e.reg.address < begin || e.reg.address >= end) continue;
+    if (e.reg.address == kModbusHoldingUnlock) continue;
+    const std::size_t i = e.reg.address - begin;
+    std::int64_t raw = 0;
+    switch (e.reg.type) {
+      case Type::kUint32:
+        raw = decode_modbus_uint32(values[i], values[i + 1], current.word_order);
+        break;
+      case Type::kInt16:
+        raw = static_cast<std::int16_t>(values[i]);
+        break;
+      default:
+        raw = values[i];
+        break;
+    }
+    if (raw < e.reg.min || raw > e.reg.max) {
+      return reject(Code::kIllegalDataValue, holding_label(e.reg) + ": " + number(raw, e.reg.hex) +
+                                                 " is out of range " +
+                                                 range_text(e.reg.min, e.reg.max, e.reg.hex));
+    }
+    if (e.reg.address == kModbusHoldingCommand) {
+      accepted.command = static_cast<ModbusCommand>(raw);
+    } else {
+      e.set(accepted.values, raw);
+    }
+  }
+  if (std::optional<std::string> why = validate_holding_values(accepted.values)) {
+    return reject(Code::kIllegalDataValue, "holding registers: " + *why);
+  }
+  return accepted;
+}
+
+std::optional<ModbusRejection> validate_read(ModbusTable table, std::uint16_t address,
+                                             std::uint16_t count) {
+  const bool input = table == ModbusTable::kInputRegisters;
+  const std::uint32_t size = input ? kModbusInputRegisterCount : kModbusHoldingRegisterCount;
+  const std::string kind = input ? "input" : "holding";
+  if (count == 0 || count > kModbusMaxReadRegisters) {
+    return reject(ModbusExceptionCode::kIllegalDataValue,
+                  "a read of " + std::to_string(count) + " registers (1 to " +
+                      std::to_string(kModbusMaxReadRegisters) + ")");
+  }
+  if (std::uint32_t{address} + count > size) {
+    const std::uint32_t first_bad = std::max<std::uint32_t>(address, size);
+    return reject(ModbusExceptionCode::kIllegalDataAddress,
+                  kind + " register " + std::to_string(first_bad) + " does not exist (" + kind +
+                      " registers are 0 to " + std::to_string(size - 1) + ")");
+  }
+  return std::nullopt;
+}
+
+// ---- documentation --------------------------------------------------------------------------
+
+std::string generate_register_map_markdown() {
+  std::string out;
+  out += "Register map version " + std::to_string(kModbusMapVersion) +
+         ". Addresses are the 0-based addresses of the Modbus PDU; tools that count from 1 show "
+         "input register N as 30001 + N and holding register N as 40001 + N. A float32 or uint32 "
+         "takes two registers in the configured word order (holding register `word_order`, TOML "
+         "`modbus.word_order`, default ABCD: high word first, high byte first), the same for every "
+         "32-bit value of both tables. Counters are the low 32 bits of 64-bit counts. A scaled "
+         "int16 is physical value / scale, rounded, saturated at +-32767; 0x8000 means not "
+         "available (as a NaN float32: no sample yet, or no temperature in the gyro's frame).\n";
+
+  out += "\n### Input registers (function 04)\n\n";
+  out += "| Address | Count | Name | Type | Scale | Unit | Description |\n";
+  out += "|---:|---:|---|---|---:|---|---|\n";
+  for (const ModbusRegister& r : kInputRegisters) {
+    out += "| " + std::to_string(r.address) + " | " + std::to_string(r.count) + " | `" +
+           std::string(r.name) + "` | " + std::string(to_string(r.type)) + " | " +
+           (r.type == Type::kInt16 ? real_text(r.scale) : std::string()) + " | " +
+           std::string(r.unit) + " | " + std::string(r.description) + " |\n";
+  }
+
+  out += "\n### Holding registers (functions 03, 06, 16)\n\n";
+  out += "| Address | Count | Name | Type | Range | Scale | Unit | Description |\n";
+  out += "|---:|---:|---|---|---|---:|---|---|\n";
+  for (const ModbusRegister& r : kHoldingRegisters) {
+    out += "| " + std::to_string(r.address) + " | " + std::to_string(r.count) + " | `" +
+           std::string(r.name) + "` | " + std::string(to_string(r.type)) + " | " +
+           range_text(r.min, r.max, r.hex) + " | " +
+           (r.type == Type::kInt16 ? real_text(r.scale) : std::string()) + " | " +
+           std::string(r.unit) + " | " + std::string(r.description) + " |\n";
+  }
+
+  out += "\n### Writing holding registers\n\n";
+  out += "- Unlock first: write " + hex(kModbusUnlockKey) + " to `unlock` (register " +
+         std::to_string(kModbusHoldingUnlock) + "); the other holding registers then accept " +
+         "writes for " + std::to_string(kModbusUnlockWindow.count()) +
+         " s. Writing the key again restarts the window; any other value locks at once. One "
+         "request may write the key and the configuration together (the unlock register is "
+         "applied first). The unlock guards against accidental writes; it is not access "
+         "control (that is the TCP allow-list and the bind address).\n";
+  out +=
+      "- A write is all or nothing: when any register of it is refused nothing changes. An "
+      "accepted change takes effect between two samples.\n";
+  out +=
+      "- 32-bit values are written in the word order in force when the request arrives; both "
+      "registers of a 32-bit value must be written by the same request.\n";
+  out +=
+      "- `command`: 1 save the configuration, 2 reload the model file, 3 reset the counters. "
+      "It runs after the values written by the same request. 0 does nothing; it reads 0.\n";
+  out +=
+      "- Exceptions: 0x01 ILLEGAL FUNCTION when configuration writes are locked; 0x02 ILLEGAL "
+      "DATA ADDRESS for an address outside the table or one half of a 32-bit value; 0x03 "
+      "ILLEGAL DATA VALUE for a count out of range (reads 1 to " +
+      std::to_string(kModbusMaxReadRegisters) + ", writes 1 to " +
+      std::to_string(kModbusMaxWriteRegisters) +
+      "), a value out of its range, or a broken rule between values (CAN ids pairwise "
+      "distinct; 11-bit ids at most 0x7FF and not `sync_id`).\n";
+  return out;
+}
+
+}  // namespace gyrogate::protocol

@@ -1,0 +1,387 @@
+// End to end on SocketCAN: simulated gyro frames -> pseudo-terminal -> the real gyrogate binary
+// -> vcan0 -> a reader socket of this test. Runs inside the User-Mode Linux guest that
+// tests/integration/uml/run-in-uml.sh boots (ctest entry integration_gateway_vcan).
+//
+// Every rate frame is compared bit for bit with what it must carry: the model's output for its
+// sample (computed here with the same model file and model::Compensator), quantised by the
+// frame's encoder, with a continuous counter. Timing enters only where the issue demands a
+// behaviour in time (output back within 1 s of a re-plug); the gyro is paced at 2 kHz.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <linux/can.h>
+#include <poll.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <mutex>
+#include <numbers>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "gateway/can_frame_bytes.hpp"
+#include "gateway/can_socket.hpp"
+#include "model/compensator.hpp"
+#include "protocol/can_layout.hpp"
+#include "protocol/frame_decoder.hpp"
+#include "protocol/frame_presets.hpp"
+#include "tests/gateway/daemon_process.hpp"
+
+namespace gyrogate::testing {
+namespace {
+
+using namespace std::chrono_literals;
+using protocol::CanFrameBytes;
+using protocol::GyroSample;
+
+constexpr double kRateHz = 2000.0;
+const protocol::CanLayout kCan = protocol::default_can_layout();
+constexpr std::uint8_t kOn = protocol::kCanStatusModelLoaded | protocol::kCanStatusCompensationOn;
+
+// Collects the frames of the given ids from vcan0 in a thread of its own, with the time each
+// arrived (steady clock of this process).
+class CanReader {
+ public:
+  explicit CanReader(std::vector<canid_t> ids, const std::string& ifname = "vcan0") {
+    gateway::CanSocketOptions o;
+    std::vector<gateway::CanFilter> filters;
+    for (canid_t id : ids) filters.push_back({id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
+    o.filters = filters;
+    o.report_drops = true;
+    auto s = gateway::CanSocket::open(ifname, o);
+    if (!s.ok()) throw std::runtime_error(s.error().message() + " (run inside run-in-uml.sh)");
+    socket_.emplace(std::move(s).value());
+    thread_ = std::thread([this] { loop(); });
+  }
+  ~CanReader() {
+    stop_ = true;
+    thread_.join();
+  }
+  struct Received {
+    CanFrameBytes frame;
+    std::chrono::steady_clock::time_point at;
+  };
+  std::vector<Received> frames() {
+    std::lock_guard lock(mutex_);
+    return frames_;
+  }
+  std::size_t count(std::uint32_t id) {
+    std::lock_guard lock(mutex_);
+    std::size_t n = 0;
+    for (const auto& r : frames_) n += r.frame.id == id;
+    return n;
+  }
+  // Waits until `n` frames of `id` arrived or `limit` passed.
+  bool wait_for(std::uint32_t id, std::size_t n, std::chrono::milliseconds limit = 30s) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    while (count(id) < n) {
+      if (std::chrono::steady_clock::now() > end) return false;
+      std::this_thread::sleep_for(2ms);
+    }
+    return true;
+  }
+  std::uint32_t reader_drops() const { return drops_; }
+
+ private:
+  void loop() {
+    while (!stop_) {
+      pollfd p{socket_->fd(), POLLIN, 0};
+      if (::poll(&p, 1, 20) <= 0) continue;
+      for (;;) {
+        can_frame f{};
+        const auto r = socket_->receive(f);
+        if (!r.ok()) break;
+        if (r.dropped_frames_total) drops_ = *r.dropped_frames_total;
+        std::lock_guard lock(mutex_);
+        frames_.push_back({gateway::from_can_frame(f), std::chrono::steady_clock::now()});
+      }
+    }
+  }
+  std::optional<gateway::CanSocket> socket_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint32_t> drops_{0};
+  std::mutex mutex_;
+  std::vector<Received> frames_;
+};
+
+std::vector<CanFrameBytes> of_id(const std::vector<CanReader::Received>& all, std::uint32_t id) {
+  std::vector<CanFrameBytes> out;
+  for (const auto& r : all) {
+    if (r.frame.id == id) out.push_back(r.frame);
+  }
+  return out;
+}
+
+GyroSample gyro_sample(std::uint32_t i) {
+  GyroSample s;
+  const double t = i / kRateHz;
+  s.rate_x_dps = 30.0 * std::sin(2.0 * std::numbers::pi * 0.5 * t);
+  s.rate_y_dps = -20.0 + 8.0 * t;
+  s.rate_z_dps = 0.5;
+  s.counter = i;
+  return s;
+}
+
+// The rate frames gyrogate must send for the bytes `stream` (decoded here as it decodes them).
+std::vector<CanFrameBytes> expected_rate_frames(const std::vector<std::uint8_t>& stream,
+                                                std::uint8_t first_counter = 0) {
+  auto file = std::make_shared<model::ModelFile>(test_model_file());
+  model::Compensator cx(std::shared_ptr<const model::ElmModel>(file, &*file->axes[0].elm));
+  model::Compensator cy(std::shared_ptr<const model::ElmModel>(file, &*file->axes[1].elm));
+  protocol::FrameDecoder decoder(protocol::stim300_rate_layout());
+  std::vector<CanFrameBytes> out;
+  std::uint64_t errors_before = 0;
+  std::uint8_t counter = first_counter;
+  GyroSample s;
+  std::span<const std::uint8_t> rest(stream);
+  while (!rest.empty()) {
+    const auto r = decoder.feed(rest, std::span<GyroSample>(&s, 1));
+    rest = rest.subspan(r.bytes_consumed);
+    if (r.samples == 0) continue;
+    const auto& c = decoder.counters();
+    const std::uint64_t errors = c.lost_frames + c.damaged_frames();
+    std::uint8_t status = kOn;
+    if (errors != errors_before) status |= protocol::kCanStatusAfterGap;
+    errors_before = errors;
+    out.push_back(protocol::encode_rate_frame(kCan, cx.correct(s.rate_x_dps),
+                                              cy.correct(s.rate_y_dps), counter++, status));
+  }
+  return out;
+}
+
+class GatewayOnVcan : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    model_ = write_test_model(dir_.path());
+    link_ = dir_ / "gyro";
+    auto p = gateway::PtyPair::open({link_.string()});
+    ASSERT_TRUE(p.ok()) << p.error().message();
+    pty_.emplace(std::move(p).value());
+  }
+  std::unique_ptr<Daemon> start(std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {
+        "--device",        link_.string(), "--model",      model_.string(),
+        "--can-interface", "vcan0",        "--stats-json", (dir_ / "stats.json").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    auto d = std::make_unique<Daemon>(args, dir_ / "log.txt");
+    EXPECT_TRUE(d->wait_for_log("serial device")) << d->log();
+    EXPECT_TRUE(d->wait_for_log("CAN interface vcan0 open")) << d->log();
+    return d;
+  }
+  // Writes the frames of `stream` (frame_bytes each) at 2 kHz.
+  void stream_paced(const std::vector<std::uint8_t>& stream, std::size_t frame_bytes) {
+    PacedWriter w(kRateHz);
+    for (std::size_t i = 0; i < stream.size(); i += frame_bytes) {
+      const std::size_t n = std::min(frame_bytes, stream.size() - i);
+      ASSERT_TRUE(w.write(*pty_, std::span(stream).subspan(i, n)));
+    }
+  }
+
+  ScratchDir dir_;
+  std::filesystem::path model_, link_;
+  std::optional<gateway::PtyPair> pty_;
+};
+
+std::vector<std::uint8_t> encode(std::uint32_t first, std::uint32_t n) {
+  const protocol::FrameEncoder encoder(protocol::stim300_rate_layout());
+  std::vector<std::uint8_t> bytes;
+  for (std::uint32_t i = first; i < first + n; ++i) (void)encoder.append(gyro_sample(i), bytes);
+  return bytes;
+}
+
+TEST_F(GatewayOnVcan, TenThousandFramesAt2kHzGiveTenThousandExactRateFrames) {
+  CanReader reader({kCan.rate.id});
+  auto d = start();
+  const auto stream = encode(0, 10'000);
+  stream_paced(stream, 18);
+  ASSERT_TRUE(reader.wait_for(kCan.rate.id, 10'000)) << reader.count(kCan.rate.id);
+  EXPECT_EQ(d->stop(), 0) << d->log();
+  const auto got = of_id(reader.frames(), kCan.rate.id);
+  const auto want = expected_rate_frames(stream);
+  ASSERT_EQ(want.size(), 10'000U);
+  ASSERT_EQ(got.size(), want.size());
+  EXPECT_EQ(reader.reader_drops(), 0U);
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(got[i], want[i]) << "rate frame " << i;
+  }
+  const auto stats = read_json(dir_ / "stats.json");
+  EXPECT_EQ(stats["decoder"]["good_frames"], 10'000);
+  EXPECT_EQ(stats["can_frames_dropped"], 0);
+}
+
+TEST_F(GatewayOnVcan, ByteCorruptionLosesOnlyTheFramesItTouched) {
+  CanReader reader({kCan.rate.id});
+  auto d = start();
+  const std::uint32_t n = 6000;
+  auto stream = encode(0, n);
+  std::mt19937 rng(4242);
+  std::set<std::size_t> touched;
+  for (std::size_t i = 0; i < stream.size(); ++i) {
+    if (rng() % 1000 == 0) {
+      stream[i] ^= static_cast<std::uint8_t>(1 + rng() % 255);
+      touched.insert(i / 18);
+    }
+  }
+  ASSERT_GT(touched.size(), 50U);
+  stream_paced(stream, 18);
+  const auto want = expected_rate_frames(stream);
+  ASSERT_EQ(want.size(), n - touched.size());  // the decoder here loses exactly those
+  ASSERT_TRUE(reader.wait_for(kCan.rate.id, want.size())) << reader.count(kCan.rate.id);
+  EXPECT_EQ(d->stop(), 0) << d->log();
+  const auto got = of_id(reader.frames(), kCan.rate.id);
+  ASSERT_EQ(got.size(), want.size());
+  // The frames are exact except for the fault bit, which the gateway sets while frame errors
+  // are recent (kGyroFrameErrors, held for a second): the model here does not track time.
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    CanFrameBytes g = got[i];
+    const bool fault = (g.data[7] & protocol::kCanStatusFault) != 0;
+    g.data[7] &= static_cast<std::uint8_t>(~protocol::kCanStatusFault);
+    ASSERT_EQ(g, want[i]) << "rate frame " << i;
+    if ((want[i].data[7] & protocol::kCanStatusAfterGap) != 0) EXPECT_TRUE(fault) << i;
+  }
+  // The gateway's counters agree with what was injected.
+  const auto stats = read_json(dir_ / "stats.json");
+  EXPECT_EQ(stats["decoder"]["good_frames"], n - touched.size());
+  // Lost frames are gaps in the gyro counter between good frames: a touched frame before the
+  // first or after the last good one is not "between".
+  std::size_t first_good = 0, last_good = n - 1;
+  while (touched.count(first_good)) ++first_good;
+  while (touched.count(last_good)) --last_good;
+  std::size_t between = 0;
+  for (std::size_t f : touched) between += f > first_good && f < last_good;
+  EXPECT_EQ(stats["decoder"]["lost_frames"], between);
+  EXPECT_EQ(stats["decoder"]["bytes_fed"], stream.size());
+}
+
+TEST_F(GatewayOnVcan, UnpluggedDeviceResumesOutputWithinOneSecond) {
+  CanReader reader({kCan.rate.id});
+  auto d = start();
+  stream_paced(encode(0, 1000), 18);
+  ASSERT_TRUE(reader.wait_for(kCan.rate.id, 1000));
+  pty_.reset();  // unplug
+  ASSERT_TRUE(d->wait_for_log(" lost (")) << d->log();
+  std::this_thread::sleep_for(300ms);
+  auto p = gateway::PtyPair::open({link_.string()});
+  ASSERT_TRUE(p.ok());
+  pty_.emplace(std::move(p).value());
+  const auto plugged = std::chrono::steady_clock::now();
+  stream_paced(encode(1600, 2000), 18);  // 1 s of frames
+  ASSERT_TRUE(reader.wait_for(kCan.rate.id, 1001, 10s));
+  const auto frames = reader.frames();
+  const auto first_after =
+      std::find_if(frames.begin(), frames.end(), [&](const auto& r) { return r.at > plugged; });
+  ASSERT_NE(first_after, frames.end());
+  const auto delay = first_after->at - plugged;
+  EXPECT_LT(delay, 1s) << std::chrono::duration<double>(delay).count() << " s";
+  ASSERT_TRUE(reader.wait_for(kCan.rate.id, 3000));
+  EXPECT_EQ(d->stop(), 0) << d->log();
+  const auto got = of_id(reader.frames(), kCan.rate.id);
+  // The CAN counter runs on across the unplug; the first frame after it says "after gap".
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    const auto v = protocol::decode_rate_frame(kCan, got[i]);
+    ASSERT_TRUE(v);
+    ASSERT_EQ(v->counter, static_cast<std::uint8_t>(i)) << i;
+    EXPECT_EQ((v->status & protocol::kCanStatusAfterGap) != 0, i == 1000) << i;
+  }
+  const auto stats = read_json(dir_ / "stats.json");
+  // Frames 1000..1599 never came; the STIM300 counter is 8 bits wide, so the gap the gateway
+  // can see is (1600 - 999) mod 256 - 1 frames.
+  EXPECT_EQ(stats["decoder"]["lost_frames"], (1600 - 999) % 256 - 1);
+  EXPECT_EQ(stats["serial_opens"], 2);
+}
+
+TEST_F(GatewayOnVcan, SyncModeAnswersEachSyncWithExactlyOneFrameSet) {
+  CanReader reader({kCan.rate.id, kCan.aux.id, protocol::kCanSyncId});
+  auto d = start({"--can-mode", "sync"});
+  auto sender = gateway::CanSocket::open("vcan0");
+  ASSERT_TRUE(sender.ok());
+  std::atomic<bool> done{false};
+  std::thread gyro([&] {
+    stream_paced(encode(0, 4000), 18);
+    done = true;
+  });
+  // SYNC at 100 Hz while the gyro runs at 2 kHz.
+  std::this_thread::sleep_for(100ms);
+  const int syncs = 150;
+  for (int i = 0; i < syncs; ++i) {
+    can_frame sync{};
+    sync.can_id = protocol::kCanSyncId;
+    sync.len = 0;
+    ASSERT_TRUE(sender.value().send(sync).ok());
+    ASSERT_TRUE(reader.wait_for(kCan.rate.id, i + 1, 5s)) << "no rate frame for SYNC " << i;
+    ASSERT_TRUE(reader.wait_for(kCan.aux.id, i + 1, 5s)) << "no aux frame for SYNC " << i;
+    std::this_thread::sleep_for(10ms);  // a later extra answer would show up in the count
+  }
+  gyro.join();
+  ASSERT_TRUE(reader.wait_for(kCan.aux.id, syncs, 5s));
+  EXPECT_EQ(d->stop(), 0) << d->log();
+  // On the bus: SYNC, rate, aux, SYNC, rate, aux, ... and nothing else.
+  const auto all = reader.frames();
+  ASSERT_EQ(all.size(), 3U * syncs);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const std::uint32_t want = i % 3 == 0   ? protocol::kCanSyncId
+                               : i % 3 == 1 ? kCan.rate.id
+                                            : kCan.aux.id;
+    ASSERT_EQ(all[i].frame.id, want) << "frame " << i;
+    if (want == kCan.rate.id) {
+      EXPECT_EQ(protocol::decode_rate_frame(kCan, all[i].frame)->counter,
+                static_cast<std::uint8_t>(i / 3));
+    }
+  }
+  EXPECT_EQ(read_json(dir_ / "stats.json")["sync_frames"], syncs);
+}
+
+TEST_F(GatewayOnVcan, AFullQueueOrADownInterfaceDropsAndCountsWithoutStallingTheSerialPath) {
+  // vcan1 with a tbf qdisc that lets about 40 frames/s through: the gateway's 2 kHz output
+  // overflows it (ENOBUFS). Then the interface goes down and up again.
+  ASSERT_EQ(std::system("tc qdisc add dev vcan1 root tbf rate 8kbit burst 200 limit 200"), 0);
+  CanReader reader({kCan.rate.id}, "vcan1");
+  std::vector<std::string> args = {
+      "--device",        link_.string(), "--model",      model_.string(),
+      "--can-interface", "vcan1",        "--stats-json", (dir_ / "stats.json").string()};
+  Daemon d(args, dir_ / "log.txt");
+  ASSERT_TRUE(d.wait_for_log("CAN interface vcan1 open")) << d.log();
+  ASSERT_TRUE(d.wait_for_log("serial device")) << d.log();
+  const auto first = encode(0, 2000);
+  stream_paced(first, 18);
+  ASSERT_EQ(std::system("ip link set vcan1 down"), 0);
+  const auto second = encode(2000, 1000);
+  stream_paced(second, 18);
+  ASSERT_EQ(std::system("ip link set vcan1 up"), 0);
+  ASSERT_EQ(std::system("tc qdisc del dev vcan1 root"), 0);
+  const auto third = encode(3000, 1000);
+  stream_paced(third, 18);
+  ASSERT_TRUE(wait_until_read(*pty_));
+  EXPECT_EQ(d.stop(), 0) << d.log();
+  const auto stats = read_json(dir_ / "stats.json");
+  // Every gyro frame was decoded and compensated: the serial path never waited for CAN.
+  EXPECT_EQ(stats["decoder"]["good_frames"], 4000);
+  EXPECT_EQ(stats["decoder"]["lost_frames"], 0);
+  EXPECT_EQ(stats["rate_frames"], 4000);
+  const auto dropped = stats["can_frames_dropped"].get<std::uint64_t>();
+  const auto sent = stats["can_frames_sent"].get<std::uint64_t>();
+  EXPECT_GT(dropped, 1000U);  // the queue overflowed and the interface was down
+  EXPECT_GT(sent, 1000U);
+  // Output resumed when the bus was back: the last rate frame (gyro frame 3999) arrived.
+  const auto end = std::chrono::steady_clock::now() + 5s;
+  std::vector<CanFrameBytes> got;
+  do {
+    std::this_thread::sleep_for(10ms);
+    got = of_id(reader.frames(), kCan.rate.id);
+  } while ((got.empty() || protocol::decode_rate_frame(kCan, got.back())->counter !=
+                               static_cast<std::uint8_t>(3999)) &&
+           std::chrono::steady_clock::now() < end);
+  ASSERT_GE(got.size(), 1000U);
+  const auto last = protocol::decode_rate_frame(kCan, got.back());
+  ASSERT_TRUE(last);
+  EXPECT_EQ(last->counter, static_cast<std::uint8_t>(3999));
+  EXPECT_THAT(d.log(), ::testing::HasSubstr("CAN interface vcan1 is down"));
+  EXPECT_THAT(d.log(), ::testing::HasSubstr("CAN output on vcan1 resumed"));
+}
+
+}  // namespace
+}  // namespace gyrogate::testing
