@@ -7,11 +7,44 @@ namespace gyrogate::gateway {
 
 using config::CanTxMode;
 
-Expected<DataPath> DataPath::create(const DataPathOptions& options) {
-  if (auto error = options.frame.validate()) return Error{"frame layout", *error};
+namespace {
+
+Status check_output_options(const DataPathOptions& options) {
   if (auto error = options.can.validate()) return Error{"CAN layout", *error};
   if (options.decimation == 0) return Error{"can.decimation", "must be at least 1 (got 0)"};
+  return Done{};
+}
+
+}  // namespace
+
+Expected<DataPath> DataPath::create(const DataPathOptions& options) {
+  if (auto error = options.frame.validate()) return Error{"frame layout", *error};
+  if (Status s = check_output_options(options); !s) return s.error();
   return DataPath(options);
+}
+
+Status DataPath::reconfigure(const DataPathOptions& options) {
+  if (!config::same_frame_layout(options.frame, options_.frame)) {
+    return Error{"frame layout", "cannot change while running (restart the gateway)"};
+  }
+  if (Status s = check_output_options(options); !s) return s;
+  options_.can = options.can;
+  options_.mode = options.mode;
+  options_.decimation = options.decimation;
+  options_.compensation = options.compensation;
+  options_.bias_trim_x_dps = options.bias_trim_x_dps;
+  options_.bias_trim_y_dps = options.bias_trim_y_dps;
+  sum_x_ = sum_y_ = sum_raw_x_ = sum_raw_y_ = sum_temp_ = 0.0;
+  in_block_ = 0;
+  decimation_phase_ = 0;
+  return Done{};
+}
+
+void DataPath::reset_counters() {
+  decoder_.reset_counters();
+  errors_at_last_publish_ = 0;
+  rate_frames_ = 0;
+  good_samples_ = 0;
 }
 
 DataPath::DataPath(const DataPathOptions& options) : options_(options), decoder_(options_.frame) {
@@ -64,6 +97,8 @@ void DataPath::on_sample(const protocol::GyroSample& sample, DataPathOutput& out
     s.corrected_x_dps = sample.rate_x_dps;
     s.corrected_y_dps = sample.rate_y_dps;
   }
+  s.corrected_x_dps -= options_.bias_trim_x_dps;
+  s.corrected_y_dps -= options_.bias_trim_y_dps;
   s.gyro_status_ok = !sample.has_status || status_rule_.status_ok(sample.status);
   gyro_status_ok_ = s.gyro_status_ok;
   has_latest_ = true;
@@ -75,7 +110,8 @@ void DataPath::on_sample(const protocol::GyroSample& sample, DataPathOutput& out
       publish(s.corrected_x_dps, s.corrected_y_dps, out);
       break;
     case CanTxMode::kDecimated:
-      if (good_samples_ % options_.decimation == 0) {
+      if (++decimation_phase_ == options_.decimation) {
+        decimation_phase_ = 0;
         publish(s.corrected_x_dps, s.corrected_y_dps, out);
       }
       break;

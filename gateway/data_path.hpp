@@ -10,18 +10,20 @@
 // Rules (the integration tests check them end to end):
 // - Every good frame is compensated; nothing is published from a damaged frame (the decoder
 //   drops it). Both axes' compensators see exactly the good samples, in order.
+// - Published rates are the compensator's output (or the raw rate when compensation is off)
+//   minus the axis' bias trim.
 // - Rate frame counter: +1 per published rate frame, modulo 256, continuous across reconnects.
 // - Status bits (protocol/can_layout.hpp kCanStatus*): model loaded, compensation on (the rates
 //   are the model's output), after gap (frames were lost or damaged since the previous
 //   published frame), saturated (set by the encoder), fault (set_fault_active), gyro status (the
 //   sample's status fails the layout's status rule), model rejected (set_model_rejected).
 // - Transmission modes: every_sample publishes each sample; decimated publishes samples
-//   N, 2N, ... (the N-th, 2N-th good sample since start); averaged publishes the mean of each N
-//   consecutive good samples (the aux frame then carries the means of the raw rates too); sync
-//   publishes nothing by itself: on_sync() sends the rate frame of the latest sample, followed by
-//   its aux frame when the aux frame is enabled, which is then not sent periodically (both are
-//   synchronous PDOs, as CANopen drives expect them). Before the first sample a SYNC gets no
-//   answer.
+//   N, 2N, ... (the N-th, 2N-th good sample since start or the last reconfigure()); averaged
+//   publishes the mean of each N consecutive good samples (the aux frame then carries the means of
+//   the raw rates too); sync publishes nothing by itself: on_sync() sends the rate frame of the
+//   latest sample, followed by its aux frame when the aux frame is enabled, which is then not sent
+//   periodically (both are synchronous PDOs, as CANopen drives expect them). Before the first
+//   sample a SYNC gets no answer.
 // - The delay lines of the compensators restart (Compensator::reset) on reset_stream() (the
 //   serial device was reopened) and when models are set. A lost frame inside a stream does not
 //   restart them: the next good sample is fed as the next input.
@@ -65,12 +67,24 @@ struct DataPathOptions {
   config::CanTxMode mode = config::CanTxMode::kEverySample;
   std::uint32_t decimation = 10;  // >= 1; decimated and averaged only
   bool compensation = true;       // false: publish the raw rates even with a model
+  // Residual biases subtracted from the published (corrected or bypassed) rate of each axis;
+  // the raw rates (aux frame, recording) are never trimmed.
+  double bias_trim_x_dps = 0.0;
+  double bias_trim_y_dps = 0.0;
 };
 
 class DataPath {
  public:
   // Fails when a layout does not validate or decimation is 0 (the Error names which).
   [[nodiscard]] static Expected<DataPath> create(const DataPathOptions& options);
+
+  // Changes what is published, between two samples, keeping the decoder (its state and
+  // counters), the compensators and the rate frame counter; an averaging block or decimation
+  // phase in progress starts over. Fails (and changes nothing) when the frame layout differs
+  // (that needs a new DataPath), when the CAN layout is invalid or decimation is 0.
+  [[nodiscard]] Status reconfigure(const DataPathOptions& options);
+  // Zeroes the decoder counters and the published-frame count (the CAN counter runs on).
+  void reset_counters();
 
   // Replaces both axes' compensators (fresh delay lines); `model_loaded` sets the status bit.
   void set_models(model::Compensator x, model::Compensator y, bool model_loaded);
@@ -127,6 +141,7 @@ class DataPath {
   // Averaged mode: sums over the current block.
   double sum_x_ = 0.0, sum_y_ = 0.0, sum_raw_x_ = 0.0, sum_raw_y_ = 0.0, sum_temp_ = 0.0;
   std::uint32_t in_block_ = 0;
+  std::uint32_t decimation_phase_ = 0;  // decimated mode: good samples since the last publish
   // Averaged mode: the means of the last block, for the aux frame.
   double mean_raw_x_ = 0.0, mean_raw_y_ = 0.0, mean_temp_ = 0.0;
 };

@@ -54,6 +54,8 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
   options.mode = settings.can.mode;
   options.decimation = settings.can.decimation;
   options.compensation = settings.model.compensation;
+  options.bias_trim_x_dps = settings.model.bias_trim_x_dps;
+  options.bias_trim_y_dps = settings.model.bias_trim_y_dps;
   auto path = DataPath::create(options);
   if (!path) return path.error();
   auto epoll = Epoll::create();

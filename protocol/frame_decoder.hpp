@@ -103,6 +103,9 @@ class FrameDecoder {
   // expected at a position any more). Counters and the gyro counter history are kept, so the
   // frames missed during the interruption show in lost_frames at the next good frame.
   void restart_stream();
+  // Zeroes the counters only (the stream state and the gyro counter history stay). The
+  // bytes_fed balance above then holds up to the bytes buffered at the reset.
+  void reset_counters() { counters_ = {}; }
   // Back to the state right after construction: buffer, lock, counter history and counters.
   void reset();
 

@@ -251,6 +251,48 @@ TEST_F(DataPathTest, ResetStreamRestartsTheDelayLines) {
   EXPECT_EQ(path.decoder_counters().lost_frames, 15U);  // counters 5..19 never arrived
 }
 
+TEST_F(DataPathTest, BiasTrimIsSubtractedFromThePublishedRatesOnly) {
+  DataPathOptions o = options(CanTxMode::kEverySample);
+  o.bias_trim_x_dps = 0.25;
+  o.bias_trim_y_dps = -0.5;
+  DataPath path = make_path(o, file_);
+  Collect out;
+  path.on_bytes(frames_of(o.frame, 0, 3), out);
+  std::vector<GyroSample> decoded;
+  for (const auto& s : out.samples) decoded.push_back(s.raw);
+  const Expected e = expected_outputs(file_, decoded);
+  ASSERT_EQ(out.frames.size(), 3U);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(out.frames[i], protocol::encode_rate_frame(can_, e.x[i] - 0.25, e.y[i] + 0.5,
+                                                         static_cast<std::uint8_t>(i), kOn));
+  }
+  Collect aux;
+  path.send_aux(aux);
+  EXPECT_NEAR(protocol::decode_aux_frame(can_, aux.frames.at(0))->raw_rate_x_dps,
+              decoded[2].rate_x_dps, 0.5 / 16384);  // raw: untrimmed
+}
+
+TEST_F(DataPathTest, ReconfigureChangesTheOutputBetweenTwoSamplesAndKeepsTheState) {
+  DataPath path = make_path(options(CanTxMode::kEverySample), file_);
+  Collect out;
+  path.on_bytes(frames_of(protocol::stim300_rate_layout(), 0, 5), out);
+  DataPathOptions o = options(CanTxMode::kDecimated, 2);
+  o.can = protocol::make_can_layout({protocol::canopen_ids(5)});
+  ASSERT_TRUE(path.reconfigure(o).ok());
+  path.on_bytes(frames_of(protocol::stim300_rate_layout(), 5, 4), out);
+  ASSERT_EQ(out.frames.size(), 7U);  // 5 every-sample frames, then samples 7 and 9 (1-based)
+  EXPECT_EQ(out.frames[4].id, 0x181U);
+  EXPECT_EQ(out.frames[5].id, 0x185U);
+  EXPECT_EQ(protocol::decode_rate_frame(o.can, out.frames[5])->counter, 5);  // runs on
+  EXPECT_EQ(path.decoder_counters().good_frames, 9U);
+  // A different frame layout cannot be switched to at run time.
+  DataPathOptions other = o;
+  other.frame = protocol::kvh_dsp1760_layout();
+  EXPECT_FALSE(path.reconfigure(other).ok());
+  path.reset_counters();
+  EXPECT_EQ(path.decoder_counters().good_frames, 0U);
+}
+
 TEST(DataPathCreate, RefusesAnInvalidLayoutAndZeroDecimation) {
   DataPathOptions o;
   o.can = protocol::default_can_layout();
