@@ -1,0 +1,51 @@
+// Requests from the Modbus thread to the real-time thread: new settings (validated already),
+// "reload the model", "reset the counters". The real-time thread applies them between two serial
+// reads, so a change takes effect atomically between two samples; it never reaches into the
+// real-time state from outside.
+//
+// Contract:
+// - post() (any thread, typically the Modbus thread) merges into the pending request: the newest
+//   settings replace older pending ones, the flags are OR-ed. It then wakes the real-time loop
+//   through an eventfd (fd(), readable while a request is pending).
+// - take() (the real-time thread, when fd() is readable) returns the pending request and
+//   clears it. A mutex guards the slot; each side holds it only to move a Settings value, never
+//   across a system call, so the real-time thread waits at most for such a move.
+// Ownership: move-only through unique_ptr (the mutex does not move); owns the eventfd.
+#pragma once
+
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include "config/settings.hpp"
+#include "gateway/unique_fd.hpp"
+#include "model/expected.hpp"
+
+namespace gyrogate::gateway {
+
+struct ControlRequest {
+  std::optional<config::Settings> settings;  // apply these (validated by the poster)
+  bool reload_model = false;
+  bool reset_counters = false;
+
+  [[nodiscard]] bool empty() const { return !settings && !reload_model && !reset_counters; }
+};
+
+class ControlMailbox {
+ public:
+  // Creates the eventfd; the Error names the failed call.
+  [[nodiscard]] static Expected<std::unique_ptr<ControlMailbox>> create();
+
+  void post(ControlRequest request);
+  [[nodiscard]] ControlRequest take();
+  [[nodiscard]] int fd() const noexcept { return event_.get(); }
+
+ private:
+  explicit ControlMailbox(UniqueFd event) : event_(std::move(event)) {}
+
+  UniqueFd event_;
+  std::mutex mutex_;
+  ControlRequest pending_;
+};
+
+}  // namespace gyrogate::gateway
