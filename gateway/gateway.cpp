@@ -21,6 +21,7 @@ using protocol::CanFaultCode;
 constexpr std::uint64_t kTagSerial = 1;
 constexpr std::uint64_t kTagCan = 2;
 constexpr std::uint64_t kTagSignals = 3;
+constexpr std::uint64_t kTagControl = 4;
 
 // Reads per serial wake-up before the loop looks at the other descriptors again.
 constexpr int kMaxReadsPerWake = 16;
@@ -43,11 +44,7 @@ SerialOptions serial_options(const config::SerialSettings& s) {
   return o;
 }
 
-}  // namespace
-
-Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& settings,
-                                                   SignalFd signals) {
-  if (Status s = config::validate_settings(settings); !s) return s.error();
+DataPathOptions data_path_options(const config::Settings& settings) {
   DataPathOptions options;
   options.frame = config::resolved_frame_layout(settings.frame);
   options.can = config::can_layout(settings.can);
@@ -56,7 +53,15 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
   options.compensation = settings.model.compensation;
   options.bias_trim_x_dps = settings.model.bias_trim_x_dps;
   options.bias_trim_y_dps = settings.model.bias_trim_y_dps;
-  auto path = DataPath::create(options);
+  return options;
+}
+
+}  // namespace
+
+Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& settings,
+                                                   SignalFd signals) {
+  if (Status s = config::validate_settings(settings); !s) return s.error();
+  auto path = DataPath::create(data_path_options(settings));
   if (!path) return path.error();
   auto epoll = Epoll::create();
   if (!epoll) return epoll.error();
@@ -85,6 +90,67 @@ Gateway::Gateway(const config::Settings& settings, DataPath path, SignalFd signa
       started_(Clock::now()) {}
 
 Gateway::~Gateway() = default;
+
+Status Gateway::attach_control(ControlMailbox& mailbox) {
+  if (Status s = epoll_.add(mailbox.fd(), EPOLLIN, kTagControl); !s) return s;
+  control_ = &mailbox;
+  return Done{};
+}
+
+void Gateway::apply_control(Clock::time_point now) {
+  ControlRequest r = control_->take();
+  if (r.settings) apply_settings(*r.settings, now);
+  if (r.reload_model) {
+    spdlog::info("Modbus command: reloading the model file");
+    load_model(/*at_start=*/false);
+  }
+  if (r.reset_counters) {
+    spdlog::info("Modbus command: counters reset");
+    reset_counters();
+  }
+}
+
+void Gateway::apply_settings(const config::Settings& next, Clock::time_point now) {
+  if (next.serial != settings_.serial || next.frame != settings_.frame ||
+      next.record != settings_.record) {
+    spdlog::warn("new settings change the serial line, frame format or recording: these apply "
+                 "after a restart; the rest applies now");
+  }
+  config::Settings applied = settings_;
+  applied.model = next.model;
+  applied.can = next.can;
+  applied.modbus = next.modbus;
+  applied.log = next.log;
+  if (Status s = path_.reconfigure(data_path_options(applied)); !s) {
+    spdlog::error("new settings refused: {}", s.error().message());
+    return;
+  }
+  const bool reopen_can = applied.can.interface != settings_.can.interface ||
+                          applied.can.fd != settings_.can.fd ||
+                          applied.can.sync_id != settings_.can.sync_id ||
+                          (applied.can.mode == config::CanTxMode::kSync) !=
+                              (settings_.can.mode == config::CanTxMode::kSync);
+  const bool reload = applied.model.path != settings_.model.path;
+  settings_ = applied;
+  spdlog::info("settings applied: mode {}, decimation {}, compensation {}, rate id 0x{:X}",
+               config::to_string(settings_.can.mode), settings_.can.decimation,
+               settings_.model.compensation ? "on" : "off", settings_.can.rate_id);
+  if (reload) load_model(/*at_start=*/false);
+  if (reopen_can && can_) {
+    epoll_.remove(can_->fd());
+    can_.reset();
+    try_open_can(now);
+  }
+}
+
+void Gateway::reset_counters() {
+  path_.reset_counters();
+  damaged_seen_ = 0;
+  samples_ = 0;
+  can_sent_ = 0;
+  can_dropped_ = 0;
+  sync_frames_ = 0;
+}
 
 void Gateway::emit_fault(const std::optional<protocol::CanErrorValues>& values) {
   path_.set_fault_active(faults_.any_active());
@@ -408,6 +474,9 @@ Status Gateway::run() {
           break;
         case kTagSignals:
           handle_signals(now_);
+          break;
+        case kTagControl:
+          if (control_) apply_control(now_);
           break;
         default:
           break;

@@ -31,6 +31,7 @@
 
 #include "config/settings.hpp"
 #include "gateway/can_socket.hpp"
+#include "gateway/control_mailbox.hpp"
 #include "gateway/data_path.hpp"
 #include "gateway/epoll.hpp"
 #include "gateway/fault_monitor.hpp"
@@ -65,6 +66,14 @@ class Gateway final : private DataPathOutput {
   Gateway& operator=(const Gateway&) = delete;
   ~Gateway() override;
 
+  // Requests from the Modbus thread arrive here (call before run(); the mailbox must outlive
+  // run()). New settings are applied between two serial reads: the data path is reconfigured
+  // (mode, decimation, compensation, bias trims, CAN ids), the aux and heartbeat periods change,
+  // and the CAN socket is reopened when its filter or kind changes (mode sync, sync id, FD,
+  // interface). Settings that need a restart (serial line, frame format) are logged and kept
+  // as they were.
+  [[nodiscard]] Status attach_control(ControlMailbox& mailbox);
+
   // Runs until SIGTERM or SIGINT (Done; the bytes already in the serial buffer are processed and
   // the recorder is flushed first) or until epoll itself fails (the Error).
   [[nodiscard]] Status run();
@@ -91,6 +100,9 @@ class Gateway final : private DataPathOutput {
   void handle_signals(Clock::time_point now);
   void on_timers(Clock::time_point now);
   [[nodiscard]] Clock::time_point next_deadline(Clock::time_point now) const;
+  void apply_control(Clock::time_point now);
+  void apply_settings(const config::Settings& settings, Clock::time_point now);
+  void reset_counters();
   void emit_fault(const std::optional<protocol::CanErrorValues>& values);
   void publish_snapshot(Clock::time_point now);
 
@@ -104,6 +116,7 @@ class Gateway final : private DataPathOutput {
   std::optional<Recorder> recorder_;
   std::optional<SerialPort> serial_;
   std::optional<CanSocket> can_;
+  ControlMailbox* control_ = nullptr;
   Seqlock<GatewaySnapshot> snapshot_;
 
   Clock::time_point started_;
