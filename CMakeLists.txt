@@ -26,6 +26,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
 
 include(cmake/GyrogateHelpers.cmake)
 

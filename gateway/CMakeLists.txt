@@ -1,4 +1,9 @@
 # The gateway daemon: devices (serial port, CAN socket, Modbus server), threads, main.
-gyrogate_library(gateway DEPS gyrogate_config gyrogate_protocol gyrogate_model spdlog::spdlog)
+gyrogate_library(gateway DEPS gyrogate_config gyrogate_protocol gyrogate_model spdlog::spdlog
+                 PkgConfig::MODBUS Threads::Threads)
+# gyrogate: the daemon.
 add_executable(gyrogate gyrogate_main.cpp)
 target_link_libraries(gyrogate PRIVATE gyrogate_gateway CLI11::CLI11 nlohmann_json::nlohmann_json)
+# gyrogate-view: a live view of what the gateway publishes on CAN (and Modbus).
+add_executable(gyrogate-view gyrogate_view_main.cpp)
+target_link_libraries(gyrogate-view PRIVATE gyrogate_gateway CLI11::CLI11)
