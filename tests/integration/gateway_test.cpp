@@ -383,5 +383,48 @@ TEST_F(GatewayOnVcan, AFullQueueOrADownInterfaceDropsAndCountsWithoutStallingThe
   EXPECT_THAT(d.log(), ::testing::HasSubstr("CAN output on vcan1 resumed"));
 }
 
+// CAN FD frames and 29-bit ids, configured in the TOML file.
+TEST_F(GatewayOnVcan, FdFramesWithExtendedIdsWhenConfigured) {
+  const auto cfg = dir_ / "fd.toml";
+  write_text(cfg,
+             "[can]\ninterface = \"vcan0\"\nfd = true\nextended_ids = true\n"
+             "rate_id = 0x18FF0001\naux_id = 0x18FF0002\nheartbeat_id = 0x18FF0003\n"
+             "error_id = 0x18FF0004\n");
+  gateway::CanSocketOptions o;
+  o.can_fd = true;
+  o.filters =
+      std::vector<gateway::CanFilter>{{0x18FF0001U | CAN_EFF_FLAG, CAN_EFF_MASK | CAN_EFF_FLAG}};
+  auto reader = gateway::CanSocket::open("vcan0", o);
+  ASSERT_TRUE(reader.ok()) << reader.error().message();
+  auto d = start({"--config", cfg.string()});
+  const auto stream = encode(0, 50);
+  stream_paced(stream, 18);
+  protocol::CanLayoutParams params;
+  params.ids = {0x18FF0001, 0x18FF0002, 0x18FF0003, 0x18FF0004, true};
+  const protocol::CanLayout layout = protocol::make_can_layout(params);
+  auto want = expected_rate_frames(stream);
+  for (auto& w : want) {  // the same payload under the extended id
+    w.id = 0x18FF0001;
+    w.extended = true;
+  }
+  std::vector<CanFrameBytes> got;
+  const auto end = std::chrono::steady_clock::now() + 20s;
+  while (got.size() < want.size() && std::chrono::steady_clock::now() < end) {
+    pollfd p{reader.value().fd(), POLLIN, 0};
+    if (::poll(&p, 1, 100) <= 0) continue;
+    canfd_frame f{};
+    const auto r = reader.value().receive(f);
+    if (!r.ok()) continue;
+    EXPECT_TRUE(r.fd_frame);
+    got.push_back(gateway::from_canfd_frame(f));
+  }
+  EXPECT_EQ(d->stop(), 0) << d->log();
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(got[i], want[i]) << i;
+    ASSERT_TRUE(protocol::decode_rate_frame(layout, got[i]));
+  }
+}
+
 }  // namespace
 }  // namespace gyrogate::testing
