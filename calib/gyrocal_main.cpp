@@ -1,10 +1,16 @@
 // gyrocal: the calibration tool. Simulates gyros and turntables, trains compensation models from
 // turntable recordings, compares them with the paper's baselines, analyses Allan variance.
 //   gyrocal simulate | train | evaluate | allan | demo   (--help on each)
+#include <signal.h>  // NOLINT(modernize-deprecated-headers): sigaction
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -12,12 +18,15 @@
 #include "calib/allan_table.hpp"
 #include "calib/demo.hpp"
 #include "calib/experiment.hpp"
+#include "calib/frame_stream.hpp"
 #include "calib/gyro_presets.hpp"
 #include "calib/recording_file.hpp"
 #include "calib/report.hpp"
 #include "calib/results_table.hpp"
 #include "calib/simulator.hpp"
+#include "calib/stream_loop.hpp"
 #include "model/model_file.hpp"
+#include "protocol/frame_presets.hpp"
 
 namespace fs = std::filesystem;
 using namespace gyrogate;
@@ -166,10 +175,95 @@ Expected<Method> parse_method(const std::string& name) {
 
 // ---- simulate ---------------------------------------------------------------------------------
 
+// Where `simulate` sends frames instead of (or besides) writing a CSV file.
+struct StreamRequest {
+  std::string device;  // --stream: an existing tty
+  std::string link;    // --pty: the symlink to a pty created here
+  std::string format;  // frame preset
+  std::uint32_t baud_bps = 921'600;
+  bool realtime = false;
+  bool repeat = false;
+  double reader_timeout_s = 0.0;  // 0: wait for a reader for ever
+
+  [[nodiscard]] bool active() const { return !device.empty() || !link.empty(); }
+};
+
+// Set by SIGINT and SIGTERM while streaming; the stream loop and its waits look at it.
+std::atomic<bool> g_stop_streaming{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler stores to it");
+
+extern "C" void on_stop_signal(int /*signal*/) { g_stop_streaming.store(true); }
+
+// Handlers without SA_RESTART, so a blocked poll() or clock_nanosleep() returns with EINTR.
+Status install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = 0;
+  for (const int signal_number : {SIGINT, SIGTERM}) {
+    if (::sigaction(signal_number, &action, nullptr) != 0) {
+      return Error{"sigaction", "cannot install the SIGINT/SIGTERM handler"};
+    }
+  }
+  return Done{};
+}
+
+int run_stream(const protocol::Recording& recording, double fs_hz, const StreamRequest& request) {
+  std::string preset_error;
+  const auto layout = protocol::find_frame_preset(request.format, &preset_error);
+  if (!layout) return fail(Error{"--format", preset_error});
+  auto frames = RecordingFrames::make(recording, *layout);
+  if (!frames) return fail(frames.error());
+  if (auto s = install_stop_handlers(); !s) return fail(s.error());
+
+  auto stream = request.link.empty() ? FrameStream::open_tty(request.device, request.baud_bps)
+                                     : FrameStream::create_pty(request.link);
+  if (!stream) return fail(stream.error());
+  if (stream.value().is_pty()) {
+    std::printf("gyrocal: streaming on %s (%s)\n", stream.value().path().c_str(),
+                stream.value().slave_path().c_str());
+  }
+  std::fflush(stdout);
+
+  WaitOptions wait;
+  wait.stop = &g_stop_streaming;
+  if (request.reader_timeout_s > 0) {
+    wait.stall_timeout = std::chrono::milliseconds(
+        static_cast<std::int64_t>(std::ceil(request.reader_timeout_s * 1000.0)));
+  }
+  FrameStreamOutput output(stream.value(), wait);
+  MonotonicClock clock;
+  StreamLoopOptions options;
+  if (request.realtime) options.rate_hz = fs_hz;
+  options.repeat = request.repeat;
+  auto totals = stream_frames(frames.value(), output, clock, options, &g_stop_streaming);
+  stream.value().close();  // removes the link before the last words
+  if (!totals) return fail(totals.error());
+  const StreamTotals& t = totals.value();
+  if (t.saturated_frames > 0) {
+    std::fprintf(stderr,
+                 "gyrocal: warning: %llu frames had a value beyond the range of %s (clamped)\n",
+                 static_cast<unsigned long long>(t.saturated_frames), request.format.c_str());
+  }
+  std::fprintf(stderr, "gyrocal: streamed %llu frames (%llu bytes) in %.3f s\n",
+               static_cast<unsigned long long>(t.frames), static_cast<unsigned long long>(t.bytes),
+               std::chrono::duration<double>(t.elapsed).count());
+  return 0;
+}
+
 int run_simulate(const std::string& scenario, const std::string& preset, double rate_dps,
                  std::size_t samples, double seconds, double fs_hz, std::uint64_t seed,
-                 const std::string& out) {
+                 const std::string& out, const StreamRequest& stream) {
+  if (!stream.active() && out.empty()) {
+    return fail(Error{"--out",
+                      "is required: a directory (--scenario paper) or a CSV file, "
+                      "unless the frames go to --stream or --pty"});
+  }
   if (scenario == "paper") {
+    if (stream.active()) {
+      return fail(Error{stream.link.empty() ? "--stream" : "--pty",
+                        "streams one recording: use --scenario constant or static"});
+    }
     auto params = gyro_preset(preset);
     if (!params) return fail(params.error());
     auto recs = paper_scenario(seed, params.value());
@@ -196,9 +290,12 @@ int run_simulate(const std::string& scenario, const std::string& preset, double 
   auto rec = simulate(TurntableProfile::same(RateProfile::constant(rate_dps)), params.value(),
                       fs_hz, samples, seed);
   if (!rec) return fail(rec.error());
-  if (auto s = save_recording(out, rec.value()); !s) return fail(s.error());
-  std::printf("%s: %zu samples at %g Hz, turntable %g deg/s, gyro preset %s\n", out.c_str(),
-              rec.value().size(), fs_hz, rate_dps, preset.c_str());
+  if (!out.empty()) {
+    if (auto s = save_recording(out, rec.value()); !s) return fail(s.error());
+    std::printf("%s: %zu samples at %g Hz, turntable %g deg/s, gyro preset %s\n", out.c_str(),
+                rec.value().size(), fs_hz, rate_dps, preset.c_str());
+  }
+  if (stream.active()) return run_stream(rec.value(), fs_hz, stream);
   return 0;
 }
 
@@ -365,11 +462,13 @@ int main(int argc, char** argv) {
   CLI::App app{"gyrocal: simulate, train, evaluate and analyse MEMS gyro compensation models"};
   app.require_subcommand(1);
 
-  auto* sim = app.add_subcommand("simulate", "simulate a gyro on a turntable, write CSV");
+  auto* sim = app.add_subcommand(
+      "simulate", "simulate a gyro on a turntable, write CSV and/or stream its frames");
   std::string scenario = "paper", preset = "paper", sim_out;
   double rate = 0.0, seconds = 0.0, fs_hz = 2000.0;
   std::size_t samples = 20000;
   std::uint64_t sim_seed = 1;
+  StreamRequest stream;
   sim->add_option("--scenario", scenario,
                   "paper (the paper's runs, into a directory), constant, static (0 deg/s)");
   sim->add_option("--preset", preset, "gyro error preset: paper, stim300, mpu6000");
@@ -378,7 +477,45 @@ int main(int argc, char** argv) {
   sim->add_option("--seconds", seconds, "duration [s] instead of --samples");
   sim->add_option("--rate-hz", fs_hz, "sample rate [Hz]")->check(CLI::PositiveNumber);
   sim->add_option("--seed", sim_seed, "simulation seed");
-  sim->add_option("--out,-o", sim_out, "output: directory (paper) or CSV file")->required();
+  sim->add_option("--out,-o", sim_out,
+                  "output: directory (paper) or CSV file; optional with --stream/--pty");
+  auto* stream_opt =
+      sim->add_option(
+             "--stream", stream.device,
+             "send the frames to this existing tty (serial port or pty slave), raw, at --baud")
+          ->type_name("DEVICE");
+  auto* pty_opt =
+      sim->add_option("--pty", stream.link,
+                      "create a pseudo-terminal, link LINK -> /dev/pts/N, send the frames into it")
+          ->type_name("LINK");
+  stream_opt->excludes(pty_opt);
+  std::string preset_list;
+  for (const std::string_view n : protocol::frame_preset_names()) {
+    preset_list += (preset_list.empty() ? "" : ", ") + std::string(n);
+  }
+  auto* format_opt =
+      sim->add_option("--format", stream.format, "frame preset of the stream: " + preset_list)
+          ->type_name("PRESET");
+  auto* baud_opt =
+      sim->add_option("--baud", stream.baud_bps, "bit rate of --stream (a standard termios rate)")
+          ->type_name("BIT/S")
+          ->capture_default_str();
+  auto* realtime_opt = sim->add_flag("--realtime", stream.realtime,
+                                     "pace the frames at --rate-hz (default: as fast as taken)");
+  auto* repeat_opt = sim->add_flag(
+      "--repeat", stream.repeat, "loop over the recording until SIGINT/SIGTERM (counter goes on)");
+  auto* timeout_opt =
+      sim->add_option("--reader-timeout", stream.reader_timeout_s,
+                      "give up when no reader takes a byte for this long [s] (default: wait)")
+          ->type_name("SECONDS")
+          ->check(CLI::PositiveNumber);
+  sim->footer(
+      "Streaming: --stream DEVICE or --pty LINK, with --format PRESET; stops with exit code 0 on\n"
+      "SIGINT/SIGTERM and prints 'gyrocal: streamed N frames (B bytes) in S s' to stderr. --pty\n"
+      "prints 'gyrocal: streaming on LINK (/dev/pts/N)' first, waits for a reader (nothing is\n"
+      "lost while no one reads), and removes LINK at the end. Example:\n"
+      "  gyrocal simulate --scenario constant --rate -20 --samples 2000 --pty /tmp/gyro \\\n"
+      "      --format stim300_rate --realtime --repeat");
 
   auto* train = app.add_subcommand("train", "train a compensation model, write the model file");
   DataOptions train_data;
@@ -430,6 +567,17 @@ int main(int argc, char** argv) {
   demo->add_flag("!--no-report", demo_options.report, "skip the HTML report (no gnuplot)");
 
   CLI11_PARSE(app, argc, argv);
+  if (*sim && !stream.active()) {
+    for (const CLI::Option* o : {format_opt, baud_opt, realtime_opt, repeat_opt, timeout_opt}) {
+      if (o->count() > 0) return fail(Error{o->get_name(), "needs --stream or --pty"});
+    }
+  }
+  if (*sim && stream.active() && format_opt->count() == 0) {
+    return fail(Error{"--format", "is required with --stream/--pty: one of " + preset_list});
+  }
+  if (*sim && pty_opt->count() > 0 && baud_opt->count() > 0) {
+    return fail(Error{"--baud", "applies to --stream only (a pty has no bit rate)"});
+  }
   if (*allan) return run_allan(allan_recording, allan_model, spacing, max_tau, allan_format);
   if (*report) return run_report(report_data, report_options, report_static, report_out);
   if (*demo) {
@@ -438,7 +586,9 @@ int main(int argc, char** argv) {
     if (!summary) return fail(summary.error());
     return 0;
   }
-  if (*sim) return run_simulate(scenario, preset, rate, samples, seconds, fs_hz, sim_seed, sim_out);
+  if (*sim) {
+    return run_simulate(scenario, preset, rate, samples, seconds, fs_hz, sim_seed, sim_out, stream);
+  }
   if (*train) return run_train(train_data, train_options, train_method_name, train_out);
   if (*eval) {
     return run_evaluate(eval_data, eval_options, format, eval_out, save_model, model_method);

@@ -1,14 +1,28 @@
-// The gyrocal command line, run as a user would: the real binary, real files.
+// The gyrocal command line, run as a user would: the real binary, real files, a real pty.
+#include <fcntl.h>
+#include <poll.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <span>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "model/model_file.hpp"
+#include "protocol/frame_decoder.hpp"
+#include "protocol/frame_presets.hpp"
+#include "protocol/recording_csv.hpp"
 
 namespace {
 
@@ -141,6 +155,93 @@ TEST_F(GyrocalCli, BadInputGetsAClearError) {
   r = gyrocal("evaluate -r still.csv --format xml");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("unknown format 'xml'"), std::string::npos) << r.output;
+}
+
+// gyrocal streams into a pty it creates; a reader opens the link and decodes every frame.
+TEST_F(GyrocalCli, SimulateStreamsIntoAPty) {
+  const std::string link = (dir_ / "gyro").string();
+  const std::string err = (dir_ / "stderr.txt").string();
+  // --reader-timeout only so that a broken test cannot leave gyrocal waiting for ever.
+  const std::string cmd = "cd '" + dir_.string() +
+                          "' && '" GYROGATE_BINARY_DIR
+                          "/calib/gyrocal' simulate --scenario constant --rate -20 --samples 500 "
+                          "--seed 3 --out rec.csv --pty '" +
+                          link + "' --format stim300_rate --reader-timeout 60 2> '" + err + "'";
+  FILE* out = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(out, nullptr);
+  std::string announced;
+  std::array<char, 512> line{};
+  while (std::fgets(line.data(), line.size(), out) != nullptr) {
+    announced = line.data();
+    if (announced.rfind("gyrocal: streaming on ", 0) == 0) break;
+  }
+  EXPECT_EQ(announced.rfind("gyrocal: streaming on " + link + " (/dev/pts/", 0), 0u) << announced;
+
+  gyrogate::protocol::FrameDecoder decoder(gyrogate::protocol::stim300_rate_layout());
+  std::vector<gyrogate::protocol::GyroSample> samples;
+  const int fd = ::open(link.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  EXPECT_GE(fd, 0) << link << ": " << std::strerror(errno);
+  if (fd >= 0) {
+    std::array<std::uint8_t, 4096> buffer{};
+    for (;;) {  // until gyrocal closes the pty (after everything was read)
+      pollfd p{fd, POLLIN, 0};
+      if (::poll(&p, 1, 60'000) == 0) {
+        ADD_FAILURE() << "no hangup";
+        break;
+      }
+      const ssize_t n = ::read(fd, buffer.data(), buffer.size());
+      if (n > 0) {
+        decoder.feed(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)),
+                     [&](const gyrogate::protocol::GyroSample& s) { samples.push_back(s); });
+      } else if ((p.revents & POLLHUP) != 0) {
+        break;
+      }
+    }
+    ::close(fd);
+  }
+  const int status = ::pclose(out);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << read(err);
+  EXPECT_NE(read(err).find("gyrocal: streamed 500 frames (9000 bytes) in "), std::string::npos)
+      << read(err);
+  EXPECT_FALSE(fs::exists(fs::symlink_status(link))) << "the link is removed at exit";
+
+  EXPECT_EQ(decoder.counters().good_frames, 500u);
+  EXPECT_EQ(decoder.counters().lost_frames, 0u);
+  EXPECT_EQ(decoder.counters().damaged_frames(), 0u);
+  EXPECT_EQ(decoder.counters().bytes_skipped, 0u);
+  std::ifstream csv(dir_ / "rec.csv");
+  auto rec = gyrogate::protocol::read_recording(csv, "rec.csv");
+  ASSERT_TRUE(rec.ok()) << rec.error().message();
+  ASSERT_EQ(samples.size(), rec.value().size());
+  const double lsb = gyrogate::protocol::kStim300RateScaleDpsPerLsb;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_EQ(samples[i].counter, i % 256) << i;
+    EXPECT_EQ(samples[i].rate_x_dps, std::nearbyint(rec.value().raw_x_dps[i] / lsb) * lsb) << i;
+    EXPECT_EQ(samples[i].rate_y_dps, std::nearbyint(rec.value().raw_y_dps[i] / lsb) * lsb) << i;
+  }
+}
+
+TEST_F(GyrocalCli, StreamingOptionsAreChecked) {
+  CommandRun r = gyrocal(
+      "simulate --scenario constant --samples 10 --stream /nonexistent/tty0 "
+      "--format stim300_rate");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("/nonexistent/tty0: open("), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(ENOENT)"), std::string::npos) << r.output;
+  r = gyrocal("simulate --scenario constant --samples 10 --pty gyro --format stim301");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("unknown frame preset 'stim301'"), std::string::npos) << r.output;
+  r = gyrocal("simulate --scenario constant --samples 10 --pty gyro");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("--format: is required with --stream/--pty"), std::string::npos)
+      << r.output;
+  r = gyrocal("simulate --scenario constant --samples 10 --out x.csv --realtime");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("--realtime: needs --stream or --pty"), std::string::npos) << r.output;
+  r = gyrocal("simulate --pty gyro --format stim300_rate");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("use --scenario constant or static"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(fs::symlink_status(dir_ / "gyro")));
 }
 
 }  // namespace
