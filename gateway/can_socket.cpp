@@ -97,10 +97,11 @@ Expected<CanSocket> CanSocket::open(std::string_view ifname, const Options& opti
                  "an interface name contains no NUL and no '/'"};
   }
 
-  if (options.send_buffer_bytes < 0) {
+  if (options.send_buffer_bytes < 0 || options.receive_buffer_bytes < 0) {
     return Error{"CAN interface '" + std::string(ifname) + "'",
-                 "send_buffer_bytes is " + std::to_string(options.send_buffer_bytes) +
-                     ", must be >= 0 (0: system default)"};
+                 "send_buffer_bytes (" + std::to_string(options.send_buffer_bytes) +
+                     ") and receive_buffer_bytes (" + std::to_string(options.receive_buffer_bytes) +
+                     ") must be >= 0 (0: system default)"};
   }
 
   const int type = SOCK_RAW | SOCK_CLOEXEC | (options.non_blocking ? SOCK_NONBLOCK : 0);
@@ -170,6 +171,14 @@ Expected<CanSocket> CanSocket::open(std::string_view ifname, const Options& opti
   if (options.send_buffer_bytes > 0) {
     if (const int e = set_option(raw, SOL_SOCKET, SO_SNDBUF, options.send_buffer_bytes)) {
       return failed("setsockopt(SOL_SOCKET, SO_SNDBUF)", e);
+    }
+  }
+  if (options.receive_buffer_bytes > 0) {
+    // Past net.core.rmem_max only with CAP_NET_ADMIN (SO_RCVBUFFORCE); else capped there.
+    if (set_option(raw, SOL_SOCKET, SO_RCVBUFFORCE, options.receive_buffer_bytes) != 0) {
+      if (const int e = set_option(raw, SOL_SOCKET, SO_RCVBUF, options.receive_buffer_bytes)) {
+        return failed("setsockopt(SOL_SOCKET, SO_RCVBUF)", e);
+      }
     }
   }
 

@@ -82,6 +82,10 @@ struct CanSocketOptions {
   // SO_SNDBUF in bytes; 0 keeps the system default (net.core.wmem_default). The kernel doubles
   // the value and applies a minimum of about 4.5 KiB.
   int send_buffer_bytes = 0;
+  // SO_RCVBUF in bytes (SO_RCVBUFFORCE first, which passes net.core.rmem_max with
+  // CAP_NET_ADMIN); 0 keeps the system default (about 280 classic frames). For readers that
+  // must not drop frames while they are descheduled (a monitor, a test).
+  int receive_buffer_bytes = 0;
 };
 
 enum class SendStatus : std::uint8_t {

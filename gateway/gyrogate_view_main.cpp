@@ -132,6 +132,8 @@ int main(int argc, char** argv) {
 
   gateway::CanSocketOptions options;
   options.can_fd = settings.value().can.fd;
+  options.receive_buffer_bytes = 8 << 20;  // a descheduled viewer loses no frame
+  options.report_drops = true;
   auto socket = gateway::CanSocket::open(interface, options);
   if (!socket) return fail(socket.error().message());
 
@@ -153,6 +155,7 @@ int main(int argc, char** argv) {
 
   gateway::CanMonitor monitor(layout);
   std::uint64_t modbus_reads = 0, modbus_failures = 0;
+  std::uint32_t viewer_drops = 0;  // frames this viewer's own socket dropped
   std::optional<ModbusRates> last_modbus;
   std::printf("%7s  %11s %11s  %11s %11s  %11s %11s  %6s %4s %6s\n", "t [s]", "raw x", "CAN x",
               "raw y", "CAN y", "Modbus x", "Modbus y", "fr/s", "cnt", "status");
@@ -169,7 +172,9 @@ int main(int argc, char** argv) {
     if (::poll(&p, 1, wait_ms) > 0) {
       for (int i = 0; i < 256; ++i) {
         canfd_frame f{};
-        if (!socket.value().receive(f).ok()) break;
+        const auto r = socket.value().receive(f);
+        if (!r.ok()) break;
+        if (r.dropped_frames_total) viewer_drops = *r.dropped_frames_total;
         monitor.on_frame(gateway::from_canfd_frame(f));
       }
     }
@@ -198,11 +203,11 @@ int main(int argc, char** argv) {
   }
 
   std::printf(
-      "\nCAN %s: %llu rate frames (%llu compensated, %llu missing by the counter), "
-      "%llu aux, %llu heartbeats, %llu error frames\n",
+      "\nCAN %s: %llu rate frames (%llu compensated, %llu missing by the counter, %u dropped "
+      "by this viewer), %llu aux, %llu heartbeats, %llu error frames\n",
       interface.c_str(), static_cast<unsigned long long>(monitor.rate_frames()),
       static_cast<unsigned long long>(monitor.compensated_frames()),
-      static_cast<unsigned long long>(monitor.counter_gaps()),
+      static_cast<unsigned long long>(monitor.counter_gaps()), viewer_drops,
       static_cast<unsigned long long>(monitor.aux_frames()),
       static_cast<unsigned long long>(monitor.heartbeats()),
       static_cast<unsigned long long>(monitor.error_frames()));
