@@ -113,8 +113,9 @@ void Gateway::apply_control(Clock::time_point now) {
 void Gateway::apply_settings(const config::Settings& next, Clock::time_point now) {
   if (next.serial != settings_.serial || next.frame != settings_.frame ||
       next.record != settings_.record) {
-    spdlog::warn("new settings change the serial line, frame format or recording: these apply "
-                 "after a restart; the rest applies now");
+    spdlog::warn(
+        "new settings change the serial line, frame format or recording: these apply "
+        "after a restart; the rest applies now");
   }
   config::Settings applied = settings_;
   applied.model = next.model;
@@ -235,7 +236,13 @@ void Gateway::read_serial(Clock::time_point now) {
       close_serial(now, r.message());
       break;
     }
+    const auto read_done = Clock::now();
+    const std::uint64_t before = samples_;
     path_.on_bytes(std::span<const std::uint8_t>(buffer.data(), r.bytes), *this);
+    if (samples_ != before) {
+      processing_.record(static_cast<std::uint64_t>(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - read_done).count()));
+    }
   }
   note_frame_errors(now);
 }

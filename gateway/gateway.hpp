@@ -36,6 +36,7 @@
 #include "gateway/epoll.hpp"
 #include "gateway/fault_monitor.hpp"
 #include "gateway/gateway_snapshot.hpp"
+#include "gateway/latency_histogram.hpp"
 #include "gateway/model_store.hpp"
 #include "gateway/reconnect.hpp"
 #include "gateway/recorder.hpp"
@@ -78,6 +79,11 @@ class Gateway final : private DataPathOutput {
   // the recorder is flushed first) or until epoll itself fails (the Error).
   [[nodiscard]] Status run();
 
+  // The gateway's own processing time per serial read that produced samples: from read()
+  // returning to the last CAN send of those samples returning (steady clock). Belongs to the
+  // run() thread: read it after run() returned.
+  [[nodiscard]] const LatencyHistogram& processing_time() const { return processing_; }
+
   // Latest values and counters; safe from any thread.
   [[nodiscard]] GatewaySnapshot snapshot() const { return snapshot_.load(); }
 
@@ -118,6 +124,7 @@ class Gateway final : private DataPathOutput {
   std::optional<CanSocket> can_;
   ControlMailbox* control_ = nullptr;
   Seqlock<GatewaySnapshot> snapshot_;
+  LatencyHistogram processing_;
 
   Clock::time_point started_;
   Clock::time_point serial_retry_at_{};

@@ -91,9 +91,16 @@ Expected<config::Settings> read_settings(const std::string& path) {
   return config::load_settings(text.str(), path);
 }
 
-nlohmann::json stats_json(const gateway::GatewaySnapshot& s) {
+nlohmann::json stats_json(const gateway::GatewaySnapshot& s,
+                          const gateway::LatencyHistogram& processing) {
   const auto& d = s.decoder;
   return {
+      {"processing_time_ns",
+       {{"reads", processing.count()},
+        {"p50", processing.percentile_ns(0.5)},
+        {"p99", processing.percentile_ns(0.99)},
+        {"p999", processing.percentile_ns(0.999)},
+        {"max", processing.max_ns()}}},
       {"decoder",
        {{"bytes_fed", d.bytes_fed},
         {"good_frames", d.good_frames},
@@ -221,7 +228,7 @@ int main(int argc, char** argv) {
   const Status result = gw.value()->run();
   if (!stats_path.empty()) {
     std::ofstream out(stats_path, std::ios::trunc);
-    out << stats_json(gw.value()->snapshot()).dump(2) << "\n";
+    out << stats_json(gw.value()->snapshot(), gw.value()->processing_time()).dump(2) << "\n";
     if (!out) spdlog::error("cannot write {}", stats_path);
   }
   if (!result) return fail(result.error().message());

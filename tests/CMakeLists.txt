@@ -47,3 +47,4 @@ gyrogate_test(config/modbus_settings)
 gyrogate_vcan_test(integration/gateway LIBS gyrogate_gateway nlohmann_json::nlohmann_json TIMEOUT 240)
 add_dependencies(integration_gateway_test gyrogate)  # the test runs the real binary
 gyrogate_test(gateway/can_monitor)
+gyrogate_test(gateway/latency_histogram)
