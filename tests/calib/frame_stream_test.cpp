@@ -185,8 +185,8 @@ TEST(RecordingFrames, StatusIsEachPresetsAllOk) {
         << layout.name;
   }
   const protocol::Recording rec = simulated(3);
-  EXPECT_EQ(frames_of(rec, protocol::kvh_dsp1760_layout()).sample(0).status, 0x7u);
-  EXPECT_EQ(frames_of(rec, protocol::epson_g370pdf1_burst_layout()).sample(1).status, 0xFE00u);
+  EXPECT_EQ(frames_of(rec, protocol::kvh_dsp1760_layout()).sample(0).status, 0x3u);
+  EXPECT_EQ(frames_of(rec, protocol::epson_g370pdf1_burst_layout()).sample(1).status, 0u);
 }
 
 TEST(RecordingFrames, CounterAdvancesByTheFieldsStep) {

@@ -129,7 +129,8 @@ TEST(CanSocketOpen, RejectsANegativeSendBufferBeforeAnySyscall) {
   const Expected<CanSocket> socket = CanSocket::open("vcan0", options);
   ASSERT_FALSE(socket.ok());
   EXPECT_EQ(socket.error().message(),
-            "CAN interface 'vcan0': send_buffer_bytes is -1, must be >= 0 (0: system default)");
+            "CAN interface 'vcan0': send_buffer_bytes (-1) and receive_buffer_bytes (0) must "
+            "be >= 0 (0: system default)");
 }
 
 TEST(CanSocketSendStatus, MapsErrnoToTheCallersDecision) {
