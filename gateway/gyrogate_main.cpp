@@ -24,7 +24,9 @@
 #include <nlohmann/json.hpp>
 
 #include "config/settings.hpp"
+#include "gateway/control_mailbox.hpp"
 #include "gateway/gateway.hpp"
+#include "gateway/modbus_server.hpp"
 #include "gateway/signal_fd.hpp"
 #include "protocol/can_layout.hpp"
 #include "protocol/frame_presets.hpp"
@@ -144,7 +146,8 @@ int main(int argc, char** argv) {
   std::optional<std::string> device, frame_preset, model_path, can_interface, record_path;
   std::optional<std::uint32_t> baud, decimation;
   std::optional<std::string> mode, log_level;
-  bool no_compensation = false;
+  bool no_compensation = false, no_modbus = false;
+  std::optional<std::uint16_t> modbus_port;
   app.add_option("--device", device, "serial.device: the gyro's tty");
   app.add_option("--baud", baud, "serial.baud: bit rate");
   app.add_option("--frame-preset", frame_preset, "frame.preset: gyro datagram format")
@@ -154,6 +157,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-compensation", no_compensation, "model.compensation = false");
   app.add_option("--can-interface", can_interface, "can.interface, e.g. can0, vcan0");
   app.add_option("--can-mode", mode, "can.mode")->check(CLI::IsMember(names(kModes)));
+  app.add_option("--modbus-port", modbus_port, "modbus.tcp_port: Modbus TCP port");
+  app.add_flag("--no-modbus", no_modbus,
+               "modbus.tcp_enabled = false and no RTU port: no Modbus server");
   app.add_option("--decimation", decimation, "can.decimation: N of decimated / averaged");
   app.add_option("--record", record_path, "record.path: write decoded raw samples to this CSV");
   app.add_option("--log-level", log_level, "log.level")->check(CLI::IsMember(names(kLevels)));
@@ -188,6 +194,11 @@ int main(int argc, char** argv) {
   if (can_interface) settings.can.interface = *can_interface;
   if (mode) settings.can.mode = from_name(kModes, *mode);
   if (decimation) settings.can.decimation = *decimation;
+  if (modbus_port) settings.modbus.tcp_port = *modbus_port;
+  if (no_modbus) {
+    settings.modbus.tcp_enabled = false;
+    settings.modbus.rtu_device.clear();
+  }
   if (record_path) settings.record.path = *record_path;
   if (log_level) settings.log.level = from_name(kLevels, *log_level);
   if (Status s = config::validate_settings(settings); !s) {
@@ -219,13 +230,30 @@ int main(int argc, char** argv) {
   if (!signals) return fail(signals.error().message());
   std::signal(SIGPIPE, SIG_IGN);
 
+  // Destroyed in reverse: the Modbus server (which reads the gateway's snapshot and posts to the
+  // mailbox) goes first.
+  auto mailbox = gateway::ControlMailbox::create();
+  if (!mailbox) return fail(mailbox.error().message());
   auto gw = gateway::Gateway::create(settings, std::move(signals).value());
   if (!gw) return fail(gw.error().message());
+  if (Status s = gw.value()->attach_control(*mailbox.value()); !s) {
+    return fail(s.error().message());
+  }
+  std::unique_ptr<gateway::ModbusServer> modbus;
+  if (settings.modbus.tcp_enabled || !settings.modbus.rtu_device.empty()) {
+    // "save configuration" writes the running settings (the file's plus the command line's) back
+    // to the file they came from; without --config there is no file and saving is refused.
+    auto server = gateway::ModbusServer::start(
+        settings, config_path, [g = gw.value().get()] { return g->snapshot(); }, *mailbox.value());
+    if (!server) return fail(server.error().message());
+    modbus = std::move(server).value();
+  }
   spdlog::info("gyrogate started: {} on {} ({}), CAN {} mode {}",
                settings.frame.layout ? settings.frame.layout->name : settings.frame.preset,
                settings.serial.device, settings.serial.baud, settings.can.interface,
                config::to_string(settings.can.mode));
   const Status result = gw.value()->run();
+  if (modbus) modbus->stop();
   if (!stats_path.empty()) {
     std::ofstream out(stats_path, std::ios::trunc);
     out << stats_json(gw.value()->snapshot(), gw.value()->processing_time()).dump(2) << "\n";

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The live part of `./run demo`: a simulated gyro on a pseudo-terminal -> gyrogate -> CAN
-# (vcan0), watched by gyrogate-view for SECONDS seconds.
+# (vcan0) and Modbus TCP (127.0.0.1:1502), watched by gyrogate-view for SECONDS seconds.
 #
 #   gateway/live-demo.sh BUILD_DIR MODEL_FILE [SECONDS]
 #
@@ -39,7 +39,7 @@ tcp_port = 1502
 level = "info"
 EOF
 
-echo "== live: simulated STIM300 at 2 kHz (-20 deg/s turntable) -> pty -> gyrogate -> vcan0"
+echo "== live: simulated STIM300 at 2 kHz (-20 deg/s turntable) -> pty -> gyrogate -> vcan0 + Modbus TCP"
 # The simulated gyro: the paper's -20 deg/s turntable run, streamed in real time, repeated.
 "$build/calib/gyrocal" simulate --scenario constant --rate -20 --seconds 5 --pty "$work/gyro" \
   --format stim300_rate --realtime --repeat >"$work/gyrocal.log" 2>&1 &
@@ -53,7 +53,7 @@ gateway=$!
 pids+=("$gateway")
 
 "$build/gateway/gyrogate-view" --can-interface vcan0 --config "$work/gyrogate.toml" \
-  --seconds "$seconds" --interval-ms 500
+  --modbus 127.0.0.1:1502 --seconds "$seconds" --interval-ms 500
 view=$?
 
 kill -TERM "$gateway"

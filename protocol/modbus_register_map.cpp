@@ -128,7 +128,8 @@ constexpr std::array kInputTable = {
         "temperature_degC", 18, "degC", [](V v) { return v.temp_degC; }, "Gyro temperature"),
     u32(
         "published_samples", 20, "", [](V v, O) { return v.published_samples; },
-        "Samples published (rate frames and registers) since start"),
+        "Rate frames published since start (one per sample, per N-th sample, per mean of N or per "
+        "SYNC, as can_mode says)"),
     u32(
         "good_frames", 22, "", [](V v, O) { return v.good_frames; },
         "Gyro frames decoded since start"),

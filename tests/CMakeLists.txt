@@ -47,4 +47,9 @@ gyrogate_test(config/modbus_settings)
 gyrogate_vcan_test(integration/gateway LIBS gyrogate_gateway nlohmann_json::nlohmann_json TIMEOUT 240)
 add_dependencies(integration_gateway_test gyrogate)  # the test runs the real binary
 gyrogate_test(gateway/can_monitor)
+gyrogate_test(protocol/modbus_adu)
+gyrogate_test(config/settings_file)
 gyrogate_test(gateway/latency_histogram)
+gyrogate_test(gateway/modbus_server LIBS modbus)
+gyrogate_test(gateway/gyrogate_modbus LIBS nlohmann_json::nlohmann_json PkgConfig::MODBUS)
+add_dependencies(gateway_gyrogate_modbus_test gyrogate)  # the test runs the real binary

@@ -89,10 +89,10 @@ TEST_F(GyrogateCli, RecordModeWritesEveryDecodedSampleAndSigtermExitsCleanly) {
   const auto link = dir_ / "gyro";
   gateway::PtyPair pty = open_pty(link);
   const auto model = write_test_model(dir_.path());
-  Daemon d(
-      {"--device", link.string(), "--model", model.string(), "--can-interface", "vcan9", "--record",
-       (dir_ / "rec.csv").string(), "--stats-json", (dir_ / "stats.json").string()},
-      dir_ / "log.txt");
+  Daemon d({"--device", link.string(), "--model", model.string(), "--can-interface", "vcan9",
+            "--no-modbus", "--record", (dir_ / "rec.csv").string(), "--stats-json",
+            (dir_ / "stats.json").string()},
+           dir_ / "log.txt");
   ASSERT_TRUE(d.wait_for_log("serial device")) << d.log();
   std::vector<protocol::GyroSample> sent;
   const auto bytes = stim_frames(0, 3000, &sent);
@@ -129,7 +129,7 @@ TEST_F(GyrogateCli, SighupRefusesAGarbageModelKeepsTheOldOneAndLoadsAGoodOne) {
   gateway::PtyPair pty = open_pty(link);
   const auto model = write_test_model(dir_.path());
   Daemon d({"--device", link.string(), "--model", model.string(), "--can-interface", "vcan9",
-            "--stats-json", (dir_ / "stats.json").string()},
+            "--no-modbus", "--stats-json", (dir_ / "stats.json").string()},
            dir_ / "log.txt");
   ASSERT_TRUE(d.wait_for_log("model loaded")) << d.log();
   write_text(model, "{\"schema\": 1, \"axes\": [");  // truncated
@@ -149,7 +149,7 @@ TEST_F(GyrogateCli, AMissingModelAtStartIsRefusedAndRatesPassThrough) {
   const auto link = dir_ / "gyro";
   gateway::PtyPair pty = open_pty(link);
   Daemon d({"--device", link.string(), "--model", (dir_ / "none.json").string(), "--can-interface",
-            "vcan9", "--stats-json", (dir_ / "stats.json").string()},
+            "vcan9", "--no-modbus", "--stats-json", (dir_ / "stats.json").string()},
            dir_ / "log.txt");
   ASSERT_TRUE(d.wait_for_log("model file refused, rates pass through")) << d.log();
   EXPECT_THAT(d.log(), HasSubstr("none.json"));
@@ -163,7 +163,7 @@ TEST_F(GyrogateCli, AMissingModelAtStartIsRefusedAndRatesPassThrough) {
 TEST_F(GyrogateCli, ResumesAfterTheDeviceIsUnpluggedAndPluggedBack) {
   const auto link = dir_ / "gyro";
   std::optional<gateway::PtyPair> pty = open_pty(link);
-  Daemon d({"--device", link.string(), "--can-interface", "vcan9", "--stats-json",
+  Daemon d({"--device", link.string(), "--can-interface", "vcan9", "--no-modbus", "--stats-json",
             (dir_ / "stats.json").string()},
            dir_ / "log.txt");
   ASSERT_TRUE(d.wait_for_log("serial device")) << d.log();

@@ -1,0 +1,40 @@
+#include "gateway/modbus_input_values.hpp"
+
+#include <cstring>
+#include <limits>
+#include <string_view>
+
+namespace gyrogate::gateway {
+
+protocol::ModbusInputValues modbus_input_values(const GatewaySnapshot& snapshot,
+                                                const ModbusServerCounters& counters,
+                                                bool config_unlocked) {
+  protocol::ModbusInputValues v;
+  if (snapshot.has_sample) {
+    v.rate_x_dps = snapshot.corrected_x_dps;
+    v.rate_y_dps = snapshot.corrected_y_dps;
+    v.raw_rate_x_dps = snapshot.raw_x_dps;
+    v.raw_rate_y_dps = snapshot.raw_y_dps;
+    v.temp_degC = snapshot.temp_degC;
+  }  // else the defaults: NaN
+  v.status = snapshot.status_bits;
+  if (config_unlocked) v.status |= protocol::kModbusStatusConfigUnlocked;
+  v.fault_code = snapshot.fault_code;
+  v.model_generation = static_cast<std::uint16_t>(snapshot.model_generation & 0xFFFFU);
+  v.published_samples = snapshot.rate_frames;
+  v.good_frames = snapshot.decoder.good_frames;
+  v.bad_checksums = snapshot.decoder.bad_checksums;
+  v.bytes_skipped = snapshot.decoder.bytes_skipped;
+  v.lost_frames = snapshot.decoder.lost_frames;
+  v.can_frames_sent = snapshot.can_frames_sent;
+  v.can_frames_dropped = snapshot.can_frames_dropped;
+  v.modbus_requests = counters.requests;
+  v.modbus_exceptions = counters.exceptions;
+  v.uptime_s = snapshot.uptime_s;
+  const char* id = snapshot.model_identity.data();
+  protocol::set_model_identity(v,
+                               std::string_view(id, ::strnlen(id, snapshot.model_identity.size())));
+  return v;
+}
+
+}  // namespace gyrogate::gateway

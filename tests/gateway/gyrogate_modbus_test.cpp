@@ -1,0 +1,145 @@
+// The real gyrogate binary read and configured over Modbus TCP by libmodbus clients, fed with
+// gyro frames through a pseudo-terminal (no CAN on this host: the CAN output is checked in
+// tests/integration/). The float32 rates must be the model's output for the latest sample; a
+// configuration written over Modbus must reach the running data path and, on "save", the file.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "config/settings_file.hpp"
+#include "model/compensator.hpp"
+#include "protocol/frame_decoder.hpp"
+#include "protocol/frame_presets.hpp"
+#include "protocol/modbus_word_order.hpp"
+#include "tests/gateway/daemon_process.hpp"
+#include "tests/gateway/modbus_test_client.hpp"
+
+namespace gyrogate::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::vector<std::uint8_t> frames(std::uint32_t first, std::uint32_t n) {
+  const protocol::FrameEncoder encoder(protocol::stim300_rate_layout());
+  std::vector<std::uint8_t> bytes;
+  for (std::uint32_t i = first; i < first + n; ++i) {
+    protocol::GyroSample s;
+    s.rate_x_dps = -15.0 + 0.01 * i;
+    s.rate_y_dps = 12.0 - 0.02 * i;
+    s.counter = i;
+    (void)encoder.append(s, bytes);
+  }
+  return bytes;
+}
+
+std::uint16_t input_address(std::string_view name) {
+  const auto* r = protocol::find_modbus_register(protocol::ModbusTable::kInputRegisters, name);
+  EXPECT_NE(r, nullptr) << name;
+  return r ? r->address : 0;
+}
+
+std::uint32_t read_u32(modbus_t* ctx, std::string_view name) {
+  const auto r = read_input(ctx, input_address(name), 2);
+  return protocol::decode_modbus_uint32(r[0], r[1], protocol::ModbusWordOrder::kABCD);
+}
+
+class GyrogateModbus : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    port_ = free_tcp_port();
+    model_ = write_test_model(dir_.path());
+    link_ = dir_ / "gyro";
+    auto p = gateway::PtyPair::open({link_.string()});
+    ASSERT_TRUE(p.ok());
+    pty_.emplace(std::move(p).value());
+    config_ = dir_ / "gyrogate.toml";
+    write_text(config_, "[serial]\ndevice = \"" + link_.string() + "\"\n[model]\npath = \"" +
+                            model_.string() + "\"\n[can]\ninterface = \"vcan9\"\n[modbus]\n" +
+                            "tcp_port = " + std::to_string(port_) + "\n");
+    daemon_ = std::make_unique<Daemon>(
+        std::vector<std::string>{"--config", config_.string(), "--stats-json",
+                                 (dir_ / "stats.json").string()},
+        dir_ / "log.txt");
+    ASSERT_TRUE(daemon_->wait_for_log("serial device")) << daemon_->log();
+    ASSERT_TRUE(daemon_->wait_for_log("Modbus")) << daemon_->log();
+  }
+
+  ScratchDir dir_;
+  std::uint16_t port_ = 0;
+  std::filesystem::path model_, link_, config_;
+  std::optional<gateway::PtyPair> pty_;
+  std::unique_ptr<Daemon> daemon_;
+};
+
+TEST_F(GyrogateModbus, Float32RatesAreTheModelOutputOfTheLatestSample) {
+  const auto bytes = frames(0, 500);
+  ASSERT_TRUE(pty_->write_all(bytes, 10s).ok());
+  ASSERT_TRUE(wait_until_read(*pty_));
+  // What the model gives for the last sample, after the 499 before it (delay line).
+  auto file = std::make_shared<model::ModelFile>(test_model_file());
+  model::Compensator cx(std::shared_ptr<const model::ElmModel>(file, &*file->axes[0].elm));
+  model::Compensator cy(std::shared_ptr<const model::ElmModel>(file, &*file->axes[1].elm));
+  protocol::FrameDecoder decoder(protocol::stim300_rate_layout());
+  double x = 0, y = 0, raw_x = 0;
+  decoder.feed(bytes, [&](const protocol::GyroSample& s) {
+    x = cx.correct(s.rate_x_dps);
+    y = cy.correct(s.rate_y_dps);
+    raw_x = s.rate_x_dps;
+  });
+  ModbusClient c = tcp_client(port_);
+  // The gateway may still be between its read and its snapshot: poll until the count is there.
+  for (int i = 0; i < 200 && read_u32(c.get(), "good_frames") < 500; ++i) {
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(read_u32(c.get(), "good_frames"), 500U);
+  const auto r = read_input(c.get(), input_address("rate_x_dps"), 6);
+  EXPECT_EQ(protocol::decode_modbus_float32(r[0], r[1], protocol::ModbusWordOrder::kABCD),
+            static_cast<float>(x));
+  EXPECT_EQ(protocol::decode_modbus_float32(r[2], r[3], protocol::ModbusWordOrder::kABCD),
+            static_cast<float>(y));
+  EXPECT_EQ(protocol::decode_modbus_float32(r[4], r[5], protocol::ModbusWordOrder::kABCD),
+            static_cast<float>(raw_x));
+  const auto status = read_input(c.get(), input_address("status"), 1)[0];
+  EXPECT_EQ(status & 0x3, protocol::kCanStatusModelLoaded | protocol::kCanStatusCompensationOn);
+  EXPECT_EQ(daemon_->stop(), 0) << daemon_->log();
+}
+
+TEST_F(GyrogateModbus, AConfigurationWrittenOverModbusRunsAndIsSaved) {
+  ModbusClient c = tcp_client(port_);
+  // Locked: refused with ILLEGAL FUNCTION, nothing changes.
+  EXPECT_EQ(write_error(c.get(), holding_address("decimation"), {4}), EMBXILFUN);
+  // Unlock, then mode decimated with N = 4 and "save" in one request.
+  write_ok(c.get(), holding_address("unlock"), {protocol::kModbusUnlockKey});
+  EXPECT_EQ(write_error(c.get(), holding_address("decimation"), {0}), EMBXILVAL);
+  write_ok(c.get(), holding_address("can_mode"), {1, 4});
+  write_ok(c.get(), holding_address("command"), {1});  // save
+  auto saved = config::load_settings_file(config_);
+  ASSERT_TRUE(saved.ok()) << saved.error().message();
+  EXPECT_EQ(saved.value().can.mode, config::CanTxMode::kDecimated);
+  EXPECT_EQ(saved.value().can.decimation, 4U);
+  EXPECT_EQ(saved.value().serial.device, link_.string());  // the rest as it was
+  // The running gateway publishes every 4th sample now.
+  ASSERT_TRUE(daemon_->wait_for_log("settings applied: mode decimated")) << daemon_->log();
+  ASSERT_TRUE(pty_->write_all(frames(0, 40), 10s).ok());
+  ASSERT_TRUE(wait_until_read(*pty_));
+  for (int i = 0; i < 200 && read_u32(c.get(), "good_frames") < 40; ++i) {
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(read_u32(c.get(), "published_samples"), 10U);
+  // Reset counters, then reload a garbage model: refused, the status bit says so.
+  write_ok(c.get(), holding_address("command"), {3});
+  write_text(model_, "not json");
+  write_ok(c.get(), holding_address("command"), {2});
+  ASSERT_TRUE(daemon_->wait_for_log("model file refused")) << daemon_->log();
+  for (int i = 0; i < 200 && read_u32(c.get(), "good_frames") != 0; ++i) {
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(read_u32(c.get(), "good_frames"), 0U);
+  const auto status = read_input(c.get(), input_address("status"), 1)[0];
+  EXPECT_NE(status & protocol::kCanStatusModelRejected, 0);
+  EXPECT_EQ(daemon_->stop(), 0) << daemon_->log();
+}
+
+}  // namespace
+}  // namespace gyrogate::testing
