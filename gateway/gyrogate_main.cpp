@@ -30,6 +30,7 @@
 #include "gateway/signal_fd.hpp"
 #include "protocol/can_layout.hpp"
 #include "protocol/frame_presets.hpp"
+#include "protocol/modbus_register_map.hpp"
 
 namespace {
 
@@ -164,11 +165,13 @@ int main(int argc, char** argv) {
   app.add_option("--record", record_path, "record.path: write decoded raw samples to this CSV");
   app.add_option("--log-level", log_level, "log.level")->check(CLI::IsMember(names(kLevels)));
 
-  bool print_dbc = false, print_config = false, check_config = false;
+  bool print_dbc = false, print_config = false, check_config = false, print_map = false;
   std::string stats_path;
   app.add_flag("--print-dbc", print_dbc,
                "print the DBC file of the configured CAN layout and exit (config/gyrogate.dbc "
                "is the default layout's)");
+  app.add_flag("--print-register-map", print_map,
+               "print the Modbus register map (Markdown, as in the README) and exit");
   app.add_flag("--print-config", print_config,
                "print the effective settings (file + overrides) as TOML and exit");
   app.add_flag("--check-config", check_config, "validate the settings and exit");
@@ -207,6 +210,10 @@ int main(int argc, char** argv) {
                 " and the command line)");
   }
 
+  if (print_map) {
+    std::cout << protocol::generate_register_map_markdown();
+    return 0;
+  }
   if (print_dbc) {
     std::cout << protocol::generate_dbc(config::can_layout(settings.can));
     return 0;
