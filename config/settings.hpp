@@ -46,7 +46,7 @@
 //                                       (libmodbus 3.1.6 binds any address starting with '0'
 //                                       to every interface)
 //             tcp_port = 1502           [1, 65535]
-//             max_clients = 8           [1, 64]: TCP connections served at once
+//             max_clients = 16          [1, 64]: TCP connections served at once
 //             allow = []                TCP clients allowed: IPv4 addresses "a.b.c.d" or
 //                                       networks "a.b.c.d/n" (n in [0, 32], no host bits
 //                                       set); [] = every client
@@ -177,7 +177,7 @@ struct ModbusSettings {
   bool tcp_enabled = true;
   std::string tcp_bind = "127.0.0.1";  // IPv4 a.b.c.d; "0.0.0.0" = every interface
   std::uint16_t tcp_port = 1502;       // kTcpPortRange
-  std::uint8_t max_clients = 8;        // kMaxClientsRange
+  std::uint8_t max_clients = 16;       // kMaxClientsRange
   std::vector<std::string> allow;      // "a.b.c.d" or "a.b.c.d/n"; empty = every client
   std::string rtu_device;              // "" = no RTU port
   std::uint32_t rtu_baud = 19200;      // one of kModbusRtuBauds

@@ -7,7 +7,11 @@
 // Exit codes: 0 after SIGTERM / SIGINT (clean shutdown) or a --print / --check action;
 // 1 when the configuration is invalid or the daemon cannot start (the message says what and
 // where); 2 for command-line usage errors.
+#include <pthread.h>
+#include <sched.h>
 #include <unistd.h>
+
+#include <cstring>
 
 #include <csignal>
 #include <cstdio>
@@ -149,6 +153,7 @@ int main(int argc, char** argv) {
   std::optional<std::string> mode, log_level;
   bool no_compensation = false, no_modbus = false;
   std::optional<std::uint16_t> modbus_port;
+  int rt_priority = 0;
   app.add_option("--device", device, "serial.device: the gyro's tty");
   app.add_option("--baud", baud, "serial.baud: bit rate");
   app.add_option("--frame-preset", frame_preset, "frame.preset: gyro datagram format")
@@ -159,6 +164,10 @@ int main(int argc, char** argv) {
   app.add_option("--can-interface", can_interface, "can.interface, e.g. can0, vcan0");
   app.add_option("--can-mode", mode, "can.mode")->check(CLI::IsMember(names(kModes)));
   app.add_option("--modbus-port", modbus_port, "modbus.tcp_port: Modbus TCP port");
+  app.add_option("--realtime-priority", rt_priority,
+                 "run the serial-to-CAN thread with SCHED_FIFO at this priority (1-99; needs "
+                 "CAP_SYS_NICE, e.g. systemd's CPUSchedulingPolicy or root); 0 = normal")
+      ->check(CLI::Range(0, 99));
   app.add_flag("--no-modbus", no_modbus,
                "modbus.tcp_enabled = false and no RTU port: no Modbus server");
   app.add_option("--decimation", decimation, "can.decimation: N of decimated / averaged");
@@ -259,6 +268,20 @@ int main(int argc, char** argv) {
                settings.frame.layout ? settings.frame.layout->name : settings.frame.preset,
                settings.serial.device, settings.serial.baud, settings.can.interface,
                config::to_string(settings.can.mode));
+  // Only this thread (the real-time loop): the Modbus thread, started above, keeps the normal
+  // policy, so a busy Modbus side can never preempt the serial-to-CAN path.
+  if (rt_priority > 0) {
+    sched_param param{};
+    param.sched_priority = rt_priority;
+    if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); e != 0) {
+      spdlog::warn(
+          "--realtime-priority {}: SCHED_FIFO refused ({}); running with the normal "
+          "policy",
+          rt_priority, std::strerror(e));
+    } else {
+      spdlog::info("real-time loop runs with SCHED_FIFO priority {}", rt_priority);
+    }
+  }
   const Status result = gw.value()->run();
   if (modbus) modbus->stop();
   if (!stats_path.empty()) {

@@ -44,7 +44,7 @@ gyrogate_test(gateway/gyrogate_cli LIBS nlohmann_json::nlohmann_json)
 add_dependencies(gateway_gyrogate_cli_test gyrogate)  # the test runs the real binary
 gyrogate_test(calib/frame_stream)
 gyrogate_test(config/modbus_settings)
-gyrogate_vcan_test(integration/gateway LIBS gyrogate_gateway nlohmann_json::nlohmann_json TIMEOUT 240)
+gyrogate_vcan_test(integration/gateway LIBS gyrogate_gateway nlohmann_json::nlohmann_json PkgConfig::MODBUS TIMEOUT 240)
 add_dependencies(integration_gateway_test gyrogate)  # the test runs the real binary
 gyrogate_test(gateway/can_monitor)
 gyrogate_test(protocol/modbus_adu)

@@ -72,7 +72,7 @@ TEST(SettingsTest, DefaultsAreTheDocumentedOnes) {
   EXPECT_TRUE(s.modbus.tcp_enabled);
   EXPECT_EQ(s.modbus.tcp_bind, "127.0.0.1");
   EXPECT_EQ(s.modbus.tcp_port, 1502);
-  EXPECT_EQ(s.modbus.max_clients, 8);
+  EXPECT_EQ(s.modbus.max_clients, 16);
   EXPECT_TRUE(s.modbus.allow.empty());
   EXPECT_EQ(s.modbus.rtu_device, "");
   EXPECT_EQ(s.modbus.rtu_baud, 19200U);

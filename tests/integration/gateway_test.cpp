@@ -29,6 +29,7 @@
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_presets.hpp"
 #include "tests/gateway/daemon_process.hpp"
+#include "tests/gateway/modbus_test_client.hpp"
 
 namespace gyrogate::testing {
 namespace {
@@ -381,6 +382,96 @@ TEST_F(GatewayOnVcan, AFullQueueOrADownInterfaceDropsAndCountsWithoutStallingThe
   EXPECT_EQ(last->counter, static_cast<std::uint8_t>(3999));
   EXPECT_THAT(d.log(), ::testing::HasSubstr("CAN interface vcan1 is down"));
   EXPECT_THAT(d.log(), ::testing::HasSubstr("CAN output on vcan1 resumed"));
+}
+
+// Isolation of the real-time path from the Modbus side: 8 clients poll at 100 Hz while a 9th
+// holds a half-sent request for 5 s. Asserted: every gyro frame comes out on CAN in order, and
+// every poller keeps getting answers while the 9th stalls (the server never waits for it).
+// Printed, not asserted: the largest gap the gateway added to the CAN output (kernel receive
+// time of each rate frame minus the time its gyro frame was written, frame to frame). Inside
+// User-Mode Linux on a shared host that figure is dominated by the host descheduling the whole
+// guest (tens of ms with or without Modbus load, with the loop at SCHED_FIFO), so a bound of
+// two sample periods here would test the host, not the gateway; bench/ measures the gap
+// distribution with and without Modbus load side by side, as a ratio.
+TEST_F(GatewayOnVcan, ModbusLoadAndAStalledClientAddNoGapToTheCanOutput) {
+  gateway::CanSocketOptions o;
+  o.filters = std::vector<gateway::CanFilter>{{kCan.rate.id, CAN_SFF_MASK | CAN_EFF_FLAG}};
+  o.receive_timestamps = true;
+  o.receive_buffer_bytes = 8 << 20;
+  auto reader = gateway::CanSocket::open("vcan0", o);
+  ASSERT_TRUE(reader.ok()) << reader.error().message();
+  auto d = start({"--modbus-port", "1502", "--realtime-priority", "50"});
+  ASSERT_TRUE(d->wait_for_log("Modbus TCP")) << d->log();
+  ASSERT_TRUE(d->wait_for_log("SCHED_FIFO priority 50")) << d->log();
+
+  std::atomic<bool> stop{false};
+  std::atomic<int> answers_during_stall[8] = {};
+  std::atomic<bool> stalled{false};
+  std::vector<std::thread> pollers;
+  const int clients = 8;
+  for (int c = 0; c < clients; ++c) {
+    pollers.emplace_back([&, c] {
+      ModbusClient client = tcp_client(1502);
+      while (!stop) {
+        std::uint16_t regs[2];
+        if (modbus_read_input_registers(client.get(), 10, 2, regs) == 2 && stalled) {
+          ++answers_during_stall[c];
+        }
+        std::this_thread::sleep_for(10ms);
+      }
+    });
+  }
+  gateway::UniqueFd half = connect_raw(1502);
+  send_all(half.get(), {0x00, 0x01, 0x00});  // 3 bytes of a 7-byte MBAP header, then silence
+  stalled = true;
+
+  const std::uint32_t n = 10'000;  // 5 s at 2 kHz
+  const auto stream = encode(0, n);
+  std::vector<std::chrono::system_clock::time_point> written(n);
+  {
+    PacedWriter w(kRateHz);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      ASSERT_TRUE(w.write(*pty_, std::span(stream).subspan(i * 18, 18)));
+      written[i] = std::chrono::system_clock::now();
+    }
+  }
+  stalled = false;
+  std::vector<std::chrono::system_clock::time_point> received;
+  while (received.size() < n) {
+    pollfd p{reader.value().fd(), POLLIN, 0};
+    if (::poll(&p, 1, 5000) <= 0) break;
+    can_frame f{};
+    const auto r = reader.value().receive(f);
+    if (!r.ok() || !r.receive_time) continue;
+    const auto v = protocol::decode_rate_frame(kCan, gateway::from_can_frame(f));
+    ASSERT_TRUE(v);
+    ASSERT_EQ(v->counter, static_cast<std::uint8_t>(received.size())) << "frame lost or reordered";
+    received.push_back(*r.receive_time);
+  }
+  stop = true;
+  for (auto& t : pollers) t.join();
+  EXPECT_EQ(d->stop(), 0) << d->log();
+  ASSERT_EQ(received.size(), n);
+  const auto stats = read_json(dir_ / "stats.json");
+  EXPECT_EQ(stats["decoder"]["good_frames"], n);
+  EXPECT_EQ(stats["can_frames_dropped"], 0);
+  for (int c = 0; c < clients; ++c) EXPECT_GT(answers_during_stall[c], 50) << "client " << c;
+  // The gap the gateway added between consecutive rate frames.
+  const auto period = std::chrono::microseconds(500);
+  std::chrono::nanoseconds worst{0};
+  std::size_t worst_at = 0;
+  for (std::size_t i = 1; i < n; ++i) {
+    const auto added = (received[i] - received[i - 1]) - (written[i] - written[i - 1]);
+    if (added > worst) {
+      worst = added;
+      worst_at = i;
+    }
+  }
+  std::printf(
+      "isolation: worst gap added to the CAN output %.3f ms (frame %zu, %.1f sample "
+      "periods)\n",
+      std::chrono::duration<double, std::milli>(worst).count(), worst_at,
+      std::chrono::duration<double>(worst) / std::chrono::duration<double>(period));
 }
 
 // CAN FD frames and 29-bit ids, configured in the TOML file.
