@@ -94,6 +94,12 @@ std::optional<std::string> validate_role(const FrameField& f, const std::string&
       return who + ": physical_offset must be finite (got " + format_double(f.physical_offset) +
              ")";
     }
+  } else if (f.role == FrameFieldRole::kOther &&
+             (!std::isfinite(f.scale) || !std::isfinite(f.physical_offset))) {
+    // Not decoded, but part of the layout's description: a NaN would make a layout unequal to
+    // itself (a settings file would not read back as the settings that wrote it).
+    return who + ": scale and physical_offset must be finite (got scale " + format_double(f.scale) +
+           ", physical_offset " + format_double(f.physical_offset) + ")";
   }
   if (f.role == FrameFieldRole::kCounter) {
     const std::uint64_t full_range = std::uint64_t{1} << (8 * size);

@@ -1,0 +1,18 @@
+// libFuzzer target: model::parse_model_file() on any text. The invariants are those of
+// model_file_check.hpp; a violation prints what failed and traps, so libFuzzer keeps the input as a
+// crash.
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <span>
+
+#include "model_file_check.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (const auto failure =
+          gyrogate::fuzz::check_model_file(std::span<const std::uint8_t>(data, size))) {
+    std::fprintf(stderr, "model_file: invariant violated: %s\n", failure->c_str());
+    __builtin_trap();
+  }
+  return 0;
+}
