@@ -244,7 +244,11 @@ class Table {
   void get(std::string_view k, std::string* out) const {
     if (const toml::node* n = node(k)) {
       if (!n->is_string()) wrong_type(key(k), "a string", *n);
-      *out = n->as_string()->get();
+      const std::string& text = n->as_string()->get();
+      // Paths and names go to the C library, which would stop at a NUL: what follows it
+      // would escape every check made on the string.
+      if (text.find('\0') != std::string::npos) fail(key(k), "contains a NUL character (\\u0000)");
+      *out = text;
     }
   }
 

@@ -364,6 +364,8 @@ TEST(SettingsTest, EachValidationMessageExactly) {
       {"[modbus]\ntcp_port = 65536\n",
        "t.toml:2: modbus.tcp_port: 65536 is out of range [1, 65535]"},
       {"[modbus]\nmax_clients = 0\n", "t.toml:2: modbus.max_clients: 0 is out of range [1, 64]"},
+      {"[serial]\ndevice = \"/dev/ttyUSB1\\u0000x\"\n",
+       "t.toml:2: serial.device: contains a NUL character (\\u0000)"},
       {"[modbus]\nmax_clients = 65\n", "t.toml:2: modbus.max_clients: 65 is out of range [1, 64]"},
       {"[modbus]\nallow = \"10.0.0.0/8\"\n",
        "t.toml:2: modbus.allow: expected an array, got a string"},
