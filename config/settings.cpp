@@ -16,6 +16,7 @@
 #include "config/ipv4_network.hpp"
 #include "protocol/checksum.hpp"
 #include "protocol/frame_presets.hpp"
+#include "protocol/hex_text.hpp"
 
 namespace gyrogate::config {
 namespace {
@@ -68,16 +69,7 @@ std::string names_of(std::span<const std::string_view> names) {
 
 // ---- formatting -----------------------------------------------------------------------------
 
-std::string hex(std::int64_t v) {
-  if (v < 0) return std::to_string(v);
-  std::array<char, 24> buf{};
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v, 16);
-  std::string digits(buf.data(), r.ptr);
-  std::transform(digits.begin(), digits.end(), digits.begin(),
-                 [](char c) { return (c >= 'a' && c <= 'f') ? static_cast<char>(c - 32) : c; });
-  if (digits.size() < 3) digits.insert(0, 3 - digits.size(), '0');
-  return "0x" + digits;
-}
+std::string hex(std::int64_t v) { return protocol::format_hex(v, 3); }
 
 std::string hex_byte(std::uint8_t b) {
   constexpr std::string_view kDigits = "0123456789ABCDEF";

@@ -1,5 +1,7 @@
 #include "protocol/can_layout.hpp"
 
+#include "protocol/hex_text.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -228,14 +230,7 @@ bool is_valid_dlc(unsigned dlc) {
   return std::find(kFd.begin(), kFd.end(), dlc) != kFd.end();
 }
 
-std::string hex(std::uint32_t v) {
-  std::array<char, 16> buf{};
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v, 16);
-  std::string digits(buf.data(), r.ptr);
-  std::transform(digits.begin(), digits.end(), digits.begin(),
-                 [](char c) { return (c >= 'a' && c <= 'f') ? static_cast<char>(c - 32) : c; });
-  return "0x" + digits;
-}
+std::string hex(std::uint32_t v) { return format_hex(v); }
 
 // Shortest text that reads back as the same double: "6.103515625e-05", "1", "-512".
 std::string format_double(double v) {

@@ -1,5 +1,7 @@
 #include "protocol/modbus_register_map.hpp"
 
+#include "protocol/hex_text.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -306,16 +308,7 @@ const HoldingEntry* holding_entry_at(std::uint32_t address) {
 // ---- formatting -----------------------------------------------------------------------------
 
 // 0x + upper-case hex, at least 3 digits (as the CAN ids are written elsewhere).
-std::string hex(std::int64_t v) {
-  if (v < 0) return std::to_string(v);
-  std::array<char, 24> buf{};
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v, 16);
-  std::string digits(buf.data(), r.ptr);
-  std::transform(digits.begin(), digits.end(), digits.begin(),
-                 [](char c) { return (c >= 'a' && c <= 'f') ? static_cast<char>(c - 32) : c; });
-  if (digits.size() < 3) digits.insert(0, 3 - digits.size(), '0');
-  return "0x" + digits;
-}
+std::string hex(std::int64_t v) { return format_hex(v, 3); }
 
 std::string number(std::int64_t v, bool as_hex) { return as_hex ? hex(v) : std::to_string(v); }
 

@@ -242,7 +242,9 @@ TEST_F(GatewayOnVcan, ByteCorruptionLosesOnlyTheFramesItTouched) {
     const bool fault = (g.data[7] & protocol::kCanStatusFault) != 0;
     g.data[7] &= static_cast<std::uint8_t>(~protocol::kCanStatusFault);
     ASSERT_EQ(g, want[i]) << "rate frame " << i;
-    if ((want[i].data[7] & protocol::kCanStatusAfterGap) != 0) EXPECT_TRUE(fault) << i;
+    if ((want[i].data[7] & protocol::kCanStatusAfterGap) != 0) {
+      EXPECT_TRUE(fault) << i;
+    }
   }
   // The gateway's counters agree with what was injected.
   const auto stats = read_json(dir_ / "stats.json");
