@@ -243,6 +243,10 @@ void Gateway::read_serial(Clock::time_point now) {
       processing_.record(static_cast<std::uint64_t>(
           std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - read_done).count()));
     }
+    // A short read drained the driver's buffer: bytes that arrive later wake epoll again (level
+    // triggered). Reading on would only cost a read() that finds nothing, plus the poll() that
+    // SerialPort::read needs to tell "no data" from a hangup on a tty with VMIN = 0.
+    if (r.bytes < buffer.size()) break;
   }
   note_frame_errors(now);
 }
@@ -490,8 +494,14 @@ Status Gateway::run() {
       }
     }
   }
-  // Shutdown: what the gyro already sent is processed, the recording flushed.
-  if (serial_) read_serial(Clock::now());
+  // Shutdown: what the gyro already sent is processed, the recording flushed. read_serial() stops
+  // at a short read, which on a pty may leave bytes in the driver's flip buffer: read until a
+  // pass finds nothing (a read() of an empty pty waits for that buffer's flush).
+  while (serial_) {
+    const std::uint64_t fed = path_.decoder_counters().bytes_fed;
+    read_serial(Clock::now());
+    if (path_.decoder_counters().bytes_fed == fed) break;
+  }
   if (recorder_) {
     if (Status s = recorder_->flush(); !s) spdlog::error("{}", s.error().message());
   }
