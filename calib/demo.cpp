@@ -6,6 +6,7 @@
 #include "calib/allan_table.hpp"
 #include "calib/experiment.hpp"
 #include "calib/gyro_presets.hpp"
+#include "calib/progress_bar.hpp"
 #include "calib/recording_file.hpp"
 #include "calib/report.hpp"
 #include "calib/results_table.hpp"
@@ -55,7 +56,15 @@ Expected<DemoSummary> run_demo(const DemoOptions& o, std::ostream& out) {
   eo.seed = o.seed;
   eo.pso_iterations = o.pso_iterations;
   eo.keep_series = o.report;
+  ProgressBar bar(out, o.interactive);
+  eo.progress = [&bar](const TrainingProgress& p) {
+    bar.update(
+        p.fraction(),
+        std::string("axis ") + (p.axis == 0 ? "x" : "y") + ": " + std::string(to_string(p.method)),
+        "PSO " + std::to_string(p.step - 1) + "/" + std::to_string(p.steps - 1));
+  };
   auto result = run_experiment(conditions, eo);
+  bar.finish();
   if (!result) return at_step("experiment", result.error());
   const ExperimentResult& r = result.value();
 

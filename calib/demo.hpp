@@ -20,6 +20,7 @@ struct DemoOptions {
   int pso_iterations = 100;  // the paper's
   double static_seconds = 600.0;
   bool report = true;  // needs gnuplot
+  bool interactive = false;  // output is a terminal: the progress bar redraws in place
 };
 
 struct DemoSummary {

@@ -100,8 +100,18 @@ Status run_axis(const std::vector<ConditionInput>& conditions, const ExperimentO
     kalman_raw.insert(kalman_raw.end(), v.raw.begin() + c.train_begin, v.raw.begin() + c.train_end);
     kalman_ref.insert(kalman_ref.end(), v.ref.begin() + c.train_begin, v.ref.begin() + c.train_end);
   }
-  for (Method m : {Method::kImprovedElm, Method::kStandardElm, Method::kOurs}) {
-    auto r = train_method(m, m == Method::kOurs ? ours_series : train_series, o);
+  constexpr std::array kLearned = {Method::kImprovedElm, Method::kStandardElm, Method::kOurs};
+  for (std::size_t mi = 0; mi < kLearned.size(); ++mi) {
+    const Method m = kLearned[mi];
+    std::function<void(int)> on_step;
+    if (o.progress) {
+      on_step = [&, m, mi](int step) {
+        o.progress({axis, m, step, o.pso_iterations + 1,
+                    axis * static_cast<int>(kLearned.size()) + static_cast<int>(mi),
+                    2 * static_cast<int>(kLearned.size())});
+      };
+    }
+    auto r = train_method(m, m == Method::kOurs ? ours_series : train_series, o, on_step);
     if (!r) return r.error();
     (m == Method::kImprovedElm   ? out.improved
      : m == Method::kStandardElm ? out.standard
@@ -213,7 +223,8 @@ Expected<ExperimentResult> run_experiment(const std::vector<ConditionInput>& con
 }
 
 Expected<model::TrainReport> train_method(Method method, std::span<const model::AxisSeries> train,
-                                          const ExperimentOptions& o) {
+                                          const ExperimentOptions& o,
+                                          const std::function<void(int step)>& on_swarm_step) {
   model::TrainOptions options;
   const char* what = "improved ELM";
   switch (method) {
@@ -244,7 +255,18 @@ Expected<model::TrainReport> train_method(Method method, std::span<const model::
   options.search.pso.iterations = o.pso_iterations;
   options.search.pso.swarm_size = o.swarm_size;
   options.search.elm_seed = o.seed;
-  auto r = model::train_axis(data.value(), options, parallel_evaluator(o.threads));
+  model::PsoBatchEvaluator evaluator = parallel_evaluator(o.threads);
+  if (on_swarm_step) {
+    // The swarm is evaluated once at initialisation and once per iteration.
+    evaluator = [inner = std::move(evaluator), &on_swarm_step, step = 0](
+                    const model::PsoObjective& objective,
+                    std::span<const std::vector<double>> positions,
+                    std::span<double> values) mutable {
+      inner(objective, positions, values);
+      on_swarm_step(++step);
+    };
+  }
+  auto r = model::train_axis(data.value(), options, evaluator);
   if (!r) return Error{std::string(what) + ": " + r.error().where, r.error().what};
   return r;
 }

@@ -27,6 +27,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -68,6 +69,23 @@ struct ConditionInput {
   }
 };
 
+// Where the training of the learned methods stands: reported after each particle-swarm
+// evaluation (the initial swarm, then each iteration) of each (axis, learned method).
+struct TrainingProgress {
+  int axis = 0;  // 0: x, 1: y
+  Method method = Method::kImprovedElm;
+  int step = 0;   // swarm evaluations done for this (axis, method), 1 .. steps
+  int steps = 0;  // pso_iterations + 1
+  int task = 0;   // index of this (axis, method) among all tasks, 0 .. tasks - 1
+  int tasks = 0;  // 2 axes x 3 learned methods
+
+  // Fraction of the whole training done, in (0, 1].
+  [[nodiscard]] double fraction() const {
+    return (task + static_cast<double>(step) / steps) / tasks;
+  }
+};
+using TrainingProgressCallback = std::function<void(const TrainingProgress&)>;
+
 struct ExperimentOptions {
   std::uint64_t seed = 1;  // PSO and hidden-layer seed
   int pso_iterations = 100;
@@ -75,6 +93,9 @@ struct ExperimentOptions {
   int ours_delay_taps = 8;
   int threads = 0;           // PSO evaluation threads; 0: all cores
   bool keep_series = false;  // keep each method's compensated test series (for the report)
+  // Called in the thread that runs the experiment; empty: no reports. Our variant's Ceres
+  // refinement after its search is not reported (it takes a fraction of the search's time).
+  TrainingProgressCallback progress;
 };
 
 struct AxisResult {
@@ -101,10 +122,11 @@ struct ExperimentResult {
     const std::vector<ConditionInput>& conditions, const ExperimentOptions& options);
 
 // Trains one of the learned methods (kImprovedElm, kStandardElm, kOurs) on the given training
-// rows of one axis, with the experiment's settings.
-[[nodiscard]] Expected<model::TrainReport> train_method(Method method,
-                                                        std::span<const model::AxisSeries> train,
-                                                        const ExperimentOptions& options);
+// rows of one axis, with the experiment's settings. `on_swarm_step(step)` (if set) is called
+// after each swarm evaluation, step = 1 .. pso_iterations + 1.
+[[nodiscard]] Expected<model::TrainReport> train_method(
+    Method method, std::span<const model::AxisSeries> train, const ExperimentOptions& options,
+    const std::function<void(int step)>& on_swarm_step = {});
 
 // The model file of one method (kImprovedElm, kStandardElm or kOurs) for both axes.
 [[nodiscard]] model::ModelFile model_file_of(const ExperimentResult& result, Method method);

@@ -3,6 +3,8 @@
 //   gyrocal simulate | train | evaluate | allan | demo   (--help on each)
 #include <signal.h>  // NOLINT(modernize-deprecated-headers): sigaction
 
+#include <unistd.h>  // isatty
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -582,6 +584,7 @@ int main(int argc, char** argv) {
   if (*report) return run_report(report_data, report_options, report_static, report_out);
   if (*demo) {
     demo_options.out_dir = demo_out;
+    demo_options.interactive = isatty(STDOUT_FILENO) == 1;
     auto summary = run_demo(demo_options, std::cout);
     if (!summary) return fail(summary.error());
     return 0;

@@ -154,7 +154,7 @@ int main(int argc, char** argv) {
   }
 
   gateway::CanMonitor monitor(layout);
-  std::uint64_t modbus_reads = 0, modbus_failures = 0;
+  std::uint64_t modbus_reads = 0, modbus_compensated = 0, modbus_failures = 0;
   std::uint32_t viewer_drops = 0;  // frames this viewer's own socket dropped
   std::optional<ModbusRates> last_modbus;
   std::printf("%7s  %11s %11s  %11s %11s  %11s %11s  %6s %4s %6s\n", "t [s]", "raw x", "CAN x",
@@ -184,6 +184,9 @@ int main(int argc, char** argv) {
       if (auto r = reader->read()) {
         last_modbus = r;
         ++modbus_reads;
+        constexpr std::uint16_t kOn =
+            protocol::kCanStatusModelLoaded | protocol::kCanStatusCompensationOn;
+        if ((r->status & kOn) == kOn) ++modbus_compensated;
       } else {
         ++modbus_failures;
       }
@@ -212,13 +215,25 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(monitor.heartbeats()),
       static_cast<unsigned long long>(monitor.error_frames()));
   if (reader) {
-    std::printf("Modbus %s: %llu reads, %llu failed%s\n", modbus.c_str(),
+    std::printf("Modbus %s: %llu reads (%llu compensated), %llu failed%s\n", modbus.c_str(),
                 static_cast<unsigned long long>(modbus_reads),
+                static_cast<unsigned long long>(modbus_compensated),
                 static_cast<unsigned long long>(modbus_failures),
                 last_modbus ? "" : " (no value read)");
   }
+  // The verdict, one line (./run demo's summary and CI's newcomer check read it).
   const bool can_ok = monitor.compensated_frames() > 0;
-  const bool modbus_ok = !reader || modbus_reads > 0;
-  if (!can_ok) std::printf("no compensated rate frame arrived on %s\n", interface.c_str());
+  const bool modbus_ok = !reader || modbus_compensated > 0;
+  if (can_ok && modbus_ok) {
+    std::printf("verdict: compensated rates arrived on CAN (%llu frames)%s\n",
+                static_cast<unsigned long long>(monitor.compensated_frames()),
+                reader
+                    ? (" and on Modbus (" + std::to_string(modbus_compensated) + " reads)").c_str()
+                    : "");
+  } else {
+    std::printf("verdict: FAILED:%s%s\n",
+                can_ok ? "" : (" no compensated rate frame arrived on " + interface).c_str(),
+                modbus_ok ? "" : " no compensated value was read over Modbus");
+  }
   return can_ok && modbus_ok ? 0 : 1;
 }

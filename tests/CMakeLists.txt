@@ -54,3 +54,4 @@ gyrogate_test(gateway/modbus_server LIBS modbus)
 gyrogate_test(gateway/gyrogate_modbus LIBS nlohmann_json::nlohmann_json PkgConfig::MODBUS)
 add_dependencies(gateway_gyrogate_modbus_test gyrogate)  # the test runs the real binary
 gyrogate_test(protocol/fuzz_regressions LIBS gyrogate_config gyrogate_model)
+gyrogate_test(calib/progress_bar)

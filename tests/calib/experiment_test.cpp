@@ -115,6 +115,32 @@ TEST(Experiment, RejectsBadInputs) {
   EXPECT_EQ(run_experiment(c, ExperimentOptions{}).error().where, "n");
 }
 
+TEST(Experiment, ReportsEverySwarmEvaluationOfEveryLearnedMethodInOrder) {
+  const std::vector<ScenarioRecording> scenario = paper_scenario(2);
+  ExperimentOptions o;
+  o.pso_iterations = 3;
+  o.swarm_size = 4;
+  std::vector<TrainingProgress> seen;
+  o.progress = [&](const TrainingProgress& p) { seen.push_back(p); };
+  ASSERT_TRUE(run_experiment(conditions_of(scenario), o).ok());
+  // 2 axes x 3 learned methods x (initial swarm + 3 iterations).
+  ASSERT_EQ(seen.size(), 2u * 3u * 4u);
+  const Method order[] = {Method::kImprovedElm, Method::kStandardElm, Method::kOurs};
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    const TrainingProgress& p = seen[i];
+    EXPECT_EQ(p.axis, static_cast<int>(i / 12)) << i;
+    EXPECT_EQ(p.method, order[(i / 4) % 3]) << i;
+    EXPECT_EQ(p.step, static_cast<int>(i % 4) + 1) << i;
+    EXPECT_EQ(p.steps, 4);
+    EXPECT_EQ(p.task, static_cast<int>(i / 4));
+    EXPECT_EQ(p.tasks, 6);
+    if (i > 0) {
+      EXPECT_GT(p.fraction(), seen[i - 1].fraction()) << i;
+    }
+  }
+  EXPECT_DOUBLE_EQ(seen.back().fraction(), 1.0);
+}
+
 TEST(ParallelEvaluator, GivesTheSerialValues) {
   const model::PsoObjective f = [](std::span<const double> x) { return x[0] * x[0] + x[1]; };
   std::vector<std::vector<double>> xs;
