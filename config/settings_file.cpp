@@ -1,9 +1,11 @@
 #include "config/settings_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cerrno>
@@ -71,6 +73,38 @@ int write_all(int fd, std::string_view text) {
 
 std::atomic<unsigned> temporary_counter{0};
 
+// "<pid>-<n>" with both decimal: the pid, else 0.
+pid_t temporary_owner(std::string_view suffix) {
+  const auto dash = suffix.find('-');
+  if (dash == 0 || dash == std::string_view::npos || dash + 1 == suffix.size()) return 0;
+  const auto digits = [](std::string_view t) {
+    return std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  if (!digits(suffix.substr(0, dash)) || !digits(suffix.substr(dash + 1)) || dash > 9) return 0;
+  return static_cast<pid_t>(std::stol(std::string(suffix.substr(0, dash))));
+}
+
+// Removes the temporaries of `target` that savers which no longer run left behind (killed
+// between creating and renaming theirs): ".<name>.tmp-<pid>-<n>" regular files whose pid is not
+// a process (kill(pid, 0) gives ESRCH). Best effort: a failure here never fails the save. The
+// temporaries of running processes, this one's included, are left alone.
+void remove_stale_temporaries(const std::filesystem::path& directory,
+                              const std::filesystem::path& target) {
+  const std::string prefix = "." + target.filename().string() + ".tmp-";
+  std::error_code ec;
+  std::filesystem::directory_iterator it(directory, ec);
+  for (; !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (!name.starts_with(prefix)) continue;
+    const pid_t owner = temporary_owner(std::string_view(name).substr(prefix.size()));
+    if (owner <= 0 || owner == ::getpid()) continue;
+    if (::kill(owner, 0) == 0 || errno != ESRCH) continue;
+    struct stat st {};
+    if (::lstat(it->path().c_str(), &st) != 0 || !S_ISREG(st.st_mode)) continue;
+    ::unlink(it->path().c_str());
+  }
+}
+
 }  // namespace
 
 Status save_settings_file(const std::filesystem::path& path, const Settings& settings) {
@@ -97,6 +131,7 @@ Status save_settings_file(const std::filesystem::path& path, const Settings& set
                    std::to_string(temporary_counter.fetch_add(1) + 1));
 
   const std::string text = to_toml(settings);
+  remove_stale_temporaries(directory, target);
 
   int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
   if (fd < 0) {

@@ -9,6 +9,11 @@
 //      atomic: same file system), named ".<name>.tmp-<pid>-<n>", with O_CREAT | O_EXCL |
 //      O_NOFOLLOW | O_CLOEXEC, then given the old file's permission bits (fchmod; not the
 //      umask's), or 0644 when there is no old file. Owner and group are the writer's.
+//      Before that, temporaries of the same file left by savers that no longer run (killed
+//      between creating and renaming theirs: the pid in the name is no process, kill(pid, 0)
+//      gives ESRCH) are removed, so that crashes do not pile them up; best effort, never an
+//      error. Those of running processes are kept (a pid reused by another process keeps its
+//      stale temporary until that process ends).
 //   3. to_toml(settings) is written whole, then fsync'ed and closed.
 //   4. The temporary is renamed over the file, and the directory is fsync'ed so that the
 //      rename itself is durable.

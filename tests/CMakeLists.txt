@@ -55,3 +55,6 @@ gyrogate_test(gateway/gyrogate_modbus LIBS nlohmann_json::nlohmann_json PkgConfi
 add_dependencies(gateway_gyrogate_modbus_test gyrogate)  # the test runs the real binary
 gyrogate_test(protocol/fuzz_regressions LIBS gyrogate_config gyrogate_model)
 gyrogate_test(calib/progress_bar)
+gyrogate_vcan_test(integration/soak LIBS gyrogate_gateway nlohmann_json::nlohmann_json PkgConfig::MODBUS TIMEOUT 200)
+add_dependencies(integration_soak_test gyrogate)
+gyrogate_test(config/settings_file_kill)
