@@ -333,12 +333,13 @@ constexpr IntRange kLengthRange{1, static_cast<std::int64_t>(protocol::kMaxFrame
 constexpr IntRange kPadRange{0, static_cast<std::int64_t>(protocol::kMaxChecksumPadMultiple)};
 constexpr IntRange kModulusRange{0, std::int64_t{1} << 32};
 constexpr IntRange kStepRange{1, std::numeric_limits<std::uint32_t>::max()};
+constexpr IntRange kStatusRuleRange{0, 0xFFFF};
 
 FrameField read_field(const toml::node& node, const std::string& path) {
   if (!node.is_table()) wrong_type(path, "a table", node);
   const Table t(*node.as_table(), path,
                 {"name", "role", "offset", "type", "order", "scale", "physical_offset",
-                 "counter_modulus", "counter_step"});
+                 "counter_modulus", "counter_step", "status_ok_mask", "status_ok_value"});
   for (const std::string_view k : {"name", "role", "offset", "type"}) t.require(k);
   FrameField f;
   t.get("name", &f.name);
@@ -350,6 +351,20 @@ FrameField read_field(const toml::node& node, const std::string& path) {
   t.get("physical_offset", &f.physical_offset);
   t.get("counter_modulus", &f.counter_modulus, kModulusRange);
   t.get("counter_step", &f.counter_step, kStepRange);
+  t.get("status_ok_mask", &f.status_ok_mask, kStatusRuleRange, true);
+  t.get("status_ok_value", &f.status_ok_value, kStatusRuleRange, true);
+  // Checked here as well as by FrameLayout::validate(), to name the offending key and its line.
+  for (const std::string_view k : {"status_ok_mask", "status_ok_value"}) {
+    if (t.has(k) && f.role != FrameFieldRole::kStatus) {
+      fail(t.key(k), "applies to role status only (role is " +
+                         std::string(protocol::to_string(f.role)) + ")");
+    }
+  }
+  if ((f.status_ok_value & ~f.status_ok_mask) != 0) {
+    fail(t.key(t.has("status_ok_value") ? "status_ok_value" : "status_ok_mask"),
+         hex(f.status_ok_value) + " has bits outside status_ok_mask " + hex(f.status_ok_mask) +
+             ": (status & mask) == value could never hold");
+  }
   return f;
 }
 
@@ -677,6 +692,11 @@ void write_layout(const FrameLayout& l, std::string& out) {
     out += "physical_offset = " + toml_double(f.physical_offset) + "\n";
     out += "counter_modulus = " + std::to_string(f.counter_modulus) + "\n";
     out += "counter_step = " + std::to_string(f.counter_step) + "\n";
+    // Other roles must keep the default rule (FrameLayout::validate()): written for status only.
+    if (f.role == FrameFieldRole::kStatus) {
+      out += "status_ok_mask = " + hex(f.status_ok_mask) + "\n";
+      out += "status_ok_value = " + hex(f.status_ok_value) + "\n";
+    }
   }
 }
 
@@ -685,7 +705,8 @@ std::string_view bool_text(bool b) { return b ? "true" : "false"; }
 bool same_field(const FrameField& a, const FrameField& b) {
   return a.name == b.name && a.role == b.role && a.offset == b.offset && a.type == b.type &&
          a.order == b.order && a.scale == b.scale && a.physical_offset == b.physical_offset &&
-         a.counter_modulus == b.counter_modulus && a.counter_step == b.counter_step;
+         a.counter_modulus == b.counter_modulus && a.counter_step == b.counter_step &&
+         a.status_ok_mask == b.status_ok_mask && a.status_ok_value == b.status_ok_value;
 }
 
 bool same_checksum(const FrameChecksum& a, const FrameChecksum& b) {

@@ -18,7 +18,9 @@
 //                 crc16_modbus | crc32_mpeg2 | sum16_be; begin, end, position (required unless
 //                 kind = "none"); order = "big" | "little"; pad_to_multiple = 1 ([0, 64])
 //             [[frame.layout.fields]] name, role, offset, type (required); order = "big";
-//                 scale = 1.0; physical_offset = 0.0; counter_modulus = 0; counter_step = 1
+//                 scale = 1.0; physical_offset = 0.0; counter_modulus = 0; counter_step = 1;
+//                 status_ok_mask = 0xFFFF, status_ok_value = 0x000 ([0, 0xFFFF], role status
+//                 only: "all OK" is (status & mask) == value; value within mask)
 //             The layout must pass protocol::FrameLayout::validate().
 //   [model]   path = ""                 model file from gyrocal; "" = no model (bypass)
 //             compensation = true       false: publish the raw rates even with a model

@@ -274,10 +274,13 @@ int main(int argc, char** argv) {
     sched_param param{};
     param.sched_priority = rt_priority;
     if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); e != 0) {
+      // Not fatal: the data path works with the normal policy, only its latency under load is
+      // worse; stopping would take the gyro's rates off the bus for a deployment detail.
       spdlog::warn(
-          "--realtime-priority {}: SCHED_FIFO refused ({}); running with the normal "
-          "policy",
-          rt_priority, std::strerror(e));
+          "--realtime-priority {}: SCHED_FIFO refused ({}); running with the normal policy. "
+          "It needs CAP_SYS_NICE or RLIMIT_RTPRIO >= {} (systemd: LimitRTPRIO={} and "
+          "RestrictRealtime=no)",
+          rt_priority, std::strerror(e), rt_priority, rt_priority);
     } else {
       spdlog::info("real-time loop runs with SCHED_FIFO priority {}", rt_priority);
     }

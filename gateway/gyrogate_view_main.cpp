@@ -6,7 +6,8 @@
 //                 [--seconds 10] [--interval-ms 500]
 //
 // Exit code 0 when compensated rate frames arrived on CAN (and, with --modbus, at least one
-// Modbus read succeeded); 1 otherwise or on an error (the message says which); 2 for usage.
+// Modbus read returned compensated values); 1 otherwise or on an error (the message says which);
+// 2 for usage. The last line is the verdict ("verdict: compensated rates arrived on ...").
 #include <modbus/modbus.h>
 #include <poll.h>
 
@@ -115,10 +116,11 @@ Expected<config::Settings> read_settings(const std::string& path) {
 
 int main(int argc, char** argv) {
   CLI::App app{"gyrogate-view: live view of the gateway's CAN (and Modbus) output"};
-  std::string interface = "can0", config_path, modbus;
+  std::string interface, config_path, modbus;
   double seconds = 10.0;
   int interval_ms = 500;
-  app.add_option("--can-interface", interface, "CAN interface to listen on");
+  app.add_option("--can-interface", interface,
+                 "CAN interface to listen on (default: the config's can.interface, else can0)");
   app.add_option("-c,--config", config_path, "the gateway's settings (CAN ids, word order)")
       ->check(CLI::ExistingFile);
   app.add_option("--modbus", modbus, "also read the input registers from HOST:PORT (TCP)");
@@ -129,6 +131,7 @@ int main(int argc, char** argv) {
   auto settings = read_settings(config_path);
   if (!settings) return fail(settings.error().message());
   const protocol::CanLayout layout = config::can_layout(settings.value().can);
+  if (interface.empty()) interface = settings.value().can.interface;
 
   gateway::CanSocketOptions options;
   options.can_fd = settings.value().can.fd;

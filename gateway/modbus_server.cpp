@@ -31,6 +31,7 @@
 #include "gateway/unique_fd.hpp"
 #include "protocol/modbus_adu.hpp"
 #include "protocol/modbus_register_map.hpp"
+#include "protocol/modbus_rtu_framer.hpp"
 #include "protocol/modbus_unlock.hpp"
 
 namespace gyrogate::gateway {
@@ -286,7 +287,7 @@ class ModbusServer::Loop {
   std::optional<SerialPort> rtu_port_;
   ModbusContext rtu_ctx_;
   std::string rtu_name_;
-  std::vector<std::uint8_t> rtu_buffer_;
+  protocol::ModbusRtuFramer rtu_framer_;  // the RTU line's bytes, split into requests
   Clock::time_point rtu_last_bytes_at_{};
   std::optional<Clock::time_point> rtu_reopen_at_;
   bool rtu_reopen_failed_ = false;  // the last attempt failed (only the first is logged)
@@ -368,7 +369,7 @@ Status ModbusServer::Loop::open_rtu() {
     return s;
   }
   modbus_set_socket(rtu_ctx_.get(), rtu_port_->fd());
-  rtu_buffer_.clear();
+  rtu_framer_.clear();
   rtu_reopen_at_.reset();
   return Done{};
 }
@@ -548,36 +549,36 @@ void ModbusServer::Loop::serve_rtu(Clock::time_point now) {
     return;
   }
   // Silence ends a frame: what is left of an earlier one is not the start of this one.
-  if (!rtu_buffer_.empty() && now - rtu_last_bytes_at_ > options_.rtu_frame_gap) {
-    counters_.rtu_bytes_dropped.fetch_add(rtu_buffer_.size());
-    spdlog::debug("Modbus {}: dropped {} bytes of an unfinished frame", rtu_name_,
-                  rtu_buffer_.size());
-    rtu_buffer_.clear();
+  if (rtu_framer_.buffered_bytes() != 0 && now - rtu_last_bytes_at_ > options_.rtu_frame_gap) {
+    const std::size_t dropped = rtu_framer_.flush();
+    counters_.rtu_bytes_dropped.fetch_add(dropped);
+    spdlog::debug("Modbus {}: dropped {} bytes of an unfinished frame", rtu_name_, dropped);
   }
   rtu_last_bytes_at_ = now;
-  rtu_buffer_.insert(rtu_buffer_.end(), chunk.begin(),
-                     chunk.begin() + static_cast<std::ptrdiff_t>(r.bytes));
 
-  std::size_t used = 0;
-  while (used < rtu_buffer_.size()) {
-    const std::span<const std::uint8_t> rest = std::span(rtu_buffer_).subspan(used);
-    const protocol::ModbusRtuFrame frame = protocol::frame_modbus_rtu(rest);
-    if (frame.status == protocol::ModbusFrameStatus::kNeedMore) break;
-    if (frame.status == protocol::ModbusFrameStatus::kInvalid) {
-      counters_.rtu_bytes_dropped.fetch_add(1);
-      spdlog::trace("Modbus {}: dropped a byte: {}", rtu_name_, frame.reason);
-      used += 1;
-      continue;
-    }
-    const std::span<const std::uint8_t> adu = rest.first(frame.length);
-    used += frame.length;
-    const bool broadcast = frame.address == protocol::kModbusRtuBroadcastAddress;
-    if (!broadcast && frame.address != settings_.modbus.unit_id) continue;  // another unit's
-    if (!serve_request(rtu_ctx_.get(), adu, protocol::modbus_rtu_pdu(adu), broadcast, rtu_name_)) {
+  // Bounded work per byte and a bounded buffer, however noisy the line (protocol/
+  // modbus_rtu_framer.hpp); noise is dropped one byte at a time and counted.
+  // Dropped bytes are counted before an answer leaves, so a client that has its answer sees them.
+  std::uint64_t discarded_counted = rtu_framer_.counters().bytes_discarded;
+  const auto count_discarded = [&] {
+    const std::uint64_t discarded = rtu_framer_.counters().bytes_discarded - discarded_counted;
+    if (discarded == 0) return;
+    discarded_counted += discarded;
+    counters_.rtu_bytes_dropped.fetch_add(discarded);
+    spdlog::trace("Modbus {}: dropped {} bytes while resynchronising (last: {})", rtu_name_,
+                  discarded, protocol::to_string(rtu_framer_.last_discard()));
+  };
+  std::span<const std::uint8_t> input(chunk.data(), r.bytes);
+  while (const std::optional<protocol::ModbusRtuFramer::Frame> frame = rtu_framer_.next(input)) {
+    count_discarded();
+    const bool broadcast = frame->address == protocol::kModbusRtuBroadcastAddress;
+    if (!broadcast && frame->address != settings_.modbus.unit_id) continue;  // another unit's
+    if (!serve_request(rtu_ctx_.get(), frame->adu, protocol::modbus_rtu_pdu(frame->adu), broadcast,
+                       rtu_name_)) {
       spdlog::warn("Modbus {}: sending the answer failed: {}", rtu_name_, modbus_strerror(errno));
     }
   }
-  rtu_buffer_.erase(rtu_buffer_.begin(), rtu_buffer_.begin() + static_cast<std::ptrdiff_t>(used));
+  count_discarded();
 }
 
 void ModbusServer::Loop::lose_rtu(const std::string& why, Clock::time_point now) {
@@ -586,7 +587,7 @@ void ModbusServer::Loop::lose_rtu(const std::string& why, Clock::time_point now)
   epoll_.remove(rtu_port_->fd());
   modbus_set_socket(rtu_ctx_.get(), -1);
   rtu_port_.reset();
-  rtu_buffer_.clear();
+  rtu_framer_.clear();
   rtu_reopen_failed_ = false;
   rtu_reopen_at_ = now + options_.rtu_reopen_delay;
 }

@@ -231,6 +231,11 @@ Expected<SerialPort> SerialPort::open(const SerialOptions& options) {
     std::string hint;
     if (e == ENOENT) hint = "no such device (not plugged in?)";
     if (e == EBUSY) hint = "the device is held open with exclusive access (TIOCEXCL)";
+    if (e == EACCES || e == EPERM) {
+      hint =
+          "permission denied: the user running gyrogate needs read and write access (for "
+          "example membership of the device's group, often dialout)";
+    }
     return syscall_error(path, "open(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC)", e, hint);
   }
   if (options.exclusive && ::ioctl(fd.get(), TIOCEXCL) != 0) {

@@ -85,6 +85,15 @@ std::optional<std::string> validate_role(const FrameField& f, const std::string&
       return who + ": status_ok_value " + std::to_string(f.status_ok_value) +
              " has bits outside status_ok_mask " + std::to_string(f.status_ok_mask);
     }
+    if (f.role == FrameFieldRole::kStatus && size < 2 && (f.status_ok_value >> (8 * size)) != 0) {
+      return who + ": status_ok_value " + std::to_string(f.status_ok_value) + " does not fit the " +
+             std::to_string(8 * size) + "-bit field (the status rule could never hold)";
+    }
+  }
+  if (f.role != FrameFieldRole::kStatus &&
+      (f.status_ok_mask != kDefaultStatusOkMask || f.status_ok_value != kDefaultStatusOkValue)) {
+    return who + ": status_ok_mask and status_ok_value apply to role status only (role is " +
+           std::string(to_string(f.role)) + ")";
   }
   if (is_value_role(f.role)) {
     if (!std::isfinite(f.scale) || f.scale == 0.0) {

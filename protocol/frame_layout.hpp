@@ -68,6 +68,10 @@ inline constexpr std::size_t kMaxChecksumPadMultiple = 64;
 // Largest trailer, and largest optional suffix (bytes each).
 inline constexpr std::size_t kMaxTrailerBytes = 8;
 
+// The default "all OK" rule of a status field: every bit clear.
+inline constexpr std::uint16_t kDefaultStatusOkMask = 0xFFFF;
+inline constexpr std::uint16_t kDefaultStatusOkValue = 0;
+
 struct FrameField {
   std::string name;  // unique within the layout, used in error messages
   FrameFieldRole role = FrameFieldRole::kOther;
@@ -82,9 +86,10 @@ struct FrameField {
   std::uint64_t counter_modulus = 0;
   std::uint32_t counter_step = 1;
   // Status only: the device reports "all OK" when (status & status_ok_mask) == status_ok_value
-  // (default: every bit clear). status_ok_value must not have bits outside status_ok_mask.
-  std::uint16_t status_ok_mask = 0xFFFF;
-  std::uint16_t status_ok_value = 0;
+  // (default: every bit clear). status_ok_value must not have bits outside status_ok_mask nor
+  // outside the field's width; other roles keep the defaults.
+  std::uint16_t status_ok_mask = kDefaultStatusOkMask;
+  std::uint16_t status_ok_value = kDefaultStatusOkValue;
 
   // The status rule above applied to `status` (for any role: true when the rule holds).
   [[nodiscard]] bool status_ok(std::uint16_t status) const {
@@ -115,8 +120,9 @@ struct FrameLayout {
   // length in 1..kMaxFrameLength, sync not empty, every byte used by at most one element,
   // fields and checksum inside the frame, checksum not inside the range it covers, a rate_x
   // field, roles unique, integer types for counter/status/latency, finite non-zero scales,
-  // counter modulus within the field's range, the optional suffix free of the first sync
-  // byte (so a frame can never start inside it), ...
+  // counter modulus within the field's range, the status rule's value inside its mask and the
+  // field's width (status_ok_* and counter_* left at their defaults on other roles), the
+  // optional suffix free of the first sync byte (so a frame can never start inside it), ...
   [[nodiscard]] std::optional<std::string> validate() const;
 
   // The field with `role`, or nullptr (for kOther: the first such field).

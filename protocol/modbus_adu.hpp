@@ -26,6 +26,9 @@
 //   rule). The one case framing cannot settle, noise at the front that asks for more bytes with
 //   nothing whole behind it, is the caller's: RTU frames end in silence, so the server drops
 //   what it holds when the line has been quiet too long (ModbusServerOptions::rtu_frame_gap).
+//   frame_modbus_rtu() starts from scratch at each call (a CRC per candidate length): the
+//   server frames its line with protocol/modbus_rtu_framer.hpp, which applies these rules after
+//   every byte with bounded work per byte; this function stays their reference.
 //
 // PDU parsing (parse_modbus_pdu), in the Modbus specification's order; every failure is
 // exception 0x03 ILLEGAL DATA VALUE ("the implied length is incorrect") except an unsupported

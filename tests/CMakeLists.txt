@@ -58,3 +58,16 @@ gyrogate_test(calib/progress_bar)
 gyrogate_vcan_test(integration/soak LIBS gyrogate_gateway nlohmann_json::nlohmann_json PkgConfig::MODBUS TIMEOUT 200)
 add_dependencies(integration_soak_test gyrogate)
 gyrogate_test(config/settings_file_kill)
+# Installation and the Debian package (tests/install; label "install", run as root).
+include(GNUInstallDirs)
+add_executable(install_apply_model install/consumer/apply_model.cpp)  # the consumer, in-tree
+target_link_libraries(install_apply_model PRIVATE gyrogate_model)
+add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer -DMODEL_SOURCE=${PROJECT_SOURCE_DIR}/model -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DGYROCAL=$<TARGET_FILE:gyrocal> -DREFERENCE=$<TARGET_FILE:install_apply_model> -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_TYPE=$<CONFIG> -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.cmake)
+add_test(NAME install_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_package)
+set_tests_properties(install_consumer install_package PROPERTIES LABELS install RESOURCE_LOCK gyrogate_install TIMEOUT 300)
+gyrogate_test(protocol/modbus_rtu_framer)
+gyrogate_test(config/configuration_doc)
+add_test(NAME config_systemd_unit COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/config/systemd_unit_test.sh ${CMAKE_SOURCE_DIR}/config/gyrogate.service $<TARGET_FILE:gyrogate>)
+gyrogate_test(gateway/unprivileged LIBS nlohmann_json::nlohmann_json PkgConfig::MODBUS)
+add_dependencies(gateway_unprivileged_test gyrogate)  # the test runs the real binary
+gyrogate_test(gateway/concurrency)

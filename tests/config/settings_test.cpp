@@ -14,6 +14,7 @@
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "protocol/frame_presets.hpp"
+#include "protocol/hex_text.hpp"
 
 namespace gyrogate::config {
 namespace {
@@ -429,7 +430,8 @@ TEST(SettingsTest, UnknownKeysAreErrors) {
   with_typo += "scal = 2.0\n";  // in the last field table
   EXPECT_EQ(load_error(with_typo),
             "t.toml:56: frame.layout.fields[5].scal: unknown key (known keys here: name, role, "
-            "offset, type, order, scale, physical_offset, counter_modulus, counter_step)");
+            "offset, type, order, scale, physical_offset, counter_modulus, counter_step, "
+            "status_ok_mask, status_ok_value)");
 }
 
 TEST(SettingsTest, LayoutRuleViolationsComeFromFrameLayoutValidate) {
@@ -630,6 +632,135 @@ TEST(SettingsTest, EqualityLooksAtTheLayout) {
   b = a;
   b.frame.layout->checksum.pad_to_multiple = 1;
   EXPECT_NE(a, b);
+}
+
+// Every preset's status rule survives to_toml() -> load_settings() as a declarative layout:
+// the status field of the layout read back judges every status value as the preset does, and
+// the decoder of the layout read back reports the same status for the preset's frames.
+TEST(SettingsTest, PresetStatusRuleSurvivesTheTomlRoundTrip) {
+  struct PresetRule {
+    std::string_view preset;
+    std::uint16_t mask;
+    std::uint16_t value;
+  };
+  const std::vector<PresetRule> expected = {
+      {"stim300_rate", 0xFFFF, 0x0000},          // 0 = all OK
+      {"kvh_dsp1760", 0x0003, 0x0003},           // bits 0 and 1 (X, Y valid) set
+      {"epson_g370pdf1_burst", 0x0001, 0x0000},  // EA (error all) clear
+  };
+  for (const PresetRule& e : expected) {
+    SCOPED_TRACE(std::string(e.preset));
+    Settings s;
+    s.frame.preset = "";
+    s.frame.layout = protocol::find_frame_preset(e.preset);
+    ASSERT_TRUE(s.frame.layout.has_value());
+    const std::string text = to_toml(s);
+    const Settings back = load_ok(text);
+    ASSERT_TRUE(back.frame.layout.has_value());
+    const protocol::FrameField* before =
+        s.frame.layout->field_for(protocol::FrameFieldRole::kStatus);
+    const protocol::FrameField* after =
+        back.frame.layout->field_for(protocol::FrameFieldRole::kStatus);
+    ASSERT_NE(before, nullptr);
+    ASSERT_NE(after, nullptr);
+    EXPECT_EQ(after->status_ok_mask, e.mask);
+    EXPECT_EQ(after->status_ok_value, e.value);
+    EXPECT_EQ(before->status_ok_mask, e.mask);
+    EXPECT_EQ(before->status_ok_value, e.value);
+    int ok_count = 0;
+    for (std::uint32_t v = 0; v <= 0xFFFF; ++v) {
+      const auto status = static_cast<std::uint16_t>(v);
+      ASSERT_EQ(after->status_ok(status), before->status_ok(status)) << "status " << v;
+      ok_count += after->status_ok(status) ? 1 : 0;
+    }
+    // How many of the 65536 values are "all OK": 1 for STIM300 (only 0), 2^14 for KVH (bits
+    // 0-1 fixed), 2^15 for Epson (bit 0 fixed).
+    EXPECT_EQ(ok_count, e.preset == "stim300_rate" ? 1 : e.preset == "kvh_dsp1760" ? 16384 : 32768);
+    // A writer that dropped the rule would have made the default one (every bit clear) out of it:
+    // for KVH that judges the healthy 0x03 as a fault.
+    if (e.preset == "kvh_dsp1760") {
+      EXPECT_TRUE(after->status_ok(0x03));
+    }
+
+    // The status line of the written text, on the status field only.
+    EXPECT_THAT(text, HasSubstr("status_ok_mask = " + protocol::format_hex(e.mask, 3) + "\n"));
+    EXPECT_THAT(text, HasSubstr("status_ok_value = " + protocol::format_hex(e.value, 3) + "\n"));
+    std::size_t count = 0;
+    for (std::size_t at = text.find("status_ok_mask"); at != std::string::npos;
+         at = text.find("status_ok_mask", at + 1)) {
+      ++count;
+    }
+    EXPECT_EQ(count, 1U);
+
+    // The decoders of the preset and of the layout read back see the same samples.
+    const protocol::FrameEncoder encoder(*s.frame.layout, false);
+    std::vector<std::uint8_t> stream;
+    protocol::GyroSample sample;
+    sample.rate_x_dps = 1.0;
+    for (const std::uint16_t status :
+         {std::uint16_t{0x00}, std::uint16_t{0x03}, std::uint16_t{0x01}}) {
+      sample.status = status;
+      sample.counter += 1;
+      (void)encoder.append(sample, stream);
+    }
+    std::vector<protocol::GyroSample> from_preset, from_back;
+    protocol::FrameDecoder d1(*s.frame.layout);
+    protocol::FrameDecoder d2(*back.frame.layout);
+    d1.feed(std::span<const std::uint8_t>(stream),
+            [&](const protocol::GyroSample& g) { from_preset.push_back(g); });
+    d2.feed(std::span<const std::uint8_t>(stream),
+            [&](const protocol::GyroSample& g) { from_back.push_back(g); });
+    ASSERT_EQ(from_preset.size(), 3U);
+    ASSERT_EQ(from_back.size(), 3U);
+    for (std::size_t i = 0; i < 3; ++i) {
+      EXPECT_EQ(from_back[i].status, from_preset[i].status);
+      EXPECT_EQ(after->status_ok(from_back[i].status), before->status_ok(from_preset[i].status));
+    }
+  }
+}
+
+TEST(SettingsTest, StatusRuleKeysAreCheckedWithFileLineKeyAndValue) {
+  const std::string head =
+      "[frame.layout]\nsync = [0x90]\nlength = 4\n"
+      "[[frame.layout.fields]]\nname = \"x\"\nrole = \"rate_x\"\noffset = 1\ntype = \"uint8\"\n"
+      "[[frame.layout.fields]]\nname = \"st\"\nrole = \"status\"\noffset = 2\n"
+      "type = \"uint8\"\n";  // lines 1-13
+  // Accepted: read as given.
+  const Settings s = load_ok(head + "status_ok_mask = 0x81\nstatus_ok_value = 0x80\n");
+  ASSERT_TRUE(s.frame.layout.has_value());
+  EXPECT_EQ(s.frame.layout->fields[1].status_ok_mask, 0x81);
+  EXPECT_EQ(s.frame.layout->fields[1].status_ok_value, 0x80);
+  EXPECT_TRUE(s.frame.layout->fields[1].status_ok(0x80));
+  EXPECT_TRUE(s.frame.layout->fields[1].status_ok(0xFE));
+  EXPECT_FALSE(s.frame.layout->fields[1].status_ok(0x00));
+  EXPECT_FALSE(s.frame.layout->fields[1].status_ok(0x81));
+  // Only the mask: the value stays 0 (bits of the mask clear).
+  EXPECT_EQ(load_ok(head + "status_ok_mask = 0x01\n").frame.layout->fields[1].status_ok_value, 0);
+
+  EXPECT_EQ(load_error(head + "status_ok_mask = 0x0F\nstatus_ok_value = 0x10\n"),
+            "t.toml:15: frame.layout.fields[1].status_ok_value: 0x010 has bits outside "
+            "status_ok_mask 0x00F: (status & mask) == value could never hold");
+  EXPECT_EQ(load_error(head + "status_ok_value = 0x10\nstatus_ok_mask = 0x0F\n"),
+            "t.toml:14: frame.layout.fields[1].status_ok_value: 0x010 has bits outside "
+            "status_ok_mask 0x00F: (status & mask) == value could never hold");
+  EXPECT_EQ(load_error(head + "status_ok_mask = 0x10000\n"),
+            "t.toml:14: frame.layout.fields[1].status_ok_mask: 0x10000 is out of range [0x000, "
+            "0xFFFF]");
+  EXPECT_EQ(load_error(head + "status_ok_value = -1\n"),
+            "t.toml:14: frame.layout.fields[1].status_ok_value: -1 is out of range [0x000, "
+            "0xFFFF]");
+  EXPECT_EQ(load_error(head + "status_ok_value = \"ok\"\n"),
+            "t.toml:14: frame.layout.fields[1].status_ok_value: expected an integer, got a string");
+  // A value beyond the uint8 field's 8 bits: refused by the layout's rules.
+  EXPECT_EQ(load_error(head + "status_ok_value = 0x100\n"),
+            "t.toml:1: frame.layout: field 'st': status_ok_value 256 does not fit the 8-bit field "
+            "(the status rule could never hold)");
+  // On another role.
+  EXPECT_EQ(load_error("[frame.layout]\nsync = [0x90]\nlength = 4\n"
+                       "[[frame.layout.fields]]\nname = \"x\"\nrole = \"rate_x\"\noffset = 1\n"
+                       "type = \"uint8\"\nstatus_ok_mask = 0x01\n"),
+            "t.toml:9: frame.layout.fields[0].status_ok_mask: applies to role status only (role is "
+            "rate_x)");
 }
 
 }  // namespace

@@ -333,5 +333,45 @@ TEST(FrameLayoutTest, FieldForFindsRoles) {
   EXPECT_EQ(l.field_for(FrameFieldRole::kTemperature), nullptr);
 }
 
+TEST(FrameLayoutTest, StatusRuleIsValidatedOnTheStatusFieldOnly) {
+  FrameLayout l = base_layout();
+  FrameField& status = field_named(l, "status");
+  status.status_ok_mask = 0x03;  // KVH-like: bits 0 and 1 set = all OK
+  status.status_ok_value = 0x03;
+  EXPECT_FALSE(l.validate().has_value());
+  EXPECT_TRUE(status.status_ok(0x07));
+  EXPECT_FALSE(status.status_ok(0x01));
+
+  // The value has a bit the mask ignores: the rule could never hold.
+  status.status_ok_value = 0x04;
+  EXPECT_EQ(error_of(l), "field 'status': status_ok_value 4 has bits outside status_ok_mask 3");
+
+  // A uint8 field never carries bit 8: a value there could never be seen.
+  status.status_ok_mask = 0xFFFF;
+  status.status_ok_value = 0x0100;
+  EXPECT_EQ(error_of(l),
+            "field 'status': status_ok_value 256 does not fit the 8-bit field (the status rule "
+            "could never hold)");
+  // The same value on a 16-bit status field is fine (the mask's high bits are the default's).
+  status.type = FrameFieldType::kUint16;
+  l.checksum = {ChecksumKind::kCrc16CcittFalse, 0, 8, 9, FrameByteOrder::kBig, 1};
+  l.fields.erase(l.fields.begin() + 2);  // the counter at byte 6: the status takes bytes 6-7
+  field_named(l, "status").offset = 6;
+  EXPECT_FALSE(l.validate().has_value()) << *l.validate();
+
+  // Other roles keep the default rule (else a rule would be written that nothing reads).
+  FrameLayout m = base_layout();
+  field_named(m, "rate_y").status_ok_mask = 0x00FF;
+  EXPECT_EQ(error_of(m),
+            "field 'rate_y': status_ok_mask and status_ok_value apply to role status only (role "
+            "is rate_y)");
+  m = base_layout();
+  field_named(m, "counter").status_ok_value = 1;
+  field_named(m, "counter").status_ok_mask = 1;
+  EXPECT_THAT(error_of(m), HasSubstr("apply to role status only (role is counter)"));
+  EXPECT_EQ(kDefaultStatusOkMask, 0xFFFF);
+  EXPECT_EQ(kDefaultStatusOkValue, 0);
+}
+
 }  // namespace
 }  // namespace gyrogate::protocol

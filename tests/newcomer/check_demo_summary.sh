@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Checks the output of `./run demo` as a newcomer would read it: the demo ended with its summary,
+# the summary names the model files and the report, and its verdict says that compensated rates
+# arrived on CAN and on Modbus (counts > 0). Exit 0 if so; else 1, saying what is missing.
+#
+#   tests/newcomer/check_demo_summary.sh DEMO_OUTPUT_FILE [DEMO_DIR]
+set -uo pipefail
+log=${1:?usage: check_demo_summary.sh DEMO_OUTPUT_FILE [DEMO_DIR]}
+dir=${2:-build/demo}
+fail() { echo "newcomer check: $*" >&2; exit 1; }
+
+[ -r "$log" ] || fail "cannot read the demo output $log"
+summary=$(sed -n '/^== Summary$/,$p' "$log")
+[ -n "$summary" ] || fail "the demo output has no '== Summary' section"
+for f in model-improved-elm.json model-ours.json results.md report.html; do
+  grep -q "$dir/$f" <<<"$summary" || fail "the summary does not name $dir/$f"
+  [ -s "$dir/$f" ] || fail "$dir/$f named by the summary is missing or empty"
+done
+verdict=$(grep -E "^ *verdict:" <<<"$summary" | sed "s/^ *//") || fail "the summary has no verdict line"
+re='verdict: compensated rates arrived on CAN \(([0-9]+) frames\) and on Modbus \(([0-9]+) reads\)'
+[[ $verdict =~ $re ]] || fail "the verdict is not a success: $verdict"
+[ "${BASH_REMATCH[1]}" -gt 0 ] && [ "${BASH_REMATCH[2]}" -gt 0 ] ||
+  fail "the verdict counts nothing: $verdict"
+echo "newcomer check: ok (${BASH_REMATCH[1]} compensated CAN frames, ${BASH_REMATCH[2]} compensated Modbus reads)"
