@@ -7,9 +7,10 @@
 //                                   merely reading the stream costs, for the CPU baseline)
 //   minimal_relay --gateway-calls DEVICE CAN_INTERFACE
 //                                   the same relay making the system calls gyrogate makes on the
-//                                   way from the tty to the CAN send: epoll_wait, a clock read,
-//                                   a non-blocking read (VMIN 0, as gyrogate's serial port), a
-//                                   clock read, then the send. An experiment that shows what the
+//                                   way from the tty to the CAN send: epoll_wait, a non-blocking
+//                                   read (VMIN 0, as gyrogate's serial port), a clock read, then
+//                                   the send (and a clock read after it, as gyrogate's processing
+//                                   time). An experiment that shows what the
 //                                   gateway's latency is made of where system calls are dear
 //                                   (User-Mode Linux: ~65 us each, clock_gettime included).
 //
@@ -125,7 +126,6 @@ int main(int argc, char** argv) {
     if (gateway_calls) {
       epoll_event e{};
       if (::epoll_wait(epoll, &e, 1, 100) <= 0) continue;
-      ::clock_gettime(CLOCK_MONOTONIC, &clock);
     }
     const ssize_t n = ::read(tty, buffer + have, sizeof buffer - have);
     if (gateway_calls) {
@@ -152,6 +152,7 @@ int main(int argc, char** argv) {
         ++send_errors;
       }
     }
+    if (gateway_calls && at != 0) ::clock_gettime(CLOCK_MONOTONIC, &clock);
     std::memmove(buffer, buffer + at, have - at);
     have -= at;
   }

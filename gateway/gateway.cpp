@@ -22,8 +22,10 @@ constexpr std::uint64_t kTagSerial = 1;
 constexpr std::uint64_t kTagCan = 2;
 constexpr std::uint64_t kTagSignals = 3;
 constexpr std::uint64_t kTagControl = 4;
+constexpr std::uint64_t kTagTimer = 5;
 
-// Reads per serial wake-up before the loop looks at the other descriptors again.
+// Reads per serial wake-up before the loop looks at the other descriptors again (the rest is
+// read in the next pass, without waiting).
 constexpr int kMaxReadsPerWake = 16;
 
 std::uint32_t saturate_u32(std::uint64_t v) {
@@ -65,11 +67,15 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
   if (!path) return path.error();
   auto epoll = Epoll::create();
   if (!epoll) return epoll.error();
+  auto timer = TimerFd::create();
+  if (!timer) return timer.error();
   auto backoff = ReconnectBackoff::create();
   if (!backoff) return backoff.error();
   std::unique_ptr<Gateway> g(new Gateway(settings, std::move(path).value(), std::move(signals),
-                                         std::move(epoll).value(), backoff.value()));
+                                         std::move(epoll).value(), std::move(timer).value(),
+                                         backoff.value()));
   if (Status s = g->epoll_.add(g->signals_.fd(), EPOLLIN, kTagSignals); !s) return s.error();
+  if (Status s = g->epoll_.add(g->timer_.fd(), EPOLLIN, kTagTimer); !s) return s.error();
   if (!settings.record.path.empty()) {
     auto rec = Recorder::open(settings.record.path);
     if (!rec) return rec.error();
@@ -81,11 +87,12 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
 }
 
 Gateway::Gateway(const config::Settings& settings, DataPath path, SignalFd signals, Epoll epoll,
-                 ReconnectBackoff backoff)
+                 TimerFd timer, ReconnectBackoff backoff)
     : settings_(settings),
       path_(std::move(path)),
       signals_(std::move(signals)),
       epoll_(std::move(epoll)),
+      timer_(std::move(timer)),
       backoff_(backoff),
       started_(Clock::now()) {}
 
@@ -202,13 +209,16 @@ void Gateway::try_open_serial(Clock::time_point now) {
     return;
   }
   serial_.emplace(std::move(port).value());
-  if (Status s = epoll_.add(serial_->fd(), EPOLLIN, kTagSerial); !s) {
+  // Edge-triggered: read_serial() reads until a short read, which empties the line discipline's
+  // buffer; whatever arrives after it wakes the tty's wait queue, hence epoll, again.
+  if (Status s = epoll_.add(serial_->fd(), EPOLLIN | EPOLLET, kTagSerial); !s) {
     spdlog::error("{}", s.error().message());
     serial_.reset();
     serial_retry_at_ = now + backoff_.on_failure(now);
     return;
   }
   backoff_.on_success();
+  serial_pending_ = true;  // read what waited in the driver without waiting for an edge
   ++serial_opens_;
   serial_failure_logged_ = false;
   path_.reset_stream();
@@ -222,33 +232,42 @@ void Gateway::close_serial(Clock::time_point now, const std::string& why) {
   spdlog::warn("serial device {} lost ({}); reopening with backoff", serial_->path(), why);
   epoll_.remove(serial_->fd());
   serial_.reset();
+  serial_pending_ = false;
   ++serial_losses_;
   serial_retry_at_ = now + backoff_.on_failure(now);
   emit_fault(faults_.raise(CanFaultCode::kGyroDeviceLost, saturate_u32(serial_losses_), now));
 }
 
-void Gateway::read_serial(Clock::time_point now) {
+void Gateway::read_serial() {
   std::array<std::uint8_t, 4096> buffer;
-  for (int i = 0; i < kMaxReadsPerWake && serial_; ++i) {
-    const ReadResult r = serial_->read(buffer);
-    if (r.status == ReadStatus::kWouldBlock) break;
-    if (r.status != ReadStatus::kData) {
-      close_serial(now, r.message());
+  serial_pending_ = false;
+  for (int i = 0; serial_; ++i) {
+    if (i == kMaxReadsPerWake) {
+      serial_pending_ = true;  // no edge will come for what is left: the next pass reads on
       break;
     }
-    const auto read_done = Clock::now();
+    const ReadResult r = serial_->read(buffer);
+    // One clock reading serves as the time of the pass and as the start of the processing time.
+    const Clock::time_point read_done = Clock::now();
+    now_ = read_done;
+    if (r.status == ReadStatus::kWouldBlock) break;
+    if (r.status != ReadStatus::kData) {
+      close_serial(now_, r.message());
+      break;
+    }
     const std::uint64_t before = samples_;
     path_.on_bytes(std::span<const std::uint8_t>(buffer.data(), r.bytes), *this);
     if (samples_ != before) {
+      now_ = Clock::now();
       processing_.record(static_cast<std::uint64_t>(
-          std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - read_done).count()));
+          std::chrono::duration_cast<std::chrono::nanoseconds>(now_ - read_done).count()));
     }
-    // A short read drained the driver's buffer: bytes that arrive later wake epoll again (level
-    // triggered). Reading on would only cost a read() that finds nothing, plus the poll() that
+    // A short read drained the driver's buffer: bytes that arrive later wake epoll again (an
+    // edge). Reading on would only cost a read() that finds nothing, plus the poll() that
     // SerialPort::read needs to tell "no data" from a hangup on a tty with VMIN = 0.
     if (r.bytes < buffer.size()) break;
   }
-  note_frame_errors(now);
+  note_frame_errors(now_);
 }
 
 void Gateway::note_frame_errors(Clock::time_point now) {
@@ -432,6 +451,7 @@ void Gateway::publish_snapshot(Clock::time_point now) {
   s.raw_y_dps = latest.raw.rate_y_dps;
   s.corrected_x_dps = latest.corrected_x_dps;
   s.corrected_y_dps = latest.corrected_y_dps;
+  s.has_temp = latest.raw.has_temp;
   s.temp_degC = latest.raw.temp_degC;
   s.gyro_counter = latest.raw.counter;
   s.gyro_status = latest.raw.status;
@@ -458,6 +478,19 @@ void Gateway::publish_snapshot(Clock::time_point now) {
   snapshot_.store(s);
 }
 
+std::chrono::nanoseconds Gateway::arm_deadline() {
+  if (serial_pending_) return std::chrono::nanoseconds::zero();
+  const Clock::time_point deadline = next_deadline(now_);
+  if (deadline <= now_) return std::chrono::nanoseconds::zero();
+  // The deadline moves later with every sample (the gyro timeout): an earlier setting is kept,
+  // fires early, finds nothing due and is then set to the deadline of that time.
+  if (!timer_at_ || deadline < *timer_at_) {
+    timer_.arm_at(deadline);
+    timer_at_ = deadline;
+  }
+  return std::chrono::nanoseconds(-1);
+}
+
 Status Gateway::run() {
   now_ = Clock::now();
   next_aux_ = now_ + std::chrono::milliseconds(settings_.can.aux_period_ms);
@@ -467,39 +500,61 @@ Status Gateway::run() {
   try_open_serial(now_);
   std::array<epoll_event, 8> events;
   while (!stop_) {
-    now_ = Clock::now();
+    // now_ is the latest clock reading of the previous pass (after its last send, when there
+    // were samples): no reading of its own here.
     if (!serial_ && now_ >= serial_retry_at_) try_open_serial(now_);
     if (!can_ && now_ >= can_retry_at_) try_open_can(now_);
     on_timers(now_);
     publish_snapshot(now_);
-    auto n = epoll_.wait(events, next_deadline(now_) - now_);
+    auto n = epoll_.wait(events, arm_deadline());
     if (!n) return n.error();
-    now_ = Clock::now();
+    bool stamped = false;  // now_ read since the wait returned
+    const auto stamp = [&] {
+      if (!stamped) now_ = Clock::now();
+      stamped = true;
+    };
+    bool serial_read = false;
     for (std::size_t i = 0; i < n.value(); ++i) {
       switch (events[i].data.u64) {
         case kTagSerial:
-          if (serial_) read_serial(now_);
+          if (serial_ && !serial_read) {
+            read_serial();  // reads the clock after the read: the time of the data
+            serial_read = stamped = true;
+          }
           break;
         case kTagCan:
+          stamp();
           read_can(now_);
           break;
         case kTagSignals:
+          stamp();
           handle_signals(now_);
           break;
         case kTagControl:
+          stamp();
           if (control_) apply_control(now_);
+          break;
+        case kTagTimer:
+          stamp();
+          timer_.clear();
+          timer_at_.reset();
           break;
         default:
           break;
       }
     }
+    if (serial_pending_ && serial_ && !serial_read) {
+      read_serial();
+      stamped = true;
+    }
+    stamp();
   }
   // Shutdown: what the gyro already sent is processed, the recording flushed. read_serial() stops
   // at a short read, which on a pty may leave bytes in the driver's flip buffer: read until a
   // pass finds nothing (a read() of an empty pty waits for that buffer's flush).
   while (serial_) {
     const std::uint64_t fed = path_.decoder_counters().bytes_fed;
-    read_serial(Clock::now());
+    read_serial();
     if (path_.decoder_counters().bytes_fed == fed) break;
   }
   if (recorder_) {

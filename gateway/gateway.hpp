@@ -4,8 +4,14 @@
 //   serial fd  --EPOLLIN-->  read all available bytes -> DataPath -> CAN frames (sent at once)
 //   CAN fd     --EPOLLIN-->  SYNC frames (mode "sync"), bus-off error frames
 //   signalfd   --EPOLLIN-->  SIGHUP: reload the model file; SIGTERM / SIGINT: stop
-//   timeout               -> aux and heartbeat frames, gyro timeout, fault hold, reconnects,
+//   timerfd    --EPOLLIN-->  aux and heartbeat frames, gyro timeout, fault hold, reconnects,
 //                            recorder flush (every second)
+//
+// Cost per gyro frame (README, "Gateway end to end"): one epoll_wait, one read, two clock reads
+// (after the read, after the last send), the sends. The serial descriptor is edge-triggered and
+// read until a short read, so that epoll does not poll the tty again before sleeping; the
+// deadline is a timerfd that stays armed across waits, so that epoll_wait arms no timer of its
+// own each time.
 //
 // Devices that fail are retried, never fatal:
 // - The serial device missing or gone (unplugged adapter): logged once per loss, fault
@@ -43,6 +49,7 @@
 #include "gateway/seqlock.hpp"
 #include "gateway/serial_port.hpp"
 #include "gateway/signal_fd.hpp"
+#include "gateway/timer_fd.hpp"
 #include "model/expected.hpp"
 
 namespace gyrogate::gateway {
@@ -89,7 +96,7 @@ class Gateway final : private DataPathOutput {
 
  private:
   Gateway(const config::Settings& settings, DataPath path, SignalFd signals, Epoll epoll,
-          ReconnectBackoff backoff);
+          TimerFd timer, ReconnectBackoff backoff);
 
   // DataPathOutput
   void send_frame(const protocol::CanFrameBytes& frame) override;
@@ -98,7 +105,9 @@ class Gateway final : private DataPathOutput {
   void load_model(bool at_start);
   void try_open_serial(Clock::time_point now);
   void close_serial(Clock::time_point now, const std::string& why);
-  void read_serial(Clock::time_point now);
+  // Reads until a short read (at most kMaxReadsPerWake reads; serial_pending_ says that more
+  // may be there) and processes the bytes; sets now_ to its latest clock reading.
+  void read_serial();
   // Raises kGyroFrameErrors when the decoder counted new lost or damaged frames.
   void note_frame_errors(Clock::time_point now);
   void try_open_can(Clock::time_point now);
@@ -111,11 +120,16 @@ class Gateway final : private DataPathOutput {
   void reset_counters();
   void emit_fault(const std::optional<protocol::CanErrorValues>& values);
   void publish_snapshot(Clock::time_point now);
+  // Arms the timerfd for the next deadline unless it already fires no later; the epoll timeout
+  // (0: do not wait, -1: no timeout of epoll's own).
+  [[nodiscard]] std::chrono::nanoseconds arm_deadline();
 
   config::Settings settings_;
   DataPath path_;
   SignalFd signals_;
   Epoll epoll_;
+  TimerFd timer_;
+  std::optional<Clock::time_point> timer_at_;  // when the armed timerfd fires (none: disarmed)
   ReconnectBackoff backoff_;
   ModelStore models_;
   FaultMonitor faults_;
@@ -133,9 +147,12 @@ class Gateway final : private DataPathOutput {
   Clock::time_point next_aux_{};
   Clock::time_point next_heartbeat_{};
   Clock::time_point next_flush_{};
-  Clock::time_point now_{};  // time of the current loop pass (for on_sample)
+  // The latest clock reading of the loop (taken after each wait, after each serial read and
+  // after the sends of its samples): the time of the current pass (for on_sample, the timers).
+  Clock::time_point now_{};
 
   bool stop_ = false;
+  bool serial_pending_ = false;  // the serial port may hold unread bytes (edge-triggered epoll)
   bool serial_failure_logged_ = false;
   bool can_failure_logged_ = false;
   bool can_down_ = false;

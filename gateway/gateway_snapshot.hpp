@@ -17,7 +17,8 @@ struct GatewaySnapshot {
   double raw_y_dps = 0.0;
   double corrected_x_dps = 0.0;
   double corrected_y_dps = 0.0;
-  double temp_degC = 0.0;
+  bool has_temp = false;   // the gyro's frame carries a temperature
+  double temp_degC = 0.0;  // valid when has_temp
   std::uint32_t gyro_counter = 0;
   std::uint16_t gyro_status = 0;
 

@@ -15,8 +15,8 @@ protocol::ModbusInputValues modbus_input_values(const GatewaySnapshot& snapshot,
     v.rate_y_dps = snapshot.corrected_y_dps;
     v.raw_rate_x_dps = snapshot.raw_x_dps;
     v.raw_rate_y_dps = snapshot.raw_y_dps;
-    v.temp_degC = snapshot.temp_degC;
-  }  // else the defaults: NaN
+    if (snapshot.has_temp) v.temp_degC = snapshot.temp_degC;  // else NaN: not available
+  }                                                           // else the defaults: NaN
   v.status = snapshot.status_bits;
   if (config_unlocked) v.status |= protocol::kModbusStatusConfigUnlocked;
   v.fault_code = snapshot.fault_code;

@@ -109,11 +109,14 @@ TEST_F(SettingsFileKill, AKilledSaveLeavesTheOldOrTheNewFileAndNoPileOfTemporari
   const auto started = std::chrono::steady_clock::now();
   int kills = 0, saw_a = 0, saw_b = 0;
   std::size_t most_temporaries = 0;
+  bool file_is_b = false;
   while (kills < kKills && std::chrono::steady_clock::now() - started < kTimeLimit) {
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
-      for (unsigned i = 0;; ++i) {
+      // The first save changes the file (the other one of the two), so that every completed
+      // save shows, however slow the child's start (fork under a sanitizer is).
+      for (unsigned i = file_is_b ? 0 : 1;; ++i) {
         if (!save_settings_file(path_, i % 2 ? b_ : a_)) ::_exit(3);
       }
     }
@@ -137,6 +140,7 @@ TEST_F(SettingsFileKill, AKilledSaveLeavesTheOldOrTheNewFileAndNoPileOfTemporari
                               << bytes;
     saw_a += is_a;
     saw_b += is_b;
+    file_is_b = is_b;
     const std::size_t t = temporaries(dir_, path_.filename().string());
     most_temporaries = std::max(most_temporaries, t);
     // The killed child's temporary, and one of the child before it if this one was killed

@@ -52,7 +52,8 @@ TEST(SeqlockUnderConcurrency, EveryLoadIsOneWholeStoreAndNeverGoesBack) {
     EXPECT_EQ(backwards[r], 0u) << "reader " << r;
     EXPECT_GT(loads[r], 0u) << "reader " << r;
   }
-  EXPECT_EQ(lock.load().words, Snapshot{{kStores, kStores, kStores, kStores, kStores}}.words);
+  const Snapshot last = lock.load();
+  for (std::uint64_t w : last.words) EXPECT_EQ(w, kStores);
   EXPECT_EQ(lock.stores(), kStores + 1);  // the constructor's store counts
 }
 

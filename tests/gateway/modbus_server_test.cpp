@@ -59,6 +59,7 @@ GatewaySnapshot fake_snapshot() {
   s.raw_y_dps = -3.0;
   s.corrected_x_dps = 12.5;
   s.corrected_y_dps = -3.25;
+  s.has_temp = true;
   s.temp_degC = 31.5;
   s.status_bits = protocol::kCanStatusModelLoaded | protocol::kCanStatusCompensationOn;
   s.fault_code = 0;
@@ -164,6 +165,15 @@ TEST(ModbusInputValues, NoSampleGivesNaNAndUnlockSetsItsBit) {
   EXPECT_TRUE(std::isnan(v.temp_degC));
   EXPECT_EQ(v.status, protocol::kCanStatusModelLoaded | protocol::kCanStatusCompensationOn |
                           protocol::kModbusStatusConfigUnlocked);
+}
+
+TEST(ModbusInputValues, AFrameWithoutTemperatureGivesNaNNotZero) {
+  GatewaySnapshot s = fake_snapshot();
+  s.has_temp = false;  // e.g. STIM300 rate-only datagrams
+  s.temp_degC = 0.0;
+  const protocol::ModbusInputValues v = modbus_input_values(s, {}, false);
+  EXPECT_TRUE(std::isnan(v.temp_degC));
+  EXPECT_EQ(v.rate_x_dps, 12.5);  // the rates are there
 }
 
 // ---- TCP: reads -----------------------------------------------------------------------------
@@ -452,6 +462,38 @@ TEST_F(ModbusServerTest, NineClientsWhileOneHoldsAHalfSentRequest) {
   const ModbusServerCounters counters = server_->counters();
   EXPECT_EQ(counters.clients_accepted, 9U);
   EXPECT_EQ(counters.requests, 41U);
+  EXPECT_EQ(counters.exceptions, 0U);
+}
+
+TEST_F(ModbusServerTest, SixteenClientsPollingAtOnceAreAllAnsweredAndASeventeenthIsRefused) {
+  start();  // the default limit: modbus.max_clients = 16
+  ASSERT_EQ(settings_.modbus.max_clients, 16U);
+  constexpr int kClients = 16, kReads = 50;
+  std::vector<ModbusClient> clients;
+  for (int i = 0; i < kClients; ++i) clients.push_back(tcp_client(port()));
+  // Each client polls from a thread of its own, all at the same time.
+  std::vector<int> good(kClients, 0);
+  std::vector<std::thread> pollers;
+  for (int i = 0; i < kClients; ++i) {
+    pollers.emplace_back([&, i] {
+      for (int k = 0; k < kReads; ++k) {
+        const std::vector<std::uint16_t> r = read_input(clients[i].get(), 10, 4);
+        good[i] += r.size() == 4U &&
+                   protocol::decode_modbus_float32(r[0], r[1], ModbusWordOrder::kABCD) == 12.5F &&
+                   protocol::decode_modbus_float32(r[2], r[3], ModbusWordOrder::kABCD) == -3.25F;
+      }
+    });
+  }
+  for (std::thread& t : pollers) t.join();
+  for (int i = 0; i < kClients; ++i) EXPECT_EQ(good[i], kReads) << "client " << i;
+  EXPECT_EQ(server_->counters().clients_open, 16U);
+  UniqueFd seventeenth = connect_raw(port());
+  send_all(seventeenth.get(),
+           {0x00, 0x01, 0x00, 0x00, 0x00, 0x06, 0x01, 0x04, 0x00, 0x00, 0x00, 0x01});
+  EXPECT_TRUE(closed_by_peer(seventeenth.get()));
+  const ModbusServerCounters counters = server_->counters();
+  EXPECT_EQ(counters.clients_refused, 1U);
+  EXPECT_EQ(counters.requests, static_cast<std::uint64_t>(kClients * kReads));
   EXPECT_EQ(counters.exceptions, 0U);
 }
 

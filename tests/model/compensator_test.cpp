@@ -10,9 +10,17 @@
 #include "model/dataset.hpp"
 #include "tests/model/test_data.hpp"
 
-// Counts heap allocations so the test can prove the hot path makes none. (Not under ASan, which
-// owns malloc itself.)
-#if !defined(__SANITIZE_ADDRESS__)
+// Counts heap allocations so the test can prove the hot path makes none. (Not under a sanitizer,
+// which owns malloc itself: GCC says so with __SANITIZE_*__, clang with __has_feature.)
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define GYROGATE_SANITIZER_OWNS_MALLOC 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define GYROGATE_SANITIZER_OWNS_MALLOC 1
+#endif
+#if !defined(GYROGATE_SANITIZER_OWNS_MALLOC)
 namespace {
 std::atomic<long> g_allocations{0};
 }
