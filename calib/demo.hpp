@@ -19,7 +19,7 @@ struct DemoOptions {
   std::uint64_t seed = 1;
   int pso_iterations = 100;  // the paper's
   double static_seconds = 600.0;
-  bool report = true;  // needs gnuplot
+  bool report = true;        // needs gnuplot
   bool interactive = false;  // output is a terminal: the progress bar redraws in place
 };
 
