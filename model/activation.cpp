@@ -1,6 +1,7 @@
 #include "model/activation.hpp"
 
 #include "model/exp_kernel.hpp"
+#include "model/target_clones.hpp"
 
 namespace gyrogate::model {
 
@@ -20,8 +21,7 @@ bool parse_activation_kind(std::string_view name, ActivationKind* kind) {
   return false;
 }
 
-__attribute__((target_clones("avx512f", "avx2", "default"))) void activate_in_place(
-    const Activation& act, std::span<double> z) {
+GYROGATE_TARGET_CLONES void activate_in_place(const Activation& act, std::span<double> z) {
   const double a = act.a, b = act.b, c = act.c;
   double* v = z.data();
   const std::size_t n = z.size();

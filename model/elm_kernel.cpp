@@ -2,13 +2,15 @@
 
 #include "model/elm.hpp"
 #include "model/exp_kernel.hpp"
+#include "model/target_clones.hpp"
 
 namespace gyrogate::model {
 
-__attribute__((target_clones("avx512f", "avx2", "default"))) double elm_output(
-    const double* __restrict weights, const double* __restrict biases,
-    const double* __restrict output_weights, std::size_t l, const double* __restrict x,
-    std::size_t d, const Activation& activation) {
+GYROGATE_TARGET_CLONES double elm_output(const double* __restrict weights,
+                                         const double* __restrict biases,
+                                         const double* __restrict output_weights, std::size_t l,
+                                         const double* __restrict x, std::size_t d,
+                                         const Activation& activation) {
   constexpr std::size_t kLanes = 8;
   alignas(64) double z[ElmSpec::kMaxHiddenNeurons];
   const double x0 = x[0];

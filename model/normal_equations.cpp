@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "model/target_clones.hpp"
+
 namespace gyrogate::model {
 
 namespace {
@@ -29,9 +31,10 @@ inline double dot(const double* __restrict a, const double* __restrict b, std::s
 
 }  // namespace
 
-__attribute__((target_clones("avx512f", "avx2", "default"))) void accumulate_normal_equations(
-    const double* hidden, std::size_t n, std::size_t l, const double* targets, bool output_bias,
-    double* gram, double* rhs) {
+GYROGATE_TARGET_CLONES void accumulate_normal_equations(const double* hidden, std::size_t n,
+                                                        std::size_t l, const double* targets,
+                                                        bool output_bias, double* gram,
+                                                        double* rhs) {
   const std::size_t cols = l + (output_bias ? 1 : 0);
   std::fill(gram, gram + cols * cols, 0.0);
   std::fill(rhs, rhs + cols, 0.0);
