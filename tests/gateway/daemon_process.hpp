@@ -4,6 +4,7 @@
 #pragma once
 
 #include <fcntl.h>
+#include <grp.h>
 #include <signal.h>
 #include <sys/ioctl.h>
 #include <sys/wait.h>
@@ -13,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -72,11 +74,21 @@ inline std::filesystem::path gyrogate_binary() {
   return std::filesystem::path(GYROGATE_BINARY_DIR) / "gateway" / "gyrogate";
 }
 
-// The daemon as a child process; its stderr (the log) goes to a file. The destructor kills a
+// Credentials the daemon runs with instead of the test's (the test must be root to switch).
+struct RunAs {
+  uid_t uid;
+  gid_t gid;  // the only group: supplementary groups are dropped
+};
+
+// The daemon as a child process; its stderr (the log) goes to a file (opened before any switch
+// of user, by the test's user). With `run_as`, the child becomes that user for good before the
+// exec (exit code 126 if it cannot, 125 if it could become root again). The destructor kills a
 // daemon that is still running (SIGKILL) so that a failing test leaves nothing behind.
 class Daemon {
  public:
-  Daemon(std::vector<std::string> args, std::filesystem::path log) : log_(std::move(log)) {
+  Daemon(std::vector<std::string> args, std::filesystem::path log,
+         std::optional<RunAs> run_as = std::nullopt)
+      : log_(std::move(log)) {
     args.insert(args.begin(), gyrogate_binary().string());
     pid_ = ::fork();
     if (pid_ == 0) {
@@ -84,6 +96,14 @@ class Daemon {
       if (fd >= 0) {
         ::dup2(fd, 2);
         ::dup2(fd, 1);
+      }
+      if (run_as) {
+        if (::setgroups(0, nullptr) != 0 || ::setgid(run_as->gid) != 0 ||
+            ::setuid(run_as->uid) != 0) {
+          std::fprintf(stderr, "test: cannot become uid %u gid %u\n", run_as->uid, run_as->gid);
+          ::_exit(126);
+        }
+        if (::setuid(0) == 0) ::_exit(125);  // the switch must be for good
       }
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());

@@ -49,70 +49,6 @@ std::string lower(std::string s) {
   return s;
 }
 
-// The daemon as uid `uid`, gid `gid`, no supplementary groups; its output goes to `log` (opened
-// before the switch, by root). Killed (SIGKILL) at destruction if still running.
-class UnprivilegedDaemon {
- public:
-  UnprivilegedDaemon(std::vector<std::string> args, std::filesystem::path log, uid_t uid, gid_t gid)
-      : log_(std::move(log)) {
-    args.insert(args.begin(), gyrogate_binary().string());
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-      if (fd < 0 || ::dup2(fd, 1) < 0 || ::dup2(fd, 2) < 0) ::_exit(126);
-      if (::setgroups(0, nullptr) != 0 || ::setgid(gid) != 0 || ::setuid(uid) != 0) {
-        std::fprintf(stderr, "test: cannot become uid %u gid %u\n", uid, gid);
-        ::_exit(126);
-      }
-      if (::setuid(0) == 0) ::_exit(125);  // the switch must be for good
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
-  }
-  ~UnprivilegedDaemon() {
-    if (pid_ > 0 && !exited_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  UnprivilegedDaemon(const UnprivilegedDaemon&) = delete;
-  UnprivilegedDaemon& operator=(const UnprivilegedDaemon&) = delete;
-
-  [[nodiscard]] std::string log() const { return read_text(log_); }
-
-  bool running() {
-    if (exited_) return false;
-    if (::waitpid(pid_, &status_, WNOHANG) == pid_) exited_ = true;
-    return !exited_;
-  }
-  bool wait_for_log(const std::string& text, std::chrono::milliseconds limit = 20s) {
-    const auto end = std::chrono::steady_clock::now() + limit;
-    while (std::chrono::steady_clock::now() < end) {
-      if (log().find(text) != std::string::npos) return true;
-      if (!running()) return log().find(text) != std::string::npos;
-      std::this_thread::sleep_for(5ms);
-    }
-    return false;
-  }
-  // SIGTERM, then the exit code (-1: killed by a signal, or still running after 20 s).
-  int stop() {
-    if (!exited_) ::kill(pid_, SIGTERM);
-    const auto end = std::chrono::steady_clock::now() + 20s;
-    while (running() && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(5ms);
-    if (!exited_) return -1;
-    return WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
-  }
-
- private:
-  std::filesystem::path log_;
-  pid_t pid_ = -1;
-  bool exited_ = false;
-  int status_ = 0;
-};
-
 class Unprivileged : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -156,11 +92,10 @@ TEST_F(Unprivileged, DecodesEveryFrameFromADialoutDevice) {
   EXPECT_EQ(st.st_gid, dialout_gid_);
   EXPECT_EQ(st.st_mode & 07777, 0660U);
 
-  UnprivilegedDaemon d(
-      {"--device", (dir_ / "gyro").string(), "--model", model_.string(), "--can-interface", "vcan9",
-       "--no-modbus", "--realtime-priority", "10", "--record", (out_ / "rec.csv").string(),
-       "--stats-json", (out_ / "stats.json").string()},
-      dir_ / "log.txt", kNobodyUid, dialout_gid_);
+  Daemon d({"--device", (dir_ / "gyro").string(), "--model", model_.string(), "--can-interface",
+            "vcan9", "--no-modbus", "--realtime-priority", "10", "--record",
+            (out_ / "rec.csv").string(), "--stats-json", (out_ / "stats.json").string()},
+           dir_ / "log.txt", RunAs{kNobodyUid, dialout_gid_});
   ASSERT_TRUE(d.wait_for_log("serial device")) << d.log();
   // No CAP_SYS_NICE, RLIMIT_RTPRIO 0: SCHED_FIFO is refused; the daemon says so and what it
   // needs, and runs on with the normal policy.
@@ -193,9 +128,9 @@ TEST_F(Unprivileged, DecodesEveryFrameFromADialoutDevice) {
 TEST_F(Unprivileged, ADeviceItMayNotOpenIsNamedWithPermissionDeniedUntilItMay) {
   gateway::PtyPair pty = gyro_pty("gyro", 0600);  // root only
   const std::string device = (dir_ / "gyro").string();
-  UnprivilegedDaemon d({"--device", device, "--can-interface", "vcan9", "--no-modbus",
-                        "--stats-json", (out_ / "stats.json").string()},
-                       dir_ / "log.txt", kNobodyUid, dialout_gid_);
+  Daemon d({"--device", device, "--can-interface", "vcan9", "--no-modbus", "--stats-json",
+            (out_ / "stats.json").string()},
+           dir_ / "log.txt", RunAs{kNobodyUid, dialout_gid_});
   ASSERT_TRUE(d.wait_for_log("retrying")) << d.log();
   const std::string log = d.log();
   EXPECT_THAT(log, HasSubstr("serial port '" + device + "'"));
@@ -224,7 +159,7 @@ TEST_F(Unprivileged, SaveIntoAFileItMayNotReplaceIsException04AndChangesNothing)
       "\"\n[can]\ninterface = \"vcan9\"\n[modbus]\ntcp_port = " + std::to_string(port) + "\n";
   write_text(config, text);
   ASSERT_EQ(::chmod(config.c_str(), 0644), 0);
-  UnprivilegedDaemon d({"--config", config.string()}, dir_ / "log.txt", kNobodyUid, dialout_gid_);
+  Daemon d({"--config", config.string()}, dir_ / "log.txt", RunAs{kNobodyUid, dialout_gid_});
   ASSERT_TRUE(d.wait_for_log("Modbus TCP server listening")) << d.log();
   ASSERT_TRUE(d.wait_for_log("serial device")) << d.log();
 
