@@ -23,11 +23,16 @@ struct Snapshot {
 };
 
 TEST(SeqlockUnderConcurrency, EveryLoadIsOneWholeStoreAndNeverGoesBack) {
-  constexpr std::uint64_t kStores = 200000;
+  // The writer stores at least kMinStores snapshots and goes on until every reader has made
+  // kMinLoadsEach loads while stores were still being made: on a loaded machine a reader thread
+  // may start only after a fixed number of stores has already finished, and would test nothing.
+  constexpr std::uint64_t kMinStores = 200000;
+  constexpr std::uint64_t kMinLoadsEach = 10000;
   Seqlock<Snapshot> lock;
   std::atomic<bool> done{false};
   std::vector<std::thread> readers;
-  std::array<std::uint64_t, 3> torn{}, backwards{}, loads{};
+  std::array<std::uint64_t, 3> torn{}, backwards{};
+  std::array<std::atomic<std::uint64_t>, 3> loads{};
   for (std::size_t r = 0; r < 3; ++r) {
     readers.emplace_back([&, r] {
       std::uint64_t last = 0;
@@ -36,13 +41,19 @@ TEST(SeqlockUnderConcurrency, EveryLoadIsOneWholeStoreAndNeverGoesBack) {
         for (std::uint64_t w : s.words) torn[r] += w != s.words[0];
         backwards[r] += s.words[0] < last;
         last = s.words[0];
-        ++loads[r];
+        loads[r].fetch_add(1, std::memory_order_relaxed);
       }
     });
   }
-  for (std::uint64_t k = 1; k <= kStores; ++k) {
+  const auto readers_done_enough = [&] {
+    for (const auto& n : loads)
+      if (n.load(std::memory_order_relaxed) < kMinLoadsEach) return false;
+    return true;
+  };
+  std::uint64_t stores = 0;
+  while (stores < kMinStores || !readers_done_enough()) {
     Snapshot s;
-    s.words.fill(k);
+    s.words.fill(++stores);
     lock.store(s);
   }
   done.store(true, std::memory_order_release);
@@ -50,11 +61,10 @@ TEST(SeqlockUnderConcurrency, EveryLoadIsOneWholeStoreAndNeverGoesBack) {
   for (std::size_t r = 0; r < 3; ++r) {
     EXPECT_EQ(torn[r], 0u) << "reader " << r;
     EXPECT_EQ(backwards[r], 0u) << "reader " << r;
-    EXPECT_GT(loads[r], 0u) << "reader " << r;
   }
   const Snapshot last = lock.load();
-  for (std::uint64_t w : last.words) EXPECT_EQ(w, kStores);
-  EXPECT_EQ(lock.stores(), kStores + 1);  // the constructor's store counts
+  for (std::uint64_t w : last.words) EXPECT_EQ(w, stores);
+  EXPECT_EQ(lock.stores(), stores + 1);  // the constructor's store counts
 }
 
 TEST(ControlMailboxUnderConcurrency, NoRequestIsLostAndTheNewestSettingsWin) {
