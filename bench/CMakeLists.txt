@@ -14,3 +14,4 @@ target_link_libraries(gateway_bench PRIVATE gyrogate_gateway nlohmann_json::nloh
                       CLI11::CLI11 PkgConfig::MODBUS Threads::Threads)
 target_compile_definitions(gateway_bench PRIVATE GYROGATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(gateway_bench gyrogate minimal_relay)  # it runs both
+gyrogate_benchmark(can_encode LIBS gyrogate_config)

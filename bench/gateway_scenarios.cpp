@@ -121,7 +121,10 @@ double thread_cpu_s() {
          static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
 }
 
-// A started gyrogate and the file its --stats-json goes to.
+// A started gyrogate and the file its --stats-json goes to. With `measure_processing_time` it
+// times its own processing (--measure-processing-time: two clock reads per serial read, each a
+// ~65-us system call inside User-Mode Linux): not in the latency runs, which measure the gateway
+// as deployed.
 struct Gateway {
   ChildProcess process;
   fs::path stats;
@@ -129,17 +132,18 @@ struct Gateway {
 };
 
 Expected<Gateway> start_gateway(const BenchEnv& env, const fs::path& link, const std::string& tag,
-                                std::uint16_t modbus_port) {
+                                std::uint16_t modbus_port, bool measure_processing_time) {
   const fs::path stats = env.work_dir / (tag + "-stats.json");
   const fs::path log = env.work_dir / (tag + ".log");
   std::error_code ec;
   fs::remove(stats, ec);
   fs::remove(log, ec);
-  auto p = ChildProcess::start(
-      {env.gyrogate.string(), "--device", link.string(), "--model", env.model.string(),
-       "--can-interface", env.can_interface, "--modbus-port", std::to_string(modbus_port),
-       "--stats-json", stats.string()},
-      log);
+  std::vector<std::string> argv = {
+      env.gyrogate.string(),       "--device",        link.string(),     "--model",
+      env.model.string(),          "--can-interface", env.can_interface, "--modbus-port",
+      std::to_string(modbus_port), "--stats-json",    stats.string()};
+  if (measure_processing_time) argv.push_back("--measure-processing-time");
+  auto p = ChildProcess::start(argv, log);
   if (!p) return p.error();
   Gateway g{std::move(p).value(), stats};
   if (!g.process.wait_for_log("serial device", env.start_limit)) {
@@ -264,7 +268,7 @@ Expected<RunOutcome> latency_run(const BenchEnv& env, LatencyKind kind,
       return program_error("minimal_relay did not start", *relay);
     }
   } else {
-    auto g = start_gateway(env, link, tag, port);
+    auto g = start_gateway(env, link, tag, port, /*measure_processing_time=*/false);
     if (!g) return g.error();
     gw.emplace(std::move(g).value());
   }
@@ -345,7 +349,7 @@ json merge_rounds(LatencyKind kind, const std::vector<RunOutcome>& rounds) {
       modbus.elapsed_s += r.modbus->elapsed_s;
       modbus.response_ns.merge(r.modbus->response_ns);
     }
-    if (r.stats) {
+    if (r.stats && (*r.stats)["processing_time_ns"].value("measured", false)) {
       const json p = processing_json(*r.stats);
       worst_p99 = std::max(worst_p99, p["p99_us"].get<double>());
       worst_p999 = std::max(worst_p999, p["p999_us"].get<double>());
@@ -354,6 +358,8 @@ json merge_rounds(LatencyKind kind, const std::vector<RunOutcome>& rounds) {
       p50s.push_back(p["p50_us"].get<double>());
       processing.push_back(
           {{"reads", p["reads"]}, {"p50_us", p["p50_us"]}, {"p99_us", p["p99_us"]}});
+    }
+    if (r.stats) {
       const json c = counters_json(*r.stats);
       if (counters.is_null()) {
         counters = c;
@@ -516,7 +522,8 @@ Expected<json> run_throughput(const BenchEnv& env, double seconds) {
   const fs::path link = env.work_dir / "gyro-throughput";
   auto pty = open_pty(link);
   if (!pty) return pty.error();
-  auto g = start_gateway(env, link, "throughput", free_tcp_port());
+  auto g = start_gateway(env, link, "throughput", free_tcp_port(),
+                         /*measure_processing_time=*/true);
   if (!g) return g.error();
   const auto usage0 = read_proc_usage(g.value().process.pid());
   std::atomic<bool> stop{false};
@@ -562,7 +569,7 @@ Expected<json> run_steady(const BenchEnv& env, double seconds, double rate_hz, b
   auto pty = open_pty(link);
   if (!pty) return pty.error();
   const std::uint16_t port = free_tcp_port();
-  auto g = start_gateway(env, link, tag, port);
+  auto g = start_gateway(env, link, tag, port, /*measure_processing_time=*/true);
   if (!g) return g.error();
   const pid_t pid = g.value().process.pid();
   std::unique_ptr<ModbusLoad> modbus;

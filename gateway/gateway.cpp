@@ -1,6 +1,8 @@
 #include "gateway/gateway.hpp"
 
 #include <linux/can/error.h>
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 
 #include <algorithm>
@@ -24,16 +26,13 @@ constexpr std::uint64_t kTagSignals = 3;
 constexpr std::uint64_t kTagControl = 4;
 constexpr std::uint64_t kTagTimer = 5;
 
-// Reads per serial wake-up before the loop looks at the other descriptors again (the rest is
-// read in the next pass, without waiting).
-constexpr int kMaxReadsPerWake = 16;
-
 std::uint32_t saturate_u32(std::uint64_t v) {
   return v > 0xFFFFFFFFULL ? 0xFFFFFFFFU : static_cast<std::uint32_t>(v);
 }
 
 SerialOptions serial_options(const config::SerialSettings& s) {
   SerialOptions o;
+  o.read_timeout_ds = Gateway::kSerialReadTimeout_ds;
   o.path = s.device;
   o.baud = s.baud;
   o.parity = s.parity == config::Parity::kEven  ? Parity::kEven
@@ -61,7 +60,7 @@ DataPathOptions data_path_options(const config::Settings& settings) {
 }  // namespace
 
 Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& settings,
-                                                   SignalFd signals) {
+                                                   SignalFd signals, GatewayOptions options) {
   if (Status s = config::validate_settings(settings); !s) return s.error();
   auto path = DataPath::create(data_path_options(settings));
   if (!path) return path.error();
@@ -71,11 +70,12 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
   if (!timer) return timer.error();
   auto backoff = ReconnectBackoff::create();
   if (!backoff) return backoff.error();
-  std::unique_ptr<Gateway> g(new Gateway(settings, std::move(path).value(), std::move(signals),
-                                         std::move(epoll).value(), std::move(timer).value(),
-                                         backoff.value()));
+  std::unique_ptr<Gateway> g(new Gateway(settings, options, std::move(path).value(),
+                                         std::move(signals), std::move(epoll).value(),
+                                         std::move(timer).value(), backoff.value()));
   if (Status s = g->epoll_.add(g->signals_.fd(), EPOLLIN, kTagSignals); !s) return s.error();
   if (Status s = g->epoll_.add(g->timer_.fd(), EPOLLIN, kTagTimer); !s) return s.error();
+  const Lock lock(g->mutex_);  // no other thread yet; the members' rule holds from the start
   if (!settings.record.path.empty()) {
     auto rec = Recorder::open(settings.record.path);
     if (!rec) return rec.error();
@@ -86,23 +86,264 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
   return g;
 }
 
-Gateway::Gateway(const config::Settings& settings, DataPath path, SignalFd signals, Epoll epoll,
-                 TimerFd timer, ReconnectBackoff backoff)
-    : settings_(settings),
+Gateway::Gateway(const config::Settings& settings, GatewayOptions options, DataPath path,
+                 SignalFd signals, Epoll epoll, TimerFd timer, ReconnectBackoff backoff)
+    : options_(options),
+      serial_options_(serial_options(settings.serial)),
+      started_(Clock::now()),
+      settings_(settings),
       path_(std::move(path)),
+      backoff_(backoff),
       signals_(std::move(signals)),
       epoll_(std::move(epoll)),
-      timer_(std::move(timer)),
-      backoff_(backoff),
-      started_(Clock::now()) {}
+      timer_(std::move(timer)) {}
 
-Gateway::~Gateway() = default;
+Gateway::~Gateway() { join_serial_thread(); }
 
 Status Gateway::attach_control(ControlMailbox& mailbox) {
   if (Status s = epoll_.add(mailbox.fd(), EPOLLIN, kTagControl); !s) return s;
   control_ = &mailbox;
   return Done{};
 }
+
+// ---------------------------------------------------------------------------------------------
+// Serial thread
+
+void Gateway::apply_realtime_priority() const {
+  const int priority = options_.realtime_priority;
+  if (priority <= 0) return;
+  sched_param param{};
+  param.sched_priority = priority;
+  if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); e != 0) {
+    // Not fatal: the data path works with the normal policy, only its latency under load is
+    // worse; stopping would take the gyro's rates off the bus for a deployment detail.
+    spdlog::warn(
+        "--realtime-priority {}: SCHED_FIFO refused ({}); running with the normal policy. "
+        "It needs CAP_SYS_NICE or RLIMIT_RTPRIO >= {} (systemd: LimitRTPRIO={} and "
+        "RestrictRealtime=no)",
+        priority, std::strerror(e), priority, priority);
+  } else {
+    spdlog::info("serial-to-CAN thread runs with SCHED_FIFO priority {}", priority);
+  }
+}
+
+void Gateway::serial_loop() {
+  apply_realtime_priority();
+  std::array<std::uint8_t, 4096> buffer;
+  // The clock is read after a read only when something needs the time of the data.
+  const bool stamp = options_.measure_processing_time || recorder_.has_value();
+  while (!stopping_.load(std::memory_order_acquire)) {
+    if (!serial_) {
+      if (!wait_for_serial_retry()) break;
+      try_open_serial();
+      continue;
+    }
+    const ReadResult r = serial_->read(buffer);
+    if (r.status == ReadStatus::kWouldBlock) continue;  // 100 ms without a byte
+    if (r.status != ReadStatus::kData) {
+      close_serial(r.message());
+      continue;
+    }
+    process_bytes(std::span(buffer.data(), r.bytes), stamp ? Clock::now() : Clock::time_point{});
+  }
+  // Shutdown: what the gyro already sent is processed. Read until a read waits its whole
+  // timeout for nothing: a pty can hold bytes in its flip buffer that the first read after the
+  // last frame does not see yet.
+  while (serial_) {
+    const ReadResult r = serial_->read(buffer);
+    if (r.status != ReadStatus::kData) break;
+    process_bytes(std::span(buffer.data(), r.bytes), stamp ? Clock::now() : Clock::time_point{});
+  }
+}
+
+void Gateway::process_bytes(std::span<const std::uint8_t> bytes, Clock::time_point read_done) {
+  const Lock lock(mutex_);
+  pass_time_ = read_done;
+  const std::uint64_t before = samples_;
+  path_.on_bytes(bytes, *this);
+  if (options_.measure_processing_time && samples_ != before) {
+    processing_.record(static_cast<std::uint64_t>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - read_done).count()));
+  }
+  note_frame_errors();
+  publish_snapshot();
+}
+
+bool Gateway::wait_for_serial_retry() {
+  std::unique_lock<std::mutex> lock(stop_mutex_);
+  return !stop_cv_.wait_until(lock, serial_retry_at_,
+                              [&] { return stopping_.load(std::memory_order_acquire); });
+}
+
+void Gateway::request_serial_stop() {
+  {
+    const std::lock_guard<std::mutex> lock(stop_mutex_);
+    stopping_.store(true, std::memory_order_release);
+  }
+  stop_cv_.notify_all();
+}
+
+void Gateway::join_serial_thread() {
+  if (!serial_thread_.joinable()) return;
+  request_serial_stop();
+  serial_thread_.join();
+}
+
+void Gateway::try_open_serial() {
+  auto port = SerialPort::open(serial_options_);
+  const auto now = Clock::now();
+  if (!port) {
+    const auto delay = backoff_.on_failure(now);
+    serial_retry_at_ = now + delay;
+    if (!serial_failure_logged_) {
+      spdlog::warn("{}; retrying (every {} ms at most)", port.error().message(), 1000);
+      serial_failure_logged_ = true;
+    } else {
+      spdlog::debug("{}; next attempt in {} ms", port.error().message(),
+                    std::chrono::duration_cast<std::chrono::milliseconds>(delay).count());
+    }
+    const Lock lock(mutex_);
+    emit_fault(faults_.raise(CanFaultCode::kGyroDeviceLost, saturate_u32(serial_losses_), now));
+    return;
+  }
+  serial_.emplace(std::move(port).value());
+  backoff_.on_success();
+  serial_failure_logged_ = false;
+  spdlog::info("serial device {} open ({} bit/s{})", serial_->path(), serial_->applied().baud,
+               serial_->is_pseudo_terminal() ? ", pseudo-terminal" : "");
+  const Lock lock(mutex_);
+  serial_open_ = true;
+  ++serial_opens_;
+  path_.reset_stream();
+  emit_fault(faults_.clear(CanFaultCode::kGyroDeviceLost));
+  publish_snapshot();
+}
+
+void Gateway::close_serial(const std::string& why) {
+  spdlog::warn("serial device {} lost ({}); reopening with backoff", serial_->path(), why);
+  serial_.reset();
+  const auto now = Clock::now();
+  serial_retry_at_ = now + backoff_.on_failure(now);
+  const Lock lock(mutex_);
+  serial_open_ = false;
+  ++serial_losses_;
+  emit_fault(faults_.raise(CanFaultCode::kGyroDeviceLost, saturate_u32(serial_losses_), now));
+  publish_snapshot();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Either thread, mutex_ held
+
+void Gateway::on_sample(const CompensatedSample& sample) {
+  ++samples_;
+  // Before the sample's rate frame goes out, so that the frame after a gap carries the fault.
+  note_frame_errors();
+  if (recorder_) {
+    const double t = std::chrono::duration<double>(pass_time_.time_since_epoch()).count();
+    recorder_->add(t, sample.raw.rate_x_dps, sample.raw.rate_y_dps, sample.raw.temp_degC);
+  }
+  const bool gyro_fault = faults_.active(CanFaultCode::kGyroStatus);
+  if (!sample.gyro_status_ok && !gyro_fault) {
+    emit_fault(faults_.raise(CanFaultCode::kGyroStatus, sample.raw.status, Clock::now()));
+  } else if (sample.gyro_status_ok && gyro_fault) {
+    emit_fault(faults_.clear(CanFaultCode::kGyroStatus));
+  }
+  if (faults_.active(CanFaultCode::kGyroTimeout)) {
+    emit_fault(faults_.clear(CanFaultCode::kGyroTimeout));
+  }
+}
+
+void Gateway::note_frame_errors() {
+  const protocol::FrameDecoderCounters& c = path_.decoder_counters();
+  const std::uint64_t errors = c.lost_frames + c.damaged_frames();
+  if (errors != damaged_seen_) {
+    damaged_seen_ = errors;
+    emit_fault(
+        faults_.raise_event(CanFaultCode::kGyroFrameErrors, saturate_u32(errors), Clock::now()));
+  }
+}
+
+void Gateway::send_frame(const protocol::CanFrameBytes& frame) {
+  if (!can_) {
+    ++can_dropped_;
+    return;
+  }
+  const SendResult r =
+      can_->can_fd() ? can_->send(to_canfd_frame(frame)) : can_->send(to_can_frame(frame));
+  if (r.ok()) {
+    ++can_sent_;
+    if (can_down_) {
+      can_down_ = false;
+      spdlog::info("CAN output on {} resumed", can_->interface_name());
+    }
+    return;
+  }
+  ++can_dropped_;
+  if (r.status == SendStatus::kInterfaceDown) {
+    if (!can_down_)
+      spdlog::warn("CAN interface {} is down: dropping frames", can_->interface_name());
+    can_down_ = true;
+  } else if (r.status == SendStatus::kError) {
+    spdlog::error("CAN send on {} failed: {}", can_->interface_name(), r.message());
+  }
+  emit_fault(
+      faults_.raise_event(CanFaultCode::kCanOverrun, saturate_u32(can_dropped_), Clock::now()));
+}
+
+void Gateway::reset_counters() {
+  path_.reset_counters();
+  damaged_seen_ = 0;
+  samples_ = 0;
+  can_sent_ = 0;
+  can_dropped_ = 0;
+  sync_frames_ = 0;
+}
+
+void Gateway::emit_fault(const std::optional<protocol::CanErrorValues>& values) {
+  path_.set_fault_active(faults_.any_active());
+  if (!values) return;
+  if (values->fault_code == CanFaultCode::kNone) {
+    spdlog::info("faults cleared");
+  }
+  path_.send_error(*values, *this);
+}
+
+void Gateway::publish_snapshot() {
+  GatewaySnapshot s;
+  const CompensatedSample& latest = path_.latest();
+  s.has_sample = path_.has_sample();
+  s.raw_x_dps = latest.raw.rate_x_dps;
+  s.raw_y_dps = latest.raw.rate_y_dps;
+  s.corrected_x_dps = latest.corrected_x_dps;
+  s.corrected_y_dps = latest.corrected_y_dps;
+  s.has_temp = latest.raw.has_temp;
+  s.temp_degC = latest.raw.temp_degC;
+  s.gyro_counter = latest.raw.counter;
+  s.gyro_status = latest.raw.status;
+  s.status_bits = path_.status_bits();
+  s.fault_code = static_cast<std::uint16_t>(faults_.last().fault_code);
+  s.fault_events = faults_.events();
+  s.decoder = path_.decoder_counters();
+  s.samples = samples_;
+  s.rate_frames = path_.rate_frames_published();
+  s.can_frames_sent = can_sent_;
+  s.can_frames_dropped = can_dropped_;
+  s.serial_opens = serial_opens_;
+  s.serial_losses = serial_losses_;
+  s.sync_frames = sync_frames_;
+  s.recorded_rows = recorder_ ? recorder_->rows() : 0;
+  s.model_generation = models_.generation();
+  s.model_rejections = model_rejections_;
+  s.uptime_s = uptime_s_;
+  s.serial_open = serial_open_;
+  s.can_open = can_.has_value();
+  const std::string& id = models_.identity();
+  std::memcpy(s.model_identity.data(), id.data(), std::min(id.size(), s.model_identity.size() - 1));
+  snapshot_.store(s);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Control thread, mutex_ held
 
 void Gateway::apply_control(Clock::time_point now) {
   ControlRequest r = control_->take();
@@ -151,24 +392,6 @@ void Gateway::apply_settings(const config::Settings& next, Clock::time_point now
   }
 }
 
-void Gateway::reset_counters() {
-  path_.reset_counters();
-  damaged_seen_ = 0;
-  samples_ = 0;
-  can_sent_ = 0;
-  can_dropped_ = 0;
-  sync_frames_ = 0;
-}
-
-void Gateway::emit_fault(const std::optional<protocol::CanErrorValues>& values) {
-  path_.set_fault_active(faults_.any_active());
-  if (!values) return;
-  if (values->fault_code == CanFaultCode::kNone) {
-    spdlog::info("faults cleared");
-  }
-  path_.send_error(*values, *this);
-}
-
 void Gateway::load_model(bool at_start) {
   const std::string& file = settings_.model.path;
   if (file.empty()) {
@@ -176,14 +399,13 @@ void Gateway::load_model(bool at_start) {
     if (at_start) spdlog::info("no model file configured: rates pass through uncompensated");
     return;
   }
-  const auto now = Clock::now();
   if (Status s = models_.load(file); !s) {
     ++model_rejections_;
     spdlog::error("model file refused, {}: {}",
                   models_.loaded() ? "previous model kept" : "rates pass through",
                   s.error().message());
     path_.set_model_rejected(true);
-    emit_fault(faults_.raise(CanFaultCode::kModelRejected, model_rejections_, now));
+    emit_fault(faults_.raise(CanFaultCode::kModelRejected, model_rejections_, Clock::now()));
     return;
   }
   path_.set_models(models_.compensator("x"), models_.compensator("y"), true);
@@ -191,138 +413,6 @@ void Gateway::load_model(bool at_start) {
   emit_fault(faults_.clear(CanFaultCode::kModelRejected));
   spdlog::info("model loaded: {} (generation {}){}", models_.identity(), models_.generation(),
                settings_.model.compensation ? "" : "; compensation is off");
-}
-
-void Gateway::try_open_serial(Clock::time_point now) {
-  auto port = SerialPort::open(serial_options(settings_.serial));
-  if (!port) {
-    const auto delay = backoff_.on_failure(now);
-    serial_retry_at_ = now + delay;
-    if (!serial_failure_logged_) {
-      spdlog::warn("{}; retrying (every {} ms at most)", port.error().message(), 1000);
-      serial_failure_logged_ = true;
-    } else {
-      spdlog::debug("{}; next attempt in {} ms", port.error().message(),
-                    std::chrono::duration_cast<std::chrono::milliseconds>(delay).count());
-    }
-    emit_fault(faults_.raise(CanFaultCode::kGyroDeviceLost, saturate_u32(serial_losses_), now));
-    return;
-  }
-  serial_.emplace(std::move(port).value());
-  // Edge-triggered: read_serial() reads until a short read, which empties the line discipline's
-  // buffer; whatever arrives after it wakes the tty's wait queue, hence epoll, again.
-  if (Status s = epoll_.add(serial_->fd(), EPOLLIN | EPOLLET, kTagSerial); !s) {
-    spdlog::error("{}", s.error().message());
-    serial_.reset();
-    serial_retry_at_ = now + backoff_.on_failure(now);
-    return;
-  }
-  backoff_.on_success();
-  serial_pending_ = true;  // read what waited in the driver without waiting for an edge
-  ++serial_opens_;
-  serial_failure_logged_ = false;
-  path_.reset_stream();
-  last_good_sample_ = now;
-  spdlog::info("serial device {} open ({} bit/s{})", serial_->path(), serial_->applied().baud,
-               serial_->is_pseudo_terminal() ? ", pseudo-terminal" : "");
-  emit_fault(faults_.clear(CanFaultCode::kGyroDeviceLost));
-}
-
-void Gateway::close_serial(Clock::time_point now, const std::string& why) {
-  spdlog::warn("serial device {} lost ({}); reopening with backoff", serial_->path(), why);
-  epoll_.remove(serial_->fd());
-  serial_.reset();
-  serial_pending_ = false;
-  ++serial_losses_;
-  serial_retry_at_ = now + backoff_.on_failure(now);
-  emit_fault(faults_.raise(CanFaultCode::kGyroDeviceLost, saturate_u32(serial_losses_), now));
-}
-
-void Gateway::read_serial() {
-  std::array<std::uint8_t, 4096> buffer;
-  serial_pending_ = false;
-  for (int i = 0; serial_; ++i) {
-    if (i == kMaxReadsPerWake) {
-      serial_pending_ = true;  // no edge will come for what is left: the next pass reads on
-      break;
-    }
-    const ReadResult r = serial_->read(buffer);
-    // One clock reading serves as the time of the pass and as the start of the processing time.
-    const Clock::time_point read_done = Clock::now();
-    now_ = read_done;
-    if (r.status == ReadStatus::kWouldBlock) break;
-    if (r.status != ReadStatus::kData) {
-      close_serial(now_, r.message());
-      break;
-    }
-    const std::uint64_t before = samples_;
-    path_.on_bytes(std::span<const std::uint8_t>(buffer.data(), r.bytes), *this);
-    if (samples_ != before) {
-      now_ = Clock::now();
-      processing_.record(static_cast<std::uint64_t>(
-          std::chrono::duration_cast<std::chrono::nanoseconds>(now_ - read_done).count()));
-    }
-    // A short read drained the driver's buffer: bytes that arrive later wake epoll again (an
-    // edge). Reading on would only cost a read() that finds nothing, plus the poll() that
-    // SerialPort::read needs to tell "no data" from a hangup on a tty with VMIN = 0.
-    if (r.bytes < buffer.size()) break;
-  }
-  note_frame_errors(now_);
-}
-
-void Gateway::note_frame_errors(Clock::time_point now) {
-  const protocol::FrameDecoderCounters& c = path_.decoder_counters();
-  const std::uint64_t errors = c.lost_frames + c.damaged_frames();
-  if (errors != damaged_seen_) {
-    damaged_seen_ = errors;
-    emit_fault(faults_.raise_event(CanFaultCode::kGyroFrameErrors, saturate_u32(errors), now));
-  }
-}
-
-void Gateway::on_sample(const CompensatedSample& sample) {
-  ++samples_;
-  last_good_sample_ = now_;
-  // Before the sample's rate frame goes out, so that the frame after a gap carries the fault.
-  note_frame_errors(now_);
-  if (recorder_) {
-    const double t = std::chrono::duration<double>(now_.time_since_epoch()).count();
-    recorder_->add(t, sample.raw.rate_x_dps, sample.raw.rate_y_dps, sample.raw.temp_degC);
-  }
-  const bool gyro_fault = faults_.active(CanFaultCode::kGyroStatus);
-  if (!sample.gyro_status_ok && !gyro_fault) {
-    emit_fault(faults_.raise(CanFaultCode::kGyroStatus, sample.raw.status, now_));
-  } else if (sample.gyro_status_ok && gyro_fault) {
-    emit_fault(faults_.clear(CanFaultCode::kGyroStatus));
-  }
-  if (faults_.active(CanFaultCode::kGyroTimeout)) {
-    emit_fault(faults_.clear(CanFaultCode::kGyroTimeout));
-  }
-}
-
-void Gateway::send_frame(const protocol::CanFrameBytes& frame) {
-  if (!can_) {
-    ++can_dropped_;
-    return;
-  }
-  const SendResult r =
-      can_->can_fd() ? can_->send(to_canfd_frame(frame)) : can_->send(to_can_frame(frame));
-  if (r.ok()) {
-    ++can_sent_;
-    if (can_down_) {
-      can_down_ = false;
-      spdlog::info("CAN output on {} resumed", can_->interface_name());
-    }
-    return;
-  }
-  ++can_dropped_;
-  if (r.status == SendStatus::kInterfaceDown) {
-    if (!can_down_)
-      spdlog::warn("CAN interface {} is down: dropping frames", can_->interface_name());
-    can_down_ = true;
-  } else if (r.status == SendStatus::kError) {
-    spdlog::error("CAN send on {} failed: {}", can_->interface_name(), r.message());
-  }
-  emit_fault(faults_.raise_event(CanFaultCode::kCanOverrun, saturate_u32(can_dropped_), now_));
 }
 
 void Gateway::try_open_can(Clock::time_point now) {
@@ -389,7 +479,7 @@ void Gateway::read_can(Clock::time_point now) {
   }
 }
 
-void Gateway::handle_signals(Clock::time_point now) {
+void Gateway::handle_signals() {
   while (const auto signal = signals_.next()) {
     if (*signal == SIGHUP) {
       spdlog::info("SIGHUP: reloading the model file");
@@ -399,10 +489,27 @@ void Gateway::handle_signals(Clock::time_point now) {
       stop_ = true;
     }
   }
-  (void)now;
+}
+
+void Gateway::check_gyro_progress(Clock::time_point now) {
+  if (now < next_progress_check_) return;
+  next_progress_check_ = now + kProgressCheckPeriod;
+  // A new sample or a new opening of the port restarts the timeout.
+  const std::uint64_t progress = samples_ + serial_opens_;
+  if (progress != progress_seen_) {
+    progress_seen_ = progress;
+    last_progress_ = now;
+  }
+  if (serial_open_ && now - last_progress_ >= kGyroTimeout &&
+      !faults_.active(CanFaultCode::kGyroTimeout)) {
+    spdlog::warn("no valid gyro frame for {} ms", kGyroTimeout.count());
+    emit_fault(faults_.raise(CanFaultCode::kGyroTimeout, 0, now));
+  }
 }
 
 void Gateway::on_timers(Clock::time_point now) {
+  uptime_s_ = static_cast<std::uint32_t>(
+      std::chrono::duration_cast<std::chrono::seconds>(now - started_).count());
   const auto& can = settings_.can;
   const auto every = [&](Clock::time_point& next, std::uint32_t period_ms) {
     if (period_ms == 0 || now < next) return false;
@@ -413,15 +520,9 @@ void Gateway::on_timers(Clock::time_point now) {
   };
   if (every(next_aux_, can.aux_period_ms)) path_.send_aux(*this);
   if (every(next_heartbeat_, can.heartbeat_period_ms)) {
-    const auto uptime = std::chrono::duration_cast<std::chrono::seconds>(now - started_);
-    path_.send_heartbeat(static_cast<std::uint32_t>(uptime.count()),
-                         static_cast<std::uint16_t>(can_dropped_), *this);
+    path_.send_heartbeat(uptime_s_, static_cast<std::uint16_t>(can_dropped_), *this);
   }
-  if (serial_ && now - last_good_sample_ >= kGyroTimeout &&
-      !faults_.active(CanFaultCode::kGyroTimeout)) {
-    spdlog::warn("no valid gyro frame for {} ms", kGyroTimeout.count());
-    emit_fault(faults_.raise(CanFaultCode::kGyroTimeout, 0, now));
-  }
+  check_gyro_progress(now);
   while (const auto values = faults_.tick(now)) emit_fault(values);
   if (recorder_ && now >= next_flush_) {
     next_flush_ = now + kRecorderFlushPeriod;
@@ -434,56 +535,19 @@ Gateway::Clock::time_point Gateway::next_deadline(Clock::time_point now) const {
   const auto& can = settings_.can;
   if (can.aux_period_ms != 0) t = std::min(t, next_aux_);
   if (can.heartbeat_period_ms != 0) t = std::min(t, next_heartbeat_);
-  if (!serial_) t = std::min(t, serial_retry_at_);
   if (!can_) t = std::min(t, can_retry_at_);
-  if (serial_ && !faults_.active(CanFaultCode::kGyroTimeout)) {
-    t = std::min(t, last_good_sample_ + kGyroTimeout);
+  if (serial_open_ && !faults_.active(CanFaultCode::kGyroTimeout)) {
+    t = std::min(t, next_progress_check_);
   }
   if (recorder_) t = std::min(t, next_flush_);
   return t;
 }
 
-void Gateway::publish_snapshot(Clock::time_point now) {
-  GatewaySnapshot s;
-  const CompensatedSample& latest = path_.latest();
-  s.has_sample = path_.has_sample();
-  s.raw_x_dps = latest.raw.rate_x_dps;
-  s.raw_y_dps = latest.raw.rate_y_dps;
-  s.corrected_x_dps = latest.corrected_x_dps;
-  s.corrected_y_dps = latest.corrected_y_dps;
-  s.has_temp = latest.raw.has_temp;
-  s.temp_degC = latest.raw.temp_degC;
-  s.gyro_counter = latest.raw.counter;
-  s.gyro_status = latest.raw.status;
-  s.status_bits = path_.status_bits();
-  s.fault_code = static_cast<std::uint16_t>(faults_.last().fault_code);
-  s.fault_events = faults_.events();
-  s.decoder = path_.decoder_counters();
-  s.samples = samples_;
-  s.rate_frames = path_.rate_frames_published();
-  s.can_frames_sent = can_sent_;
-  s.can_frames_dropped = can_dropped_;
-  s.serial_opens = serial_opens_;
-  s.serial_losses = serial_losses_;
-  s.sync_frames = sync_frames_;
-  s.recorded_rows = recorder_ ? recorder_->rows() : 0;
-  s.model_generation = models_.generation();
-  s.model_rejections = model_rejections_;
-  s.uptime_s = static_cast<std::uint32_t>(
-      std::chrono::duration_cast<std::chrono::seconds>(now - started_).count());
-  s.serial_open = serial_.has_value();
-  s.can_open = can_.has_value();
-  const std::string& id = models_.identity();
-  std::memcpy(s.model_identity.data(), id.data(), std::min(id.size(), s.model_identity.size() - 1));
-  snapshot_.store(s);
-}
-
-std::chrono::nanoseconds Gateway::arm_deadline() {
-  if (serial_pending_) return std::chrono::nanoseconds::zero();
-  const Clock::time_point deadline = next_deadline(now_);
-  if (deadline <= now_) return std::chrono::nanoseconds::zero();
-  // The deadline moves later with every sample (the gyro timeout): an earlier setting is kept,
-  // fires early, finds nothing due and is then set to the deadline of that time.
+std::chrono::nanoseconds Gateway::arm_deadline(Clock::time_point now) {
+  const Clock::time_point deadline = next_deadline(now);
+  if (deadline <= now) return std::chrono::nanoseconds::zero();
+  // An earlier setting is kept, fires early, finds nothing due and is then set to the deadline
+  // of that time.
   if (!timer_at_ || deadline < *timer_at_) {
     timer_.arm_at(deadline);
     timer_at_ = deadline;
@@ -492,50 +556,47 @@ std::chrono::nanoseconds Gateway::arm_deadline() {
 }
 
 Status Gateway::run() {
-  now_ = Clock::now();
-  next_aux_ = now_ + std::chrono::milliseconds(settings_.can.aux_period_ms);
-  next_heartbeat_ = now_;  // a heartbeat at once tells the bus the node is up
-  next_flush_ = now_ + kRecorderFlushPeriod;
-  try_open_can(now_);
-  try_open_serial(now_);
+  Clock::time_point now = Clock::now();
+  {
+    const Lock lock(mutex_);
+    next_aux_ = now + std::chrono::milliseconds(settings_.can.aux_period_ms);
+    next_heartbeat_ = now;  // a heartbeat at once tells the bus the node is up
+    next_flush_ = now + kRecorderFlushPeriod;
+    last_progress_ = now;
+    try_open_can(now);
+  }
+  serial_retry_at_ = now;
+  serial_thread_ = std::thread([this] { serial_loop(); });
   std::array<epoll_event, 8> events;
+  Status result = Done{};
   while (!stop_) {
-    // now_ is the latest clock reading of the previous pass (after its last send, when there
-    // were samples): no reading of its own here.
-    if (!serial_ && now_ >= serial_retry_at_) try_open_serial(now_);
-    if (!can_ && now_ >= can_retry_at_) try_open_can(now_);
-    on_timers(now_);
-    publish_snapshot(now_);
-    auto n = epoll_.wait(events, arm_deadline());
-    if (!n) return n.error();
-    bool stamped = false;  // now_ read since the wait returned
-    const auto stamp = [&] {
-      if (!stamped) now_ = Clock::now();
-      stamped = true;
-    };
-    bool serial_read = false;
+    std::chrono::nanoseconds timeout;
+    {
+      const Lock lock(mutex_);
+      if (!can_ && now >= can_retry_at_) try_open_can(now);
+      on_timers(now);
+      publish_snapshot();
+      timeout = arm_deadline(now);
+    }
+    auto n = epoll_.wait(events, timeout);
+    now = Clock::now();
+    if (!n) {
+      result = n.error();
+      break;
+    }
+    const Lock lock(mutex_);
     for (std::size_t i = 0; i < n.value(); ++i) {
       switch (events[i].data.u64) {
-        case kTagSerial:
-          if (serial_ && !serial_read) {
-            read_serial();  // reads the clock after the read: the time of the data
-            serial_read = stamped = true;
-          }
-          break;
         case kTagCan:
-          stamp();
-          read_can(now_);
+          read_can(now);
           break;
         case kTagSignals:
-          stamp();
-          handle_signals(now_);
+          handle_signals();
           break;
         case kTagControl:
-          stamp();
-          if (control_) apply_control(now_);
+          if (control_) apply_control(now);
           break;
         case kTagTimer:
-          stamp();
           timer_.clear();
           timer_at_.reset();
           break;
@@ -543,27 +604,22 @@ Status Gateway::run() {
           break;
       }
     }
-    if (serial_pending_ && serial_ && !serial_read) {
-      read_serial();
-      stamped = true;
-    }
-    stamp();
   }
-  // Shutdown: what the gyro already sent is processed, the recording flushed. read_serial() stops
-  // at a short read, which on a pty may leave bytes in the driver's flip buffer: read until a
-  // pass finds nothing (a read() of an empty pty waits for that buffer's flush).
-  while (serial_) {
-    const std::uint64_t fed = path_.decoder_counters().bytes_fed;
-    read_serial();
-    if (path_.decoder_counters().bytes_fed == fed) break;
-  }
+  // Shutdown: the serial thread processes what the gyro already sent, then the recording is
+  // flushed.
+  join_serial_thread();
+  const Lock lock(mutex_);
   if (recorder_) {
     if (Status s = recorder_->flush(); !s) spdlog::error("{}", s.error().message());
   }
-  publish_snapshot(Clock::now());
-  spdlog::info("stopped: {} samples, {} rate frames, {} CAN frames sent, {} dropped", samples_,
-               path_.rate_frames_published(), can_sent_, can_dropped_);
-  return Done{};
+  uptime_s_ = static_cast<std::uint32_t>(
+      std::chrono::duration_cast<std::chrono::seconds>(Clock::now() - started_).count());
+  publish_snapshot();
+  if (result) {
+    spdlog::info("stopped: {} samples, {} rate frames, {} CAN frames sent, {} dropped", samples_,
+                 path_.rate_frames_published(), can_sent_, can_dropped_);
+  }
+  return result;
 }
 
 }  // namespace gyrogate::gateway

@@ -7,11 +7,7 @@
 // Exit codes: 0 after SIGTERM / SIGINT (clean shutdown) or a --print / --check action;
 // 1 when the configuration is invalid or the daemon cannot start (the message says what and
 // where); 2 for command-line usage errors.
-#include <pthread.h>
-#include <sched.h>
 #include <unistd.h>
-
-#include <cstring>
 
 #include <csignal>
 #include <cstdio>
@@ -98,12 +94,14 @@ Expected<config::Settings> read_settings(const std::string& path) {
   return config::load_settings(text.str(), path);
 }
 
+// processing_time_ns is all 0 with "measured": false unless --measure-processing-time.
 nlohmann::json stats_json(const gateway::GatewaySnapshot& s,
-                          const gateway::LatencyHistogram& processing) {
+                          const gateway::LatencyHistogram& processing, bool measured) {
   const auto& d = s.decoder;
   return {
       {"processing_time_ns",
-       {{"reads", processing.count()},
+       {{"measured", measured},
+        {"reads", processing.count()},
         {"p50", processing.percentile_ns(0.5)},
         {"p99", processing.percentile_ns(0.99)},
         {"p999", processing.percentile_ns(0.999)},
@@ -186,6 +184,10 @@ int main(int argc, char** argv) {
   app.add_flag("--check-config", check_config, "validate the settings and exit");
   app.add_option("--stats-json", stats_path,
                  "at shutdown, write the counters (frames, CAN, faults) as JSON to this file");
+  bool measure_processing = false;
+  app.add_flag("--measure-processing-time", measure_processing,
+               "time every serial read's processing (read returned -> last CAN send returned) "
+               "for --stats-json: two clock reads per read");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -250,7 +252,10 @@ int main(int argc, char** argv) {
   // mailbox) goes first.
   auto mailbox = gateway::ControlMailbox::create();
   if (!mailbox) return fail(mailbox.error().message());
-  auto gw = gateway::Gateway::create(settings, std::move(signals).value());
+  gateway::GatewayOptions gateway_options;
+  gateway_options.measure_processing_time = measure_processing;
+  gateway_options.realtime_priority = rt_priority;
+  auto gw = gateway::Gateway::create(settings, std::move(signals).value(), gateway_options);
   if (!gw) return fail(gw.error().message());
   if (Status s = gw.value()->attach_control(*mailbox.value()); !s) {
     return fail(s.error().message());
@@ -268,28 +273,13 @@ int main(int argc, char** argv) {
                settings.frame.layout ? settings.frame.layout->name : settings.frame.preset,
                settings.serial.device, settings.serial.baud, settings.can.interface,
                config::to_string(settings.can.mode));
-  // Only this thread (the real-time loop): the Modbus thread, started above, keeps the normal
-  // policy, so a busy Modbus side can never preempt the serial-to-CAN path.
-  if (rt_priority > 0) {
-    sched_param param{};
-    param.sched_priority = rt_priority;
-    if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); e != 0) {
-      // Not fatal: the data path works with the normal policy, only its latency under load is
-      // worse; stopping would take the gyro's rates off the bus for a deployment detail.
-      spdlog::warn(
-          "--realtime-priority {}: SCHED_FIFO refused ({}); running with the normal policy. "
-          "It needs CAP_SYS_NICE or RLIMIT_RTPRIO >= {} (systemd: LimitRTPRIO={} and "
-          "RestrictRealtime=no)",
-          rt_priority, std::strerror(e), rt_priority, rt_priority);
-    } else {
-      spdlog::info("real-time loop runs with SCHED_FIFO priority {}", rt_priority);
-    }
-  }
   const Status result = gw.value()->run();
   if (modbus) modbus->stop();
   if (!stats_path.empty()) {
     std::ofstream out(stats_path, std::ios::trunc);
-    out << stats_json(gw.value()->snapshot(), gw.value()->processing_time()).dump(2) << "\n";
+    out << stats_json(gw.value()->snapshot(), gw.value()->processing_time(), measure_processing)
+               .dump(2)
+        << "\n";
     if (!out) spdlog::error("cannot write {}", stats_path);
   }
   if (!result) return fail(result.error().message());

@@ -2,8 +2,8 @@
 //
 // load() reads and validates the whole file before anything changes: an unreadable, truncated,
 // malformed or non-finite file is refused with the reason, the previous models stay in use and
-// last_error() says why (the status bit "model reload failed" comes from it). Owned and used by
-// the real-time thread only (SIGHUP arrives there through a signalfd), so no locking is needed.
+// last_error() says why (the status bit "model reload failed" comes from it). Not thread-safe:
+// the gateway uses it under its mutex (gateway/gateway.hpp).
 #pragma once
 
 #include <filesystem>

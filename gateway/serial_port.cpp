@@ -158,9 +158,10 @@ TermiosWords raw_line_termios(const SerialOptions& options, TermiosWords current
   if (options.parity == Parity::kEven) w.cflag |= PARENB;
   if (options.parity == Parity::kOdd) w.cflag |= PARENB | PARODD;
   if (options.stop_bits == StopBits::kTwo) w.cflag |= CSTOPB;
-  // read() returns at once with what is there (O_NONBLOCK makes an empty read EAGAIN).
+  // read() returns at once with what is there (O_NONBLOCK makes an empty read EAGAIN), or, on a
+  // blocking descriptor, as soon as one byte is there or after VTIME tenths of a second.
   w.vmin = 0;
-  w.vtime = 0;
+  w.vtime = options.read_timeout_ds;
   return w;
 }
 
@@ -294,6 +295,12 @@ Expected<SerialPort> SerialPort::open(const SerialOptions& options) {
   if (options.discard_pending_input && ::tcflush(fd.get(), TCIFLUSH) != 0) {
     return syscall_error(path, "tcflush(TCIFLUSH)", errno);
   }
+  if (options.read_timeout_ds > 0) {
+    const int flags = ::fcntl(fd.get(), F_GETFL);
+    if (flags < 0 || ::fcntl(fd.get(), F_SETFL, flags & ~O_NONBLOCK) != 0) {
+      return syscall_error(path, "fcntl(F_SETFL) clearing O_NONBLOCK", errno);
+    }
+  }
   const bool pty = is_unix98_pty_slave(fd.get());
   return SerialPort(fd.release(), options, applied, pty);
 }
@@ -315,7 +322,8 @@ ReadResult SerialPort::read(std::span<std::uint8_t> buffer) {
     if (n > 0) return ReadResult{ReadStatus::kData, static_cast<std::size_t>(n), 0};
     if (n == 0) {
       // End of file: a hung-up tty. With VMIN = 0 a kernel may also return 0 for "no data"
-      // (Linux 6.18 answers EAGAIN because of O_NONBLOCK); poll tells the two apart.
+      // (Linux 6.18 answers EAGAIN because of O_NONBLOCK; a blocking descriptor returns 0 when
+      // VTIME passed without a byte); poll tells the two apart.
       pollfd p{fd_.get(), POLLIN, 0};
       const int r = ::poll(&p, 1, 0);
       if (r > 0 && (p.revents & (POLLHUP | POLLERR | POLLNVAL)) != 0) {

@@ -59,6 +59,10 @@ struct SerialOptions {
   // nearest_standard_baud); baud_applied() then tells whether that is the requested rate.
   // open() takes this path by itself when the driver refuses termios2 (ENOTTY or EINVAL).
   bool allow_termios2 = true;
+  // 0: read() never blocks (O_NONBLOCK). 1..255: read() waits until at least one byte arrived
+  // (and returns what is there, without waiting for more) or this many tenths of a second
+  // passed without any byte (kWouldBlock). The tty driver keeps the timer (VMIN 0, VTIME n).
+  std::uint8_t read_timeout_ds = 0;
 };
 
 // The settings as the driver reports them after open() configured the line (tcgetattr and
@@ -151,8 +155,10 @@ class SerialPort {
       default;  // closes the descriptor it held before
   ~SerialPort() = default;
 
-  // Reads what is available, up to buffer.size() bytes; never blocks. An empty buffer gives
-  // kData with 0 bytes without a system call. EINTR is retried.
+  // Reads what is available, up to buffer.size() bytes. Never blocks when
+  // options().read_timeout_ds is 0; otherwise waits for the first byte at most that long and
+  // gives kWouldBlock when none came. An empty buffer gives kData with 0 bytes without a system
+  // call. EINTR is retried.
   ReadResult read(std::span<std::uint8_t> buffer);
   // Queues up to bytes.size() bytes for sending; never blocks. EINTR is retried.
   WriteResult write(std::span<const std::uint8_t> bytes);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <utility>
 
@@ -155,7 +156,8 @@ CanFrameLayout error_frame(std::uint32_t id, bool extended) {
 // ---- bits -----------------------------------------------------------------------------------
 
 // Calls fn(bit position in the payload, significance in the raw value) for each bit of `s`.
-// Returns false (stopping early) when a position would leave [0, limit_bits).
+// Returns false (stopping early) when a position would leave [0, limit_bits). Used by the
+// validation; the packing below visits the same bits a byte at a time (for_each_byte).
 template <typename Fn>
 bool for_each_bit(const CanSignal& s, std::size_t limit_bits, Fn&& fn) {
   std::size_t pos = s.start_bit;
@@ -179,6 +181,10 @@ struct RawRange {
 };
 
 RawRange bits_range(const CanSignal& s) {
+  if (s.length >= 64) {  // only reachable outside validate()'s 1..32; the int64 raw's range
+    return {s.is_signed ? std::numeric_limits<std::int64_t>::min() : 0,
+            std::numeric_limits<std::int64_t>::max()};
+  }
   if (s.is_signed) {
     const std::int64_t half = std::int64_t{1} << (s.length - 1);
     return {-half, half - 1};
@@ -196,15 +202,57 @@ RawRange raw_range(const CanSignal& s) {
   return r;
 }
 
-void put_raw(const CanSignal& s, std::uint64_t raw, std::span<std::uint8_t> data) {
-  (void)for_each_bit(s, data.size() * 8, [&](std::size_t pos, unsigned significance) {
-    const auto mask = static_cast<std::uint8_t>(1U << (pos % 8));
-    if ((raw >> significance) & 1U) {
-      data[pos / 8] = static_cast<std::uint8_t>(data[pos / 8] | mask);
-    } else {
-      data[pos / 8] = static_cast<std::uint8_t>(data[pos / 8] & ~mask);
+// Calls fn(byte index, lowest bit of the signal in that byte, bit count 1..8, significance in
+// the raw value of that lowest bit) for each byte `s` covers, in increasing byte order, stopping
+// at the end of a payload of `size_bytes` (a signal that runs off it, which validate() refuses,
+// gets its bits inside it). The bits are for_each_bit's, a byte at a time: Intel (@1) fills
+// each byte upwards from start_bit % 8 (then from bit 0), least significant bits first; Motorola
+// (@0) has its most significant bit at start_bit and fills each byte downwards to bit 0, then
+// the next byte from bit 7 (DBC's numbering).
+template <typename Fn>
+void for_each_byte(const CanSignal& s, std::size_t size_bytes, Fn&& fn) {
+  std::size_t byte = s.start_bit / 8U;
+  const unsigned length = s.length;
+  if (s.little_endian) {
+    unsigned low = s.start_bit % 8U;
+    for (unsigned done = 0; done < length && byte < size_bytes; ++byte) {
+      const unsigned n = std::min(8U - low, length - done);
+      fn(byte, low, n, done);
+      done += n;
+      low = 0;
     }
+  } else {
+    unsigned top = s.start_bit % 8U;  // the highest bit of this byte that belongs to the signal
+    for (unsigned remaining = length; remaining > 0 && byte < size_bytes; ++byte) {
+      const unsigned n = std::min(top + 1U, remaining);
+      remaining -= n;
+      fn(byte, top + 1U - n, n, remaining);
+      top = 7;
+    }
+  }
+}
+
+// n bits from bit `low` of a byte (n <= 8 - low).
+constexpr unsigned byte_mask(unsigned low, unsigned n) { return ((1U << n) - 1U) << low; }
+
+// Writes the low s.length bits of `raw`; the payload's other bits keep their values.
+void put_raw(const CanSignal& s, std::uint64_t raw, std::span<std::uint8_t> data) {
+  std::uint8_t* const bytes = data.data();
+  for_each_byte(s, data.size(), [&](std::size_t byte, unsigned low, unsigned n, unsigned shift) {
+    const unsigned mask = byte_mask(low, n);
+    const unsigned bits = static_cast<unsigned>(raw >> shift) << low;
+    bytes[byte] = static_cast<std::uint8_t>((bytes[byte] & ~mask) | (bits & mask));
   });
+}
+
+// The signal's bits as an unsigned value (not sign-extended).
+std::uint64_t get_raw_bits(const CanSignal& s, std::span<const std::uint8_t> data) {
+  const std::uint8_t* const bytes = data.data();
+  std::uint64_t raw = 0;
+  for_each_byte(s, data.size(), [&](std::size_t byte, unsigned low, unsigned n, unsigned shift) {
+    raw |= std::uint64_t{(bytes[byte] & byte_mask(low, n)) >> low} << shift;
+  });
+  return raw;
 }
 
 // ---- validation helpers ---------------------------------------------------------------------
@@ -429,10 +477,7 @@ std::optional<std::string> CanLayout::validate() const {
 // ---- signals --------------------------------------------------------------------------------
 
 std::int64_t read_signal_raw(const CanSignal& s, std::span<const std::uint8_t> data) {
-  std::uint64_t raw = 0;
-  (void)for_each_bit(s, data.size() * 8, [&](std::size_t pos, unsigned significance) {
-    if ((data[pos / 8] >> (pos % 8)) & 1U) raw |= std::uint64_t{1} << significance;
-  });
+  std::uint64_t raw = get_raw_bits(s, data);
   if (s.is_signed && s.length < 64 && ((raw >> (s.length - 1)) & 1U)) {
     raw |= ~std::uint64_t{0} << s.length;  // sign-extend
   }

@@ -71,3 +71,4 @@ add_test(NAME config_systemd_unit COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/config/
 gyrogate_test(gateway/unprivileged LIBS nlohmann_json::nlohmann_json PkgConfig::MODBUS)
 add_dependencies(gateway_unprivileged_test gyrogate)  # the test runs the real binary
 gyrogate_test(gateway/concurrency)
+gyrogate_test(protocol/can_signal_packing)

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -28,7 +29,9 @@ namespace {
 using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 
-constexpr int kPollTimeoutMs = 2000;  // an upper bound for an event that comes at once
+// An upper bound for an event that comes at once: never reached when things work, so generous
+// for a loaded machine running a sanitizer build.
+constexpr int kPollTimeoutMs = 20000;
 
 bool fd_is_open(int fd) { return ::fcntl(fd, F_GETFD) != -1; }
 
@@ -262,6 +265,63 @@ TEST(SerialPortData, ReadWithNothingQueuedReportsWouldBlock) {
   ASSERT_TRUE(pty.write_all(bytes, 2000ms).ok());
   EXPECT_EQ(read_exactly(port, 3), std::vector<std::uint8_t>({1, 2, 3}));
   EXPECT_TRUE(port.read(buffer).would_block());
+}
+
+// read_timeout_ds > 0: one read() waits for the first byte (the gateway's serial thread makes
+// one system call per wake-up this way) and gives up after the timeout.
+TEST(SerialPortBlockingRead, WaitsForTheFirstByteAndTimesOutWithWouldBlock) {
+  PtyPair pty = make_pty();
+  SerialOptions options;
+  options.path = pty.device_path();
+  options.read_timeout_ds = 1;
+  SerialPort port = open_port(options);
+  EXPECT_EQ(::fcntl(port.fd(), F_GETFL) & O_NONBLOCK, 0) << "the descriptor blocks";
+  termios t{};
+  ASSERT_EQ(::tcgetattr(port.fd(), &t), 0);
+  EXPECT_EQ(t.c_cc[VMIN], 0);
+  EXPECT_EQ(t.c_cc[VTIME], 1);
+
+  std::array<std::uint8_t, 8> buffer{};
+  const auto t0 = std::chrono::steady_clock::now();
+  const ReadResult idle = port.read(buffer);
+  const auto waited = std::chrono::steady_clock::now() - t0;
+  EXPECT_EQ(idle.status, ReadStatus::kWouldBlock) << idle.message();
+  // A lower bound only (a loaded machine makes it longer): the read did wait for the timer
+  // (100 ms, kept by the tty driver in jiffies) instead of returning at once.
+  EXPECT_GE(waited, 50ms);
+
+  // A byte written while the read waits ends the wait with that byte.
+  std::thread writer([&] {
+    std::this_thread::sleep_for(20ms);
+    const std::array<std::uint8_t, 2> bytes = {0x11, 0x13};
+    EXPECT_TRUE(pty.write_all(bytes, 2000ms).ok());
+  });
+  std::vector<std::uint8_t> got;
+  for (int i = 0; i < 100 && got.size() < 2; ++i) {
+    const ReadResult r = port.read(buffer);
+    if (r.ok()) got.insert(got.end(), buffer.begin(), buffer.begin() + r.bytes);
+  }
+  writer.join();
+  EXPECT_EQ(got, std::vector<std::uint8_t>({0x11, 0x13}));
+}
+
+TEST(SerialPortBlockingRead, AHangupEndsAWaitingRead) {
+  PtyPair pty = make_pty();
+  SerialOptions options;
+  options.path = pty.device_path();
+  options.read_timeout_ds = 255;  // 25.5 s: far longer than the hangup takes to arrive
+  SerialPort port = open_port(options);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::thread closer([&] {
+    std::this_thread::sleep_for(20ms);
+    pty.close();
+  });
+  std::array<std::uint8_t, 8> buffer{};
+  const ReadResult r = port.read(buffer);
+  closer.join();
+  EXPECT_EQ(r.status, ReadStatus::kHangup) << r.message();
+  // Whether the timer or the hangup ended the read: the timer would take 25.5 s.
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 20s);
 }
 
 TEST(SerialPortData, BytesWrittenBeforeOpeningAreDiscardedUnlessAskedToKeep) {

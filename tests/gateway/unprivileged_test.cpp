@@ -131,7 +131,8 @@ TEST_F(Unprivileged, ADeviceItMayNotOpenIsNamedWithPermissionDeniedUntilItMay) {
   Daemon d({"--device", device, "--can-interface", "vcan9", "--no-modbus", "--stats-json",
             (out_ / "stats.json").string()},
            dir_ / "log.txt", RunAs{kNobodyUid, dialout_gid_});
-  ASSERT_TRUE(d.wait_for_log("retrying")) << d.log();
+  // The serial thread's message (the CAN warning about vcan9 comes from the other thread).
+  ASSERT_TRUE(d.wait_for_log("needs read and write access")) << d.log();
   const std::string log = d.log();
   EXPECT_THAT(log, HasSubstr("serial port '" + device + "'"));
   EXPECT_THAT(lower(log), HasSubstr("permission denied"));
