@@ -373,8 +373,9 @@ json merge_rounds(LatencyKind kind, const std::vector<RunOutcome>& rounds) {
       {"program", kind == LatencyKind::kRelay ? "minimal_relay (blocking read, one write(2) per "
                                                 "18-byte chunk)"
                   : kind == LatencyKind::kRelayGatewayCalls
-                      ? "minimal_relay --gateway-calls (epoll_wait, clock, non-blocking read, "
-                        "clock, write: gyrogate's system calls on the path, nothing else)"
+                      ? "minimal_relay --gateway-calls (epoll_wait, non-blocking read, clock, "
+                        "write, clock: the system calls of gyrogate's former one-thread loop, "
+                        "nothing else)"
                       : "gyrogate"},
       {"latency", to_json(Distribution::from_samples(std::move(latencies)))},
       {"rounds", rounds.size()},

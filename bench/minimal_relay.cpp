@@ -6,13 +6,14 @@
 //   minimal_relay DEVICE -          read only: no CAN socket, the chunks are only counted (what
 //                                   merely reading the stream costs, for the CPU baseline)
 //   minimal_relay --gateway-calls DEVICE CAN_INTERFACE
-//                                   the same relay making the system calls gyrogate makes on the
-//                                   way from the tty to the CAN send: epoll_wait, a non-blocking
-//                                   read (VMIN 0, as gyrogate's serial port), a clock read, then
-//                                   the send (and a clock read after it, as gyrogate's processing
-//                                   time). An experiment that shows what the
-//                                   gateway's latency is made of where system calls are dear
-//                                   (User-Mode Linux: ~65 us each, clock_gettime included).
+//                                   the same relay making the system calls of gyrogate's former
+//                                   one-thread loop on the way from the tty to the CAN send:
+//                                   epoll_wait, a non-blocking read (VMIN 0), a clock read, then
+//                                   the send and a clock read after it. Kept as the measured
+//                                   price of that sequence where system calls are dear
+//                                   (User-Mode Linux: ~65 us each, clock_gettime included);
+//                                   gyrogate itself now makes the plain relay's calls (a
+//                                   blocking read, the send).
 //
 // Opens DEVICE raw and blocking (VMIN 1, VTIME 0), a raw CAN socket on CAN_INTERFACE that
 // receives nothing (empty filter list), then reads; every complete 18-byte chunk (the STIM300

@@ -1,15 +1,16 @@
-// Requests from the Modbus thread to the real-time thread: new settings (validated already),
-// "reload the model", "reset the counters". The real-time thread applies them between two serial
-// reads, so a change takes effect atomically between two samples; it never reaches into the
-// real-time state from outside.
+// Requests from the Modbus thread to the gateway's control thread: new settings (validated
+// already), "reload the model", "reset the counters". The control thread applies them under the
+// gateway's data-path mutex, i.e. between two serial reads of the serial thread, so a change
+// takes effect atomically between two samples; the Modbus thread never reaches into the data
+// path from outside.
 //
 // Contract:
 // - post() (any thread, typically the Modbus thread) merges into the pending request: the newest
-//   settings replace older pending ones, the flags are OR-ed. It then wakes the real-time loop
-//   through an eventfd (fd(), readable while a request is pending).
-// - take() (the real-time thread, when fd() is readable) returns the pending request and
-//   clears it. A mutex guards the slot; each side holds it only to move a Settings value, never
-//   across a system call, so the real-time thread waits at most for such a move.
+//   settings replace older pending ones, the flags are OR-ed. It then wakes the control thread's
+//   epoll through an eventfd (fd(), readable while a request is pending).
+// - take() (the control thread, when fd() is readable) returns the pending request and clears
+//   it. A mutex guards the slot; each side holds it only to move a Settings value, never across
+//   a system call, so the control thread waits at most for such a move.
 // Ownership: move-only through unique_ptr (the mutex does not move); owns the eventfd.
 #pragma once
 

@@ -1,5 +1,6 @@
-// An epoll instance: the real-time thread's one place to wait for the serial port, the CAN
-// socket and the signalfd at once.
+// An epoll instance: the gateway's control thread's one place to wait for the CAN socket, the
+// signalfd, the control mailbox and the timerfd at once (the serial port is not watched: the
+// serial thread blocks in its own read()).
 //
 // Ownership: move-only; owns the epoll descriptor (closed once). The watched descriptors stay
 // owned by their objects: remove() one before closing it (closing also removes it, but only

@@ -7,7 +7,10 @@
 // - Any number of threads call load() at any time. load() returns a copy that some store()
 //   wrote whole: never a mix of two stores. It retries while a store is in progress, so a reader
 //   can be delayed by a writer that stores very often, but the writer is never delayed by
-//   readers (no lock, no allocation, no system call).
+//   readers (no lock, no allocation, no system call). A reader that keeps finding a store in
+//   progress yields its CPU (after kSpinsBeforeYield attempts): on one CPU (a User-Mode Linux
+//   guest, a single-core board) a writer preempted in the middle of a store can finish only
+//   when the reader stops spinning.
 // - The value is copied 64-bit word by word through relaxed atomics, so there is no data race
 //   in the C++ memory model (ThreadSanitizer has nothing to report) and no torn word.
 // - stores() counts the constructor's store too.
@@ -20,6 +23,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <thread>
 #include <type_traits>
 
 namespace gyrogate::gateway {
@@ -47,7 +51,8 @@ class Seqlock {
   // A copy of the value of the latest completed store().
   [[nodiscard]] T load() const noexcept {
     std::array<Word, kWords> words{};
-    for (;;) {
+    for (unsigned attempt = 1;; ++attempt) {
+      if (attempt % kSpinsBeforeYield == 0) std::this_thread::yield();
       const std::uint64_t before = sequence_.load(std::memory_order_acquire);
       if ((before & 1U) != 0) continue;
       for (std::size_t i = 0; i < kWords; ++i) words[i] = data_[i].load(std::memory_order_relaxed);
@@ -66,6 +71,7 @@ class Seqlock {
 
  private:
   using Word = std::uint64_t;
+  static constexpr unsigned kSpinsBeforeYield = 64;
   static constexpr std::size_t kWords = (sizeof(T) + sizeof(Word) - 1) / sizeof(Word);
 
   std::atomic<std::uint64_t> sequence_{0};

@@ -683,10 +683,21 @@ TEST(FrameStream, AStopEndsTheWaitForAReader) {
     wait.stop = &stop;
     progress = stream.value().write_all(bytes, wait);
   });
+  // The stop comes once the pty is full (no POLLOUT on the master), so the writer is waiting
+  // for room: a stop set before its first write would not show that it ends the wait.
+  const auto full_by = std::chrono::steady_clock::now() + std::chrono::milliseconds(kHangGuardMs);
+  bool full = false;
+  while (!full && std::chrono::steady_clock::now() < full_by) {
+    pollfd p{stream.value().fd(), POLLOUT, 0};
+    full = ::poll(&p, 1, 0) == 0;
+    if (!full) std::this_thread::sleep_for(1ms);
+  }
+  EXPECT_TRUE(full) << "the writer did not fill the pty within " << kHangGuardMs << " ms";
   stop.store(true);
   writer.join();
   ASSERT_TRUE(progress.ok()) << progress.error().message();
   EXPECT_TRUE(progress.value().stopped);
+  EXPECT_GT(progress.value().bytes_written, 0u);
   EXPECT_LT(progress.value().bytes_written, bytes.size());
 }
 

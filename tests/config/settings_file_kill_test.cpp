@@ -14,6 +14,7 @@
 
 #include <chrono>
 #include <cinttypes>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -29,8 +30,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The run makes kKills kills, or stops at kTimeLimit, but not before kMinKills kills and kills
+// that found each of A and B: so what is checked does not depend on the machine's speed, and
+// kGiveUp (a guard against a hang, never a measure of speed) is the only bound on the time.
 constexpr int kKills = 300;
+constexpr int kMinKills = 100;
 constexpr auto kTimeLimit = std::chrono::seconds(15);
+constexpr auto kGiveUp = std::chrono::seconds(240);
 
 std::string read_bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -106,11 +112,22 @@ TEST_F(SettingsFileKill, AKilledSaveLeavesTheOldOrTheNewFileAndNoPileOfTemporari
               .count() /
           10);
 
+  // Up to ~6 saves' time after the fork (the child's start-up included), so that the kill
+  // lands at every step of a save: before the temporary, during the write, the fsyncs, the
+  // rename. Doubled whenever 8 kills in a row found the file as it was while A or B has not
+  // been seen yet: the child's start or its saves are slower than measured (a loaded machine,
+  // fork under a sanitizer), and the kills must land after completed saves too.
+  std::uint64_t window_us = 200 + 6 * static_cast<std::uint64_t>(save_us);
+  int unchanged_in_a_row = 0;
+
   const auto started = std::chrono::steady_clock::now();
   int kills = 0, saw_a = 0, saw_b = 0;
   std::size_t most_temporaries = 0;
   bool file_is_b = false;
-  while (kills < kKills && std::chrono::steady_clock::now() - started < kTimeLimit) {
+  for (;;) {
+    const auto elapsed = std::chrono::steady_clock::now() - started;
+    const bool enough = kills >= kKills || (kills >= kMinKills && elapsed >= kTimeLimit);
+    if ((enough && saw_a > 0 && saw_b > 0) || elapsed >= kGiveUp) break;
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
@@ -120,10 +137,7 @@ TEST_F(SettingsFileKill, AKilledSaveLeavesTheOldOrTheNewFileAndNoPileOfTemporari
         if (!save_settings_file(path_, i % 2 ? b_ : a_)) ::_exit(3);
       }
     }
-    // Up to ~6 saves' time after the fork (the child's start-up included), so that the kill
-    // lands at every step of a save: before the temporary, during the write, the fsyncs, the
-    // rename.
-    sleep_us(static_cast<std::uint32_t>(rng() % (200 + 6 * save_us)));
+    sleep_us(static_cast<std::uint32_t>(rng() % window_us));
     ASSERT_EQ(::kill(child, SIGKILL), 0);
     int status = 0;
     ASSERT_EQ(::waitpid(child, &status, 0), child);
@@ -140,6 +154,11 @@ TEST_F(SettingsFileKill, AKilledSaveLeavesTheOldOrTheNewFileAndNoPileOfTemporari
                               << bytes;
     saw_a += is_a;
     saw_b += is_b;
+    unchanged_in_a_row = is_b == file_is_b ? unchanged_in_a_row + 1 : 0;
+    if (unchanged_in_a_row == 8 && (saw_a == 0 || saw_b == 0) && window_us < 10'000'000) {
+      window_us *= 2;
+      unchanged_in_a_row = 0;
+    }
     file_is_b = is_b;
     const std::size_t t = temporaries(dir_, path_.filename().string());
     most_temporaries = std::max(most_temporaries, t);
@@ -152,11 +171,12 @@ TEST_F(SettingsFileKill, AKilledSaveLeavesTheOldOrTheNewFileAndNoPileOfTemporari
   ASSERT_TRUE(save_settings_file(path_, a_));
   const std::size_t left = temporaries(dir_, path_.filename().string());
   std::printf("settings kill: %d kills in %.1f s (a save takes ~%" PRId64
+              " us, kill delays up to %" PRIu64
               " us): A %d times, B %d times; at most %zu temporaries after a kill, %zu after a "
               "last save\n",
-              kills, elapsed.count(), static_cast<std::int64_t>(save_us), saw_a, saw_b,
+              kills, elapsed.count(), static_cast<std::int64_t>(save_us), window_us, saw_a, saw_b,
               most_temporaries, left);
-  EXPECT_GE(kills, 100);
+  EXPECT_GE(kills, kMinKills) << "stopped by the guard of " << kGiveUp.count() << " s";
   EXPECT_GT(saw_a, 0);
   EXPECT_GT(saw_b, 0);  // the kills did land after completed saves of both
   EXPECT_EQ(left, 0U);

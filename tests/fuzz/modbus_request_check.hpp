@@ -1,6 +1,8 @@
 // The invariants of the modbus_request fuzz target, shared with tests/protocol/fuzz_regressions:
 // the Modbus request path of the gateway's server (gateway/modbus_server.cpp) without sockets:
-// framing (protocol/modbus_adu.hpp), PDU parsing, validate_read() and validate_holding_write()
+// framing as the server frames (TCP: frame_modbus_tcp() of protocol/modbus_adu.hpp on the
+// connection's buffer; RTU: protocol::ModbusRtuFramer fed each read), PDU parsing,
+// validate_read() and validate_holding_write()
 // (protocol/modbus_register_map.hpp) with a ModbusUnlock, the accepted values and unlock state
 // kept from one request to the next as the server keeps them.
 //
@@ -12,7 +14,8 @@
 //   implies (TCP: 6 + MBAP length, transaction and unit id from the header, every shorter prefix
 //   needs more; RTU: 4..256 bytes, CRC correct, the function's own length when supported); a
 //   request that needs more never needs more than one ADU can hold (the buffer stays bounded);
-//   an invalid front has a reason;
+//   an invalid TCP front has a reason; RTU: every byte fed is in a frame, dropped or held, and
+//   the framer's CRC work stays within its bound (2 * 254 steps per byte fed, plus one frame);
 // - a parsed request matches its PDU (function, quantity limits, values); a rejected one has
 //   exception code 1..4 and a reason;
 // - an accepted read lies inside its table (the server copies that range for modbus_reply());
@@ -25,6 +28,7 @@
 // else what failed.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstddef>
@@ -32,10 +36,12 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "protocol/modbus_adu.hpp"
 #include "protocol/modbus_register_map.hpp"
+#include "protocol/modbus_rtu_framer.hpp"
 #include "protocol/modbus_unlock.hpp"
 
 namespace gyrogate::fuzz {
@@ -173,110 +179,150 @@ inline std::optional<std::string> check_request(ServerState& state,
   return check_write(state, request, where);
 }
 
-inline std::optional<std::string> run_tcp(ServerState& state, std::span<const std::uint8_t> stream,
-                                          std::size_t piece) {
-  std::vector<std::uint8_t> buffer;
-  for (std::size_t pos = 0; pos < stream.size(); pos += piece) {
-    const auto chunk = stream.subspan(pos, std::min(piece, stream.size() - pos));
-    buffer.insert(buffer.end(), chunk.begin(), chunk.end());
+// What a framing step says after the bytes of one read: go on, stop (the server closes the TCP
+// connection: a header that cannot be resynchronised), or an invariant failed.
+struct StepEnd {
+  bool closed = false;
+  std::optional<std::string> failure;
+};
+
+// TCP: the connection's buffer framed by frame_modbus_tcp(), as ModbusServer::Loop::serve_client()
+// does.
+class TcpFraming {
+ public:
+  StepEnd operator()(ServerState& state, std::span<const std::uint8_t> chunk) {
+    buffer_.insert(buffer_.end(), chunk.begin(), chunk.end());
     std::size_t used = 0;
     for (;;) {
-      const std::span<const std::uint8_t> rest = std::span(buffer).subspan(used);
+      const std::span<const std::uint8_t> rest = std::span(buffer_).subspan(used);
       const protocol::ModbusTcpFrame frame = protocol::frame_modbus_tcp(rest);
       const std::string where = "TCP request " + std::to_string(state.requests) + " (buffer byte " +
                                 std::to_string(used) + ")";
       if (frame.status == ModbusFrameStatus::kNeedMore) {
         if (rest.size() >= protocol::kModbusTcpMaxAduLength) {
-          return where + ": needs more after " + std::to_string(rest.size()) + " bytes";
+          return {false, where + ": needs more after " + std::to_string(rest.size()) + " bytes"};
         }
         break;
       }
       if (frame.status == ModbusFrameStatus::kInvalid) {
-        if (frame.reason.empty()) return where + ": invalid without a reason";
-        return std::nullopt;  // the server closes the connection
+        if (frame.reason.empty()) return {false, where + ": invalid without a reason"};
+        return {true, std::nullopt};  // the server closes the connection
       }
       if (frame.length < 8 || frame.length > protocol::kModbusTcpMaxAduLength ||
           frame.length > rest.size() || frame.length != 6 + std::size_t{be16(rest, 4)} ||
           frame.transaction_id != be16(rest, 0) || frame.unit_id != rest[6] || be16(rest, 2) != 0) {
-        return where + ": complete ADU of " + std::to_string(frame.length) +
-               " bytes does not match its header";
+        return {false, where + ": complete ADU of " + std::to_string(frame.length) +
+                           " bytes does not match its header"};
       }
       for (std::size_t n = 0; n < frame.length; ++n) {
         if (protocol::frame_modbus_tcp(rest.first(n)).status != ModbusFrameStatus::kNeedMore) {
-          return where + ": the first " + std::to_string(n) + " bytes of an ADU do not need more";
+          return {false,
+                  where + ": the first " + std::to_string(n) + " bytes of an ADU do not need more"};
         }
       }
       const std::span<const std::uint8_t> adu = rest.first(frame.length);
       const std::span<const std::uint8_t> pdu = protocol::modbus_tcp_pdu(adu);
       if (pdu.size() + protocol::kModbusMbapHeaderLength != adu.size()) {
-        return where + ": PDU of " + std::to_string(pdu.size()) + " bytes";
+        return {false, where + ": PDU of " + std::to_string(pdu.size()) + " bytes"};
       }
-      if (auto e = check_request(state, pdu, false, where)) return e;
+      if (auto e = check_request(state, pdu, false, where)) return {false, std::move(e)};
       used += frame.length;
     }
-    buffer.erase(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(used));
+    buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(used));
+    return {};
   }
-  return std::nullopt;
-}
 
-inline std::optional<std::string> run_rtu(ServerState& state, std::span<const std::uint8_t> stream,
-                                          std::size_t piece) {
-  std::vector<std::uint8_t> buffer;
-  for (std::size_t pos = 0; pos < stream.size(); pos += piece) {
-    const auto chunk = stream.subspan(pos, std::min(piece, stream.size() - pos));
-    buffer.insert(buffer.end(), chunk.begin(), chunk.end());
-    std::size_t used = 0;
-    while (used < buffer.size()) {
-      const std::span<const std::uint8_t> rest = std::span(buffer).subspan(used);
-      const protocol::ModbusRtuFrame frame = protocol::frame_modbus_rtu(rest);
-      const std::string where = "RTU request " + std::to_string(state.requests) + " (buffer byte " +
-                                std::to_string(used) + ")";
-      if (frame.status == ModbusFrameStatus::kNeedMore) {
-        if (rest.size() >= protocol::kModbusRtuMaxAduLength) {
-          return where + ": needs more after " + std::to_string(rest.size()) + " bytes";
-        }
-        break;
-      }
-      if (frame.status == ModbusFrameStatus::kInvalid) {
-        if (frame.reason.empty()) return where + ": invalid without a reason";
-        used += 1;
-        continue;
-      }
-      if (frame.length < protocol::kModbusRtuMinAduLength ||
-          frame.length > protocol::kModbusRtuMaxAduLength || frame.length > rest.size()) {
-        return where + ": complete frame of " + std::to_string(frame.length) + " bytes";
-      }
-      const std::span<const std::uint8_t> adu = rest.first(frame.length);
-      const auto crc = protocol::modbus_rtu_crc_bytes(adu.first(adu.size() - 2));
-      if (crc[0] != adu[adu.size() - 2] || crc[1] != adu[adu.size() - 1]) {
-        return where + ": complete frame with a wrong CRC";
-      }
-      const std::uint8_t function = rest[1];
-      const bool supported = function == protocol::kModbusFcReadHoldingRegisters ||
-                             function == protocol::kModbusFcReadInputRegisters ||
-                             function == protocol::kModbusFcWriteSingleRegister ||
-                             function == protocol::kModbusFcWriteMultipleRegisters;
-      if (frame.address != rest[0] || frame.function != function || frame.supported != supported) {
-        return where + ": address, function or supported do not match the frame";
-      }
-      if (supported) {
-        const std::size_t own =
-            function == protocol::kModbusFcWriteMultipleRegisters ? 9 + std::size_t{rest[6]} : 8;
-        if (frame.length != own) {
-          return where + ": function " + std::to_string(function) + " frame of " +
-                 std::to_string(frame.length) + " bytes, not " + std::to_string(own);
-        }
-      }
+ private:
+  std::vector<std::uint8_t> buffer_;
+};
+
+// RTU: the line framed by protocol::ModbusRtuFramer, as ModbusServer::Loop::serve_rtu() does:
+// each read's bytes given to next() until it has no frame left; frames of another unit skipped.
+// Checked on top of the requests: every frame is one frame_modbus_rtu() would report (length,
+// CRC, address, function, supported, the function's own length), the bytes held stay below one
+// ADU, every byte fed is in a frame, dropped or held, and the work per byte stays within the
+// framer's bound.
+class RtuFraming {
+ public:
+  StepEnd operator()(ServerState& state, std::span<const std::uint8_t> chunk) {
+    std::span<const std::uint8_t> input = chunk;
+    while (const std::optional<protocol::ModbusRtuFramer::Frame> frame = framer_.next(input)) {
+      const std::span<const std::uint8_t> adu = frame->adu;
+      const std::string where = "RTU request " + std::to_string(state.requests) +
+                                " (frame ending at stream byte " +
+                                std::to_string(framer_.counters().bytes_fed) + ")";
+      if (auto e = check_frame(*frame, where)) return {false, std::move(e)};
+      framed_bytes_ += adu.size();
       const std::span<const std::uint8_t> pdu = protocol::modbus_rtu_pdu(adu);
-      if (pdu.size() + 3 != adu.size() || pdu.empty() || pdu[0] != function) {
-        return where + ": PDU of " + std::to_string(pdu.size()) + " bytes";
+      if (pdu.size() + 3 != adu.size() || pdu.empty() || pdu[0] != frame->function) {
+        return {false, where + ": PDU of " + std::to_string(pdu.size()) + " bytes"};
       }
-      used += frame.length;
-      const bool broadcast = frame.address == protocol::kModbusRtuBroadcastAddress;
-      if (!broadcast && frame.address != state.holding.unit_id) continue;
-      if (auto e = check_request(state, pdu, broadcast, where)) return e;
+      const bool broadcast = frame->address == protocol::kModbusRtuBroadcastAddress;
+      if (!broadcast && frame->address != state.holding.unit_id) continue;  // another unit's
+      if (auto e = check_request(state, pdu, broadcast, where)) return {false, std::move(e)};
     }
-    buffer.erase(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(used));
+    const protocol::ModbusRtuFramer::Counters& c = framer_.counters();
+    const std::string where = "RTU after stream byte " + std::to_string(c.bytes_fed);
+    if (framer_.buffered_bytes() >= protocol::kModbusRtuMaxAduLength) {
+      return {false, where + ": needs more after " + std::to_string(framer_.buffered_bytes()) +
+                         " bytes held"};
+    }
+    if (c.bytes_fed !=
+        framed_bytes_ + c.bytes_discarded + c.bytes_flushed + framer_.buffered_bytes()) {
+      return {false, where + ": " + std::to_string(c.bytes_fed) + " bytes fed, " +
+                         std::to_string(framed_bytes_) + " in frames, " +
+                         std::to_string(c.bytes_discarded) + " dropped, " +
+                         std::to_string(framer_.buffered_bytes()) + " held"};
+    }
+    if (c.crc_byte_steps > 2 * 254 * (c.bytes_fed + 1)) {
+      return {false, where + ": " + std::to_string(c.crc_byte_steps) + " CRC steps"};
+    }
+    return {};
+  }
+
+ private:
+  static std::optional<std::string> check_frame(const protocol::ModbusRtuFramer::Frame& frame,
+                                                const std::string& where) {
+    const std::span<const std::uint8_t> adu = frame.adu;
+    if (adu.size() < protocol::kModbusRtuMinAduLength ||
+        adu.size() > protocol::kModbusRtuMaxAduLength) {
+      return where + ": complete frame of " + std::to_string(adu.size()) + " bytes";
+    }
+    const auto crc = protocol::modbus_rtu_crc_bytes(adu.first(adu.size() - 2));
+    if (crc[0] != adu[adu.size() - 2] || crc[1] != adu[adu.size() - 1]) {
+      return where + ": complete frame with a wrong CRC";
+    }
+    const std::uint8_t function = adu[1];
+    const bool supported = function == protocol::kModbusFcReadHoldingRegisters ||
+                           function == protocol::kModbusFcReadInputRegisters ||
+                           function == protocol::kModbusFcWriteSingleRegister ||
+                           function == protocol::kModbusFcWriteMultipleRegisters;
+    if (frame.address != adu[0] || frame.function != function || frame.supported != supported) {
+      return where + ": address, function or supported do not match the frame";
+    }
+    if (supported) {
+      const std::size_t own =
+          function == protocol::kModbusFcWriteMultipleRegisters ? 9 + std::size_t{adu[6]} : 8;
+      if (adu.size() != own) {
+        return where + ": function " + std::to_string(function) + " frame of " +
+               std::to_string(adu.size()) + " bytes, not " + std::to_string(own);
+      }
+    }
+    return std::nullopt;
+  }
+
+  protocol::ModbusRtuFramer framer_;
+  std::uint64_t framed_bytes_ = 0;
+};
+
+// The client's bytes arriving in pieces of `piece` bytes, each framed by `framing` (TcpFraming
+// or RtuFraming) as one read of the server's.
+template <class Framing>
+std::optional<std::string> run_stream(ServerState& state, std::span<const std::uint8_t> stream,
+                                      std::size_t piece, Framing framing) {
+  for (std::size_t pos = 0; pos < stream.size(); pos += piece) {
+    StepEnd end = framing(state, stream.subspan(pos, std::min(piece, stream.size() - pos)));
+    if (end.failure || end.closed) return end.failure;
   }
   return std::nullopt;
 }
@@ -294,7 +340,8 @@ inline std::optional<std::string> check_modbus_request(std::span<const std::uint
   if ((flags & 2U) != 0) state.unlock.write(protocol::kModbusUnlockKey, state.now);
   const std::size_t piece = kPieces[(flags >> 4) % kPieces.size()];
   const std::span<const std::uint8_t> stream = input.subspan(2);
-  return (flags & 1U) != 0 ? run_rtu(state, stream, piece) : run_tcp(state, stream, piece);
+  return (flags & 1U) != 0 ? run_stream(state, stream, piece, RtuFraming{})
+                           : run_stream(state, stream, piece, TcpFraming{});
 }
 
 }  // namespace gyrogate::fuzz

@@ -5,6 +5,7 @@
 
 #include <fcntl.h>
 #include <grp.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/ioctl.h>
 #include <sys/wait.h>
@@ -205,22 +206,30 @@ inline std::filesystem::path write_test_model(const std::filesystem::path& dir,
 }
 
 // Waits until the reader of the pty's slave (the daemon) has read every byte written so far:
-// the slave's input queue (FIONREAD on a descriptor of our own) stays empty for 50 ms. A pty
-// that is closed (unplugged) flushes what its reader did not read yet.
+// the slave's input queue (FIONREAD on a descriptor of our own) stays empty for 200 ms. Bytes
+// written into the master reach that queue through a kernel worker (the pty's flip buffer),
+// which a loaded machine can delay: the quiet time is long for that reason. A pty that is
+// closed (unplugged) flushes what its reader did not read yet.
 inline ::testing::AssertionResult wait_until_read(
     const gateway::PtyPair& pty, std::chrono::milliseconds limit = std::chrono::seconds(20)) {
   const int fd = ::open(pty.slave_path().c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) return ::testing::AssertionFailure() << "cannot open " << pty.slave_path();
   const auto end = std::chrono::steady_clock::now() + limit;
   int empty_polls = 0;
-  while (std::chrono::steady_clock::now() < end && empty_polls < 10) {
+  constexpr int kQuietPolls = 20;  // of 10 ms
+  while (std::chrono::steady_clock::now() < end && empty_polls < kQuietPolls) {
+    // poll() first: the tty's poll waits for the flip buffer's pending work, so that FIONREAD
+    // then counts every byte written so far.
+    pollfd p{fd, POLLIN, 0};
+    (void)::poll(&p, 1, 0);
     int pending = 0;
     ::ioctl(fd, FIONREAD, &pending);
     empty_polls = pending == 0 ? empty_polls + 1 : 0;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ::close(fd);
-  if (empty_polls < 10) return ::testing::AssertionFailure() << "the reader did not read the pty";
+  if (empty_polls < kQuietPolls)
+    return ::testing::AssertionFailure() << "the reader did not read the pty";
   return ::testing::AssertionSuccess();
 }
 

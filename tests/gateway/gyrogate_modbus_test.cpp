@@ -20,6 +20,8 @@ namespace {
 
 using namespace std::chrono_literals;
 
+constexpr int kPollAttempts = 2000;  // of 10 ms
+
 std::vector<std::uint8_t> frames(std::uint32_t first, std::uint32_t n) {
   const protocol::FrameEncoder encoder(protocol::stim300_rate_layout());
   std::vector<std::uint8_t> bytes;
@@ -88,8 +90,10 @@ TEST_F(GyrogateModbus, Float32RatesAreTheModelOutputOfTheLatestSample) {
     raw_x = s.rate_x_dps;
   });
   ModbusClient c = tcp_client(port_);
-  // The gateway may still be between its read and its snapshot: poll until the count is there.
-  for (int i = 0; i < 200 && read_u32(c.get(), "good_frames") < 500; ++i) {
+  // The gateway may still be between its read and its snapshot: poll until the count is there
+  // (kPollAttempts x 10 ms: a bound for a loaded machine and sanitizer builds, never reached
+  // when things work).
+  for (int i = 0; i < kPollAttempts && read_u32(c.get(), "good_frames") < 500; ++i) {
     std::this_thread::sleep_for(10ms);
   }
   EXPECT_EQ(read_u32(c.get(), "good_frames"), 500U);
@@ -123,7 +127,7 @@ TEST_F(GyrogateModbus, AConfigurationWrittenOverModbusRunsAndIsSaved) {
   ASSERT_TRUE(daemon_->wait_for_log("settings applied: mode decimated")) << daemon_->log();
   ASSERT_TRUE(pty_->write_all(frames(0, 40), 10s).ok());
   ASSERT_TRUE(wait_until_read(*pty_));
-  for (int i = 0; i < 200 && read_u32(c.get(), "good_frames") < 40; ++i) {
+  for (int i = 0; i < kPollAttempts && read_u32(c.get(), "good_frames") < 40; ++i) {
     std::this_thread::sleep_for(10ms);
   }
   EXPECT_EQ(read_u32(c.get(), "published_samples"), 10U);
@@ -132,7 +136,7 @@ TEST_F(GyrogateModbus, AConfigurationWrittenOverModbusRunsAndIsSaved) {
   write_text(model_, "not json");
   write_ok(c.get(), holding_address("command"), {2});
   ASSERT_TRUE(daemon_->wait_for_log("model file refused")) << daemon_->log();
-  for (int i = 0; i < 200 && read_u32(c.get(), "good_frames") != 0; ++i) {
+  for (int i = 0; i < kPollAttempts && read_u32(c.get(), "good_frames") != 0; ++i) {
     std::this_thread::sleep_for(10ms);
   }
   EXPECT_EQ(read_u32(c.get(), "good_frames"), 0U);

@@ -578,15 +578,19 @@ TEST_F(ModbusServerTest, StartErrors) {
   ASSERT_FALSE(none);
   EXPECT_THAT(none.error().what, ::testing::HasSubstr("nothing to serve"));
 
+  // A port taken by a listener of ours: bound to port 0, so that no other process (ctest runs
+  // tests in parallel) can take it between a probe and this bind.
   settings_.modbus.tcp_enabled = true;
-  settings_.modbus.tcp_port = free_tcp_port();
   UniqueFd taken(::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0));
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
-  addr.sin_port = htons(settings_.modbus.tcp_port);
+  addr.sin_port = 0;
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   ASSERT_EQ(::bind(taken.get(), reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
   ASSERT_EQ(::listen(taken.get(), 1), 0);
+  socklen_t length = sizeof addr;
+  ASSERT_EQ(::getsockname(taken.get(), reinterpret_cast<sockaddr*>(&addr), &length), 0);
+  settings_.modbus.tcp_port = ntohs(addr.sin_port);
   auto busy = ModbusServer::start(
       settings_, {}, [] { return GatewaySnapshot{}; }, *mailbox_);
   ASSERT_FALSE(busy);
@@ -708,9 +712,12 @@ TEST_F(ModbusServerTest, RtuDeviceThatGoesAwayIsOpenedAgain) {
   const auto crc = protocol::modbus_rtu_crc_bytes(request);
   request.insert(request.end(), crc.begin(), crc.end());
   // Sends the request until an answer comes (the server may not have the port open yet: what
-  // is written before it opens is discarded by the open).
+  // is written before it opens is discarded by the open), for at most kReopenBound: a bound
+  // never reached when things work, long enough for a loaded machine and a sanitizer build.
+  static constexpr auto kReopenBound = std::chrono::seconds(30);
   const auto ask = [&request](PtyPair& pty) {
-    for (int attempt = 0; attempt < 100; ++attempt) {
+    const auto end = std::chrono::steady_clock::now() + kReopenBound;
+    while (std::chrono::steady_clock::now() < end) {
       if (!pty.write_all(request, std::chrono::milliseconds(kIoTimeoutMs))) return false;
       pollfd p{pty.master_fd(), POLLIN, 0};
       if (::poll(&p, 1, 100) > 0) {

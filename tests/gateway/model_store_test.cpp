@@ -1,7 +1,11 @@
 #include "gateway/model_store.hpp"
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <system_error>
 
 #include <gtest/gtest.h>
 
@@ -29,9 +33,18 @@ std::string model_json(double scale_error) {
 
 class ModelStoreTest : public ::testing::Test {
  protected:
+  // A directory of this test's own: ctest runs each test as a process of its own, the two of
+  // this suite at the same time under -j, and one writing the other's file breaks both.
   void SetUp() override {
-    path_ = fs::path(GYROGATE_BINARY_DIR) / "test-output" / "model_store" / "model.json";
+    path_ = fs::path(GYROGATE_BINARY_DIR) / "test-output" / "model_store" /
+            (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "-" +
+             std::to_string(::getpid())) /
+            "model.json";
     fs::create_directories(path_.parent_path());
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(path_.parent_path(), ec);
   }
   void write(const std::string& text) { std::ofstream(path_, std::ios::trunc) << text; }
   fs::path path_;

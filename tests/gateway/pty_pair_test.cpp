@@ -27,7 +27,9 @@ using ::testing::HasSubstr;
 using ::testing::StartsWith;
 using namespace std::chrono_literals;
 
-constexpr int kPollTimeoutMs = 2000;
+// A bound for an event that comes at once: never reached when things work, so generous for a
+// loaded machine running a sanitizer build.
+constexpr int kPollTimeoutMs = 20000;
 
 PtyPair make_pty(const PtyPairOptions& options = {}) {
   auto pty = PtyPair::open(options);
@@ -133,7 +135,9 @@ TEST(PtyPair, WriteAllGivesUpWhenTheBufferIsFullAndNoSlaveIsOpen) {
   const int slave = open_slave(pty.slave_path());
   ::close(slave);  // from now on nobody reads
   const std::vector<std::uint8_t> lots(256 * 1024, 0x55);
-  const Status s = pty.write_all(lots, 500ms);
+  // POLLHUP ends the wait at once; the timeout (the other way to give up, with another message)
+  // is long enough never to come first on a loaded machine.
+  const Status s = pty.write_all(lots, 10s);
   ASSERT_FALSE(s.ok());
   EXPECT_THAT(s.error().message(), HasSubstr("no one has the slave open"));
 }
