@@ -208,7 +208,8 @@ std::string summary_text(const json& result) {
         << " rounds), microseconds:\n\n";
       s << "| run | p50 | p99 | p99.9 | max | p99 per round | missing | feeder late p99 | own "
            "processing p99 |\n|---|---:|---:|---:|---:|---|---:|---:|---:|\n";
-      for (const char* name : {"relay", "relay_gateway_calls", "gateway", "gateway_modbus_load"}) {
+      for (const char* name : {"relay", "relay_gateway_calls", "gateway", "gateway_modbus_load",
+                               "gateway_modbus_load_fifo"}) {
         if (!runs.contains(name)) continue;
         const json& r = runs[name];
         const json& l = r["latency"];

@@ -225,7 +225,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"kernel", "user"}));
   app.add_option("--latency-runs", o.latency_runs,
                  "latency runs, comma-separated: relay, relay_gateway_calls, gateway, "
-                 "gateway_modbus_load");
+                 "gateway_modbus_load, gateway_modbus_load_fifo (the loaded gateway with "
+                 "--realtime-priority 50; not in the default list)");
   app.add_option("--modbus-client-nice", o.modbus_client_nice,
                  "nice value of the Modbus client thread in the loaded latency run (default 19: "
                  "it stands for a remote master and must not take the gateway's CPU)")
@@ -337,7 +338,7 @@ int main(int argc, char** argv) {
     std::stringstream list(o.latency_runs);
     for (std::string run; std::getline(list, run, ',');) {
       if (run != "relay" && run != "relay_gateway_calls" && run != "gateway" &&
-          run != "gateway_modbus_load") {
+          run != "gateway_modbus_load" && run != "gateway_modbus_load_fifo") {
         std::fprintf(stderr, "gateway_bench: unknown latency run '%s'\n", run.c_str());
         return 2;
       }

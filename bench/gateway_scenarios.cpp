@@ -132,7 +132,8 @@ struct Gateway {
 };
 
 Expected<Gateway> start_gateway(const BenchEnv& env, const fs::path& link, const std::string& tag,
-                                std::uint16_t modbus_port, bool measure_processing_time) {
+                                std::uint16_t modbus_port, bool measure_processing_time,
+                                const std::vector<std::string>& extra_args = {}) {
   const fs::path stats = env.work_dir / (tag + "-stats.json");
   const fs::path log = env.work_dir / (tag + ".log");
   std::error_code ec;
@@ -143,6 +144,7 @@ Expected<Gateway> start_gateway(const BenchEnv& env, const fs::path& link, const
       env.model.string(),          "--can-interface", env.can_interface, "--modbus-port",
       std::to_string(modbus_port), "--stats-json",    stats.string()};
   if (measure_processing_time) argv.push_back("--measure-processing-time");
+  argv.insert(argv.end(), extra_args.begin(), extra_args.end());
   auto p = ChildProcess::start(argv, log);
   if (!p) return p.error();
   Gateway g{std::move(p).value(), stats};
@@ -215,13 +217,28 @@ json modbus_json(const ModbusLoadResult& r) {
 
 // ---- latency --------------------------------------------------------------------------------
 
-enum class LatencyKind { kRelay, kRelayGatewayCalls, kGateway, kGatewayModbusLoad };
+// kGatewayModbusLoadFifo: the loaded gateway with --realtime-priority 50 (SCHED_FIFO for its
+// serial thread only), the deployment answer to a busy Modbus side on one CPU.
+enum class LatencyKind {
+  kRelay,
+  kRelayGatewayCalls,
+  kGateway,
+  kGatewayModbusLoad,
+  kGatewayModbusLoadFifo
+};
+
+constexpr const char* kFifoPriority = "50";
+
+bool modbus_loaded(LatencyKind kind) {
+  return kind == LatencyKind::kGatewayModbusLoad || kind == LatencyKind::kGatewayModbusLoadFifo;
+}
 
 LatencyKind latency_kind(const std::string& name) {
-  return name == "relay"                 ? LatencyKind::kRelay
-         : name == "relay_gateway_calls" ? LatencyKind::kRelayGatewayCalls
-         : name == "gateway"             ? LatencyKind::kGateway
-                                         : LatencyKind::kGatewayModbusLoad;
+  return name == "relay"                      ? LatencyKind::kRelay
+         : name == "relay_gateway_calls"      ? LatencyKind::kRelayGatewayCalls
+         : name == "gateway"                  ? LatencyKind::kGateway
+         : name == "gateway_modbus_load_fifo" ? LatencyKind::kGatewayModbusLoadFifo
+                                              : LatencyKind::kGatewayModbusLoad;
 }
 
 // One run of one program over one stream, before merging with the other rounds.
@@ -236,10 +253,11 @@ struct RunOutcome {
 };
 
 const char* run_name(LatencyKind kind) {
-  return kind == LatencyKind::kRelay               ? "relay"
-         : kind == LatencyKind::kRelayGatewayCalls ? "relay_gateway_calls"
-         : kind == LatencyKind::kGateway           ? "gateway"
-                                                   : "gateway_modbus_load";
+  return kind == LatencyKind::kRelay                   ? "relay"
+         : kind == LatencyKind::kRelayGatewayCalls     ? "relay_gateway_calls"
+         : kind == LatencyKind::kGateway               ? "gateway"
+         : kind == LatencyKind::kGatewayModbusLoadFifo ? "gateway_modbus_load_fifo"
+                                                       : "gateway_modbus_load";
 }
 
 Expected<RunOutcome> latency_run(const BenchEnv& env, LatencyKind kind,
@@ -268,12 +286,14 @@ Expected<RunOutcome> latency_run(const BenchEnv& env, LatencyKind kind,
       return program_error("minimal_relay did not start", *relay);
     }
   } else {
-    auto g = start_gateway(env, link, tag, port, /*measure_processing_time=*/false);
+    std::vector<std::string> extra;
+    if (kind == LatencyKind::kGatewayModbusLoadFifo) extra = {"--realtime-priority", kFifoPriority};
+    auto g = start_gateway(env, link, tag, port, /*measure_processing_time=*/false, extra);
     if (!g) return g.error();
     gw.emplace(std::move(g).value());
   }
   std::unique_ptr<ModbusLoad> modbus;
-  if (kind == LatencyKind::kGatewayModbusLoad) {
+  if (modbus_loaded(kind)) {
     auto m = ModbusLoad::start(port, kModbusAddress, kModbusCount, options.modbus_client_nice);
     if (!m) return m.error();
     modbus = std::move(m).value();
@@ -376,6 +396,8 @@ json merge_rounds(LatencyKind kind, const std::vector<RunOutcome>& rounds) {
                       ? "minimal_relay --gateway-calls (epoll_wait, non-blocking read, clock, "
                         "write, clock: the system calls of gyrogate's former one-thread loop, "
                         "nothing else)"
+                  : kind == LatencyKind::kGatewayModbusLoadFifo
+                      ? "gyrogate --realtime-priority 50 (SCHED_FIFO serial thread)"
                       : "gyrogate"},
       {"latency", to_json(Distribution::from_samples(std::move(latencies)))},
       {"rounds", rounds.size()},
@@ -403,7 +425,7 @@ json merge_rounds(LatencyKind kind, const std::vector<RunOutcome>& rounds) {
                           "gyrogate --stats-json per round; p50: the median round's; p99, "
                           "p99.9, max: the worst round's"}};
   }
-  if (kind == LatencyKind::kGatewayModbusLoad) out["modbus"] = modbus_json(modbus);
+  if (modbus_loaded(kind)) out["modbus"] = modbus_json(modbus);
   return out;
 }
 
@@ -501,6 +523,8 @@ Expected<json> run_latency(const BenchEnv& env, const LatencyOptions& options) {
     const std::pair<const char*, const char*> pairs[] = {{"gateway", "relay"},
                                                          {"gateway_modbus_load", "relay"},
                                                          {"gateway_modbus_load", "gateway"},
+                                                         {"gateway_modbus_load_fifo", "relay"},
+                                                         {"gateway_modbus_load_fifo", "gateway"},
                                                          {"relay_gateway_calls", "relay"},
                                                          {"gateway", "relay_gateway_calls"}};
     for (const auto& [a, b] : pairs) {

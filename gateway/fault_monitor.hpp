@@ -11,7 +11,8 @@
 // that became active (modulo 65536 on the wire); fault_detail is the detail given with the
 // code sent. A raise of an already active fault only updates its detail and sends nothing.
 //
-// Pure: no clock (callers pass `now`), no I/O. Not thread-safe; owned by the real-time thread.
+// Pure: no clock (callers pass `now`), no I/O. Not thread-safe: the gateway uses it under its
+// mutex (gateway/gateway.hpp).
 #pragma once
 
 #include <array>

@@ -1,6 +1,6 @@
 // The latest values and counters of the running gateway, as one trivially copyable value: the
-// real-time thread publishes it through a Seqlock after each serial read (and on every timer
-// pass), readers (the Modbus face, the final statistics) take copies. Units in the names.
+// gateway's serial thread publishes it through a Seqlock after each serial read, the control
+// thread after each of its passes (both under the gateway's mutex), readers (the Modbus face, the final statistics) take copies. Units in the names.
 #pragma once
 
 #include <array>

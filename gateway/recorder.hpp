@@ -13,7 +13,7 @@
 // lost on a crash. A failed write keeps the rows (up to kMaxPendingBytes, then new rows are
 // dropped and counted) and flush() reports the error; a later flush retries.
 //
-// Not thread-safe: used by the real-time thread only.
+// Not thread-safe: the gateway uses it under its mutex (gateway/gateway.hpp).
 #pragma once
 
 #include <cstddef>

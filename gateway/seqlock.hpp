@@ -1,5 +1,5 @@
 // A single-writer, many-reader sequence lock holding one value of a trivially copyable type: the
-// real-time thread publishes the latest values without ever waiting, readers (the Modbus
+// gateway's threads publish the latest values without ever waiting, readers (the Modbus
 // thread) take a consistent copy without ever blocking the writer.
 //
 // Contract:

@@ -1,5 +1,5 @@
 // Signals as readable events: SIGTERM, SIGINT (stop) and SIGHUP (reload the model) arrive on a
-// signalfd that the real-time loop waits on, instead of interrupting it in a handler.
+// signalfd that the gateway's control thread waits on, instead of interrupting it in a handler.
 //
 // block() must run in main() before any thread starts, so that every thread inherits the mask
 // and the signals stay pending for the signalfd instead of killing the process.

@@ -1,4 +1,4 @@
-// A one-shot deadline as a readable event: the real-time loop waits on epoll with no timeout of
+// A one-shot deadline as a readable event: the gateway's control thread waits on epoll with no timeout of
 // its own and this timerfd (CLOCK_MONOTONIC, the clock of std::chrono::steady_clock on Linux)
 // among the descriptors. epoll_wait with a timeout arms and cancels a kernel timer on every call
 // (2000 times a second at the gyro's rate); the timerfd stays armed across many waits and is only

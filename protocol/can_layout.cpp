@@ -181,7 +181,9 @@ struct RawRange {
 };
 
 RawRange bits_range(const CanSignal& s) {
-  if (s.length >= 64) {  // only reachable outside validate()'s 1..32; the int64 raw's range
+  // Only reachable outside validate()'s 1..32: where the bits hold more than an int64 raw (an
+  // unsigned 63- or 64-bit signal, a signed 64-bit one), the int64 raw's range.
+  if (s.is_signed ? s.length >= 64 : s.length >= 63) {
     return {s.is_signed ? std::numeric_limits<std::int64_t>::min() : 0,
             std::numeric_limits<std::int64_t>::max()};
   }
