@@ -1,6 +1,7 @@
 #include "gateway/gateway.hpp"
 
 #include <linux/can/error.h>
+#include <poll.h>
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
@@ -146,10 +147,14 @@ void Gateway::serial_loop() {
     }
     process_bytes(std::span(buffer.data(), r.bytes), stamp ? Clock::now() : Clock::time_point{});
   }
-  // Shutdown: what the gyro already sent is processed. Read until a read waits its whole
-  // timeout for nothing: a pty can hold bytes in its flip buffer that the first read after the
-  // last frame does not see yet.
-  while (serial_) {
+  // Shutdown: what the gyro already sent is processed. Read while bytes are there at once
+  // (poll() without waiting, which on a tty also moves what the driver still holds in its flip
+  // buffer), for at most kShutdownDrainLimit: a gyro that keeps sending must not hold the stop
+  // (it sends again within a frame period, so a blocking read would never time out).
+  const Clock::time_point drain_end = Clock::now() + kShutdownDrainLimit;
+  while (serial_ && Clock::now() < drain_end) {
+    pollfd p{serial_->fd(), POLLIN, 0};
+    if (::poll(&p, 1, 0) <= 0 || (p.revents & POLLIN) == 0) break;
     const ReadResult r = serial_->read(buffer);
     if (r.status != ReadStatus::kData) break;
     process_bytes(std::span(buffer.data(), r.bytes), stamp ? Clock::now() : Clock::time_point{});

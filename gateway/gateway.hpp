@@ -87,6 +87,8 @@ class Gateway final : private DataPathOutput {
   static constexpr std::chrono::milliseconds kProgressCheckPeriod{50};
   // The serial thread's longest wait in read(): how soon it sees a stop request.
   static constexpr std::uint8_t kSerialReadTimeout_ds = 1;
+  // At SIGTERM / SIGINT the bytes already received are processed for at most this long.
+  static constexpr std::chrono::milliseconds kShutdownDrainLimit{500};
 
   // Validates the settings, builds the data path, loads the model (a model that fails to load
   // is not fatal: see above), opens the recorder (fatal when it cannot be created: the user

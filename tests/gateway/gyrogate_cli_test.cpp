@@ -6,7 +6,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <sstream>
+#include <thread>
 
 #include "config/settings.hpp"
 #include "protocol/can_layout.hpp"
@@ -137,6 +139,43 @@ TEST_F(GyrogateCli, RecordModeWritesEveryDecodedSampleAndSigtermExitsCleanly) {
     ASSERT_EQ(rec.value().raw_y_dps[i], decoded[i].rate_y_dps) << i;
   }
   EXPECT_THAT(d.log(), HasSubstr("SIGTERM: shutting down"));
+}
+
+// SIGTERM while the gyro goes on sending at 2 kHz: the gateway processes what it has and stops
+// (it must not wait for the stream to end, which a gyro's never does), exit 0.
+TEST_F(GyrogateCli, SigtermStopsWhileTheGyroKeepsSending) {
+  const auto link = dir_ / "gyro";
+  gateway::PtyPair pty = open_pty(link);
+  Daemon d({"--device", link.string(), "--can-interface", "vcan9", "--no-modbus", "--stats-json",
+            (dir_ / "stats.json").string()},
+           dir_ / "log.txt");
+  ASSERT_TRUE(d.wait_for_log("serial device")) << d.log();
+  constexpr std::size_t kFrames = 20000;  // 10 s at 2 kHz: far longer than the test needs
+  const auto bytes = stim_frames(0, kFrames);
+  const std::size_t frame_bytes = bytes.size() / kFrames;
+  std::atomic<bool> streaming{true};
+  std::atomic<std::size_t> written{0};
+  std::thread gyro([&] {
+    PacedWriter pace(2000.0);
+    for (std::size_t i = 0; i < kFrames && streaming.load(); ++i) {
+      if (!pace.write(pty, std::span(bytes).subspan(i * frame_bytes, frame_bytes))) break;
+      written.store(i + 1);
+    }
+  });
+  // Stop once the stream is well under way (a bound, not a measure: it never waits that long).
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (written.load() < 400 && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(5ms);
+  }
+  const int code = d.stop();
+  const std::size_t written_at_exit = written.load();
+  streaming.store(false);
+  gyro.join();
+  EXPECT_EQ(code, 0) << "still running 20 s after SIGTERM, or failed\n" << d.log();
+  EXPECT_LT(written_at_exit, kFrames) << "the gateway stopped only when the stream ended";
+  const auto stats = read_json(dir_ / "stats.json");
+  EXPECT_GE(stats["decoder"]["good_frames"].get<std::uint64_t>(), 400U);
+  EXPECT_EQ(stats["decoder"]["bad_checksums"], 0);
 }
 
 TEST_F(GyrogateCli, SighupRefusesAGarbageModelKeepsTheOldOneAndLoadsAGoodOne) {
