@@ -21,7 +21,6 @@ namespace {
 
 using protocol::CanFaultCode;
 
-constexpr std::uint64_t kTagSerial = 1;
 constexpr std::uint64_t kTagCan = 2;
 constexpr std::uint64_t kTagSignals = 3;
 constexpr std::uint64_t kTagControl = 4;
@@ -133,6 +132,7 @@ void Gateway::serial_loop() {
   std::array<std::uint8_t, 4096> buffer;
   // The clock is read after a read only when something needs the time of the data.
   const bool stamp = options_.measure_processing_time || recorder_.has_value();
+  const auto read_time = [stamp] { return stamp ? Clock::now() : Clock::time_point{}; };
   while (!stopping_.load(std::memory_order_acquire)) {
     if (!serial_) {
       if (!wait_for_serial_retry()) break;
@@ -145,7 +145,7 @@ void Gateway::serial_loop() {
       close_serial(r.message());
       continue;
     }
-    process_bytes(std::span(buffer.data(), r.bytes), stamp ? Clock::now() : Clock::time_point{});
+    process_bytes(std::span(buffer.data(), r.bytes), read_time());
   }
   // Shutdown: what the gyro already sent is processed. Read while bytes are there at once
   // (poll() without waiting, which on a tty also moves what the driver still holds in its flip
@@ -157,7 +157,7 @@ void Gateway::serial_loop() {
     if (::poll(&p, 1, 0) <= 0 || (p.revents & POLLIN) == 0) break;
     const ReadResult r = serial_->read(buffer);
     if (r.status != ReadStatus::kData) break;
-    process_bytes(std::span(buffer.data(), r.bytes), stamp ? Clock::now() : Clock::time_point{});
+    process_bytes(std::span(buffer.data(), r.bytes), read_time());
   }
 }
 
