@@ -35,7 +35,9 @@ pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
 
 include(cmake/GyrogateHelpers.cmake)
 
-# Folders in dependency order: a folder may only use the ones above it (../shared/ARCHITECTURE.md).
+# Folders in dependency order: a folder may only use the ones above it (docs/architecture.md).
+add_subdirectory(base)
+add_subdirectory(posix)
 add_subdirectory(model)
 add_subdirectory(protocol)
 add_subdirectory(config)

@@ -1,16 +1,16 @@
 # One line per benchmark program: gyrogate_benchmark(<name> LIBS ...) builds <name>_bench.cpp.
 gyrogate_benchmark(filters LIBS gyrogate_calib)
 gyrogate_benchmark(allan LIBS gyrogate_calib)
-gyrogate_benchmark(model LIBS gyrogate_model)
+gyrogate_benchmark(model LIBS gyrogate_model_training)
 gyrogate_benchmark(simulator LIBS gyrogate_calib)
 gyrogate_benchmark(frame_decoder LIBS gyrogate_protocol)
 # gateway_bench: end-to-end benchmarks of the real gyrogate binary (README, "Gateway end to end"),
 # with minimal_relay, the reference relay of its latency scenario. Not a Google Benchmark program.
 add_executable(minimal_relay minimal_relay.cpp)
 add_executable(gateway_bench gateway_bench_main.cpp gateway_scenarios.cpp bench_report.cpp
-               can_arrivals.cpp child_process.cpp distribution.cpp gyro_feeder.cpp modbus_load.cpp
+               can_arrivals.cpp distribution.cpp gyro_feeder.cpp modbus_load.cpp
                proc_usage.cpp)
-target_link_libraries(gateway_bench PRIVATE gyrogate_gateway nlohmann_json::nlohmann_json
+target_link_libraries(gateway_bench PRIVATE gyrogate_gateway gyrogate_model_training nlohmann_json::nlohmann_json
                       CLI11::CLI11 PkgConfig::MODBUS Threads::Threads)
 target_compile_definitions(gateway_bench PRIVATE GYROGATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(gateway_bench gyrogate minimal_relay)  # it runs both

@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "gateway/can_socket.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::bench {
 

@@ -20,16 +20,17 @@
 #include <thread>
 
 #include "bench/can_arrivals.hpp"
-#include "bench/child_process.hpp"
 #include "bench/clock_ns.hpp"
 #include "bench/distribution.hpp"
 #include "bench/gyro_feeder.hpp"
 #include "bench/modbus_load.hpp"
 #include "bench/proc_usage.hpp"
-#include "gateway/pty_pair.hpp"
-#include "gateway/unique_fd.hpp"
-#include "model/dataset.hpp"
+#include "posix/logged_child.hpp"
+#include "posix/pty_pair.hpp"
+#include "posix/unique_fd.hpp"
+#include "model/training/dataset.hpp"
 #include "model/elm.hpp"
+#include "model/training/elm_training.hpp"
 #include "model/model_file.hpp"
 #include "protocol/can_layout.hpp"
 
@@ -60,12 +61,12 @@ std::string log_tail(const std::string& log, std::size_t lines = 12) {
   return log.substr(at + 1);
 }
 
-Error program_error(const std::string& what, const ChildProcess& p) {
+Error program_error(const std::string& what, const posix::LoggedChild& p) {
   return Error{what, "log tail:\n" + log_tail(p.log())};
 }
 
 std::uint16_t free_tcp_port() {
-  gateway::UniqueFd fd(::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0));
+  posix::UniqueFd fd(::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0));
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
@@ -75,16 +76,16 @@ std::uint16_t free_tcp_port() {
   return ntohs(addr.sin_port);
 }
 
-Expected<gateway::PtyPair> open_pty(const fs::path& link) {
-  gateway::PtyPairOptions o;
+Expected<posix::PtyPair> open_pty(const fs::path& link) {
+  posix::PtyPairOptions o;
   o.link_path = link.string();
-  return gateway::PtyPair::open(o);
+  return posix::PtyPair::open(o);
 }
 
 // Waits until the reader of the pty's slave has read every byte written so far: the slave's
 // input queue (FIONREAD on a descriptor of our own) stays empty for 50 ms.
-Status wait_drained(const gateway::PtyPair& pty, std::chrono::milliseconds limit) {
-  gateway::UniqueFd fd(
+Status wait_drained(const posix::PtyPair& pty, std::chrono::milliseconds limit) {
+  posix::UniqueFd fd(
       ::open(pty.slave_path().c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC));
   if (!fd.valid()) return Error{pty.slave_path(), "cannot be opened to watch its input queue"};
   const auto end = std::chrono::steady_clock::now() + limit;
@@ -126,7 +127,7 @@ double thread_cpu_s() {
 // ~65-us system call inside User-Mode Linux): not in the latency runs, which measure the gateway
 // as deployed.
 struct Gateway {
-  ChildProcess process;
+  posix::LoggedChild process;
   fs::path stats;
   bool can_open = false;
 };
@@ -145,7 +146,7 @@ Expected<Gateway> start_gateway(const BenchEnv& env, const fs::path& link, const
       std::to_string(modbus_port), "--stats-json",    stats.string()};
   if (measure_processing_time) argv.push_back("--measure-processing-time");
   argv.insert(argv.end(), extra_args.begin(), extra_args.end());
-  auto p = ChildProcess::start(argv, log);
+  auto p = posix::LoggedChild::start(argv, log, {}, posix::LogMode::kAppend);
   if (!p) return p.error();
   Gateway g{std::move(p).value(), stats};
   if (!g.process.wait_for_log("serial device", env.start_limit)) {
@@ -273,13 +274,13 @@ Expected<RunOutcome> latency_run(const BenchEnv& env, LatencyKind kind,
                          options.kernel_stamps ? ArrivalStamp::kKernel : ArrivalStamp::kUser);
   if (!arrivals) return arrivals.error();
 
-  std::optional<ChildProcess> relay;
+  std::optional<posix::LoggedChild> relay;
   std::optional<Gateway> gw;
   const std::uint16_t port = free_tcp_port();
   if (kind == LatencyKind::kRelay || kind == LatencyKind::kRelayGatewayCalls) {
     std::vector<std::string> argv = {env.relay.string(), link.string(), env.can_interface};
     if (kind == LatencyKind::kRelayGatewayCalls) argv.insert(argv.begin() + 1, "--gateway-calls");
-    auto p = ChildProcess::start(argv, env.work_dir / (tag + ".log"));
+    auto p = posix::LoggedChild::start(argv, env.work_dir / (tag + ".log"), {}, posix::LogMode::kAppend);
     if (!p) return p.error();
     relay.emplace(std::move(p).value());
     if (!relay->wait_for_log("minimal_relay: ready", env.start_limit)) {
@@ -607,15 +608,15 @@ Expected<json> run_steady(const BenchEnv& env, double seconds, double rate_hz, b
   const std::vector<std::uint8_t> stream = stim300_stream(0, frames);
 
   // The baseline reads a stream of its own at the same time, so that both see the same machine.
-  std::optional<gateway::PtyPair> baseline_pty;
-  std::optional<ChildProcess> baseline;
+  std::optional<posix::PtyPair> baseline_pty;
+  std::optional<posix::LoggedChild> baseline;
   if (read_only_baseline) {
     const fs::path baseline_link = env.work_dir / ("gyro-" + tag + "-read-only");
     auto bp = open_pty(baseline_link);
     if (!bp) return bp.error();
     baseline_pty.emplace(std::move(bp).value());
-    auto p = ChildProcess::start({env.relay.string(), baseline_link.string(), "-"},
-                                 env.work_dir / (tag + "-read-only.log"));
+    auto p = posix::LoggedChild::start({env.relay.string(), baseline_link.string(), "-"},
+                                 env.work_dir / (tag + "-read-only.log"), {}, posix::LogMode::kAppend);
     if (!p) return p.error();
     baseline.emplace(std::move(p).value());
     if (!baseline->wait_for_log("minimal_relay: ready", env.start_limit)) {

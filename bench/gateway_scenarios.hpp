@@ -28,7 +28,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::bench {
 

@@ -63,7 +63,7 @@ std::vector<std::uint8_t> stim300_stream(std::uint32_t first, std::uint32_t fram
   return bytes;
 }
 
-PacedFeed feed_paced(gateway::PtyPair& pty, std::span<const std::uint8_t> stream, double rate_hz,
+PacedFeed feed_paced(posix::PtyPair& pty, std::span<const std::uint8_t> stream, double rate_hz,
                      clockid_t stamp_clock, bool realtime, const std::atomic<bool>& stop) {
   PacedFeed out;
   int old_policy = 0;
@@ -108,7 +108,7 @@ PacedFeed feed_paced(gateway::PtyPair& pty, std::span<const std::uint8_t> stream
   return out;
 }
 
-FlatOutFeed feed_flat_out(gateway::PtyPair& pty, double seconds, std::size_t chunk_frames,
+FlatOutFeed feed_flat_out(posix::PtyPair& pty, double seconds, std::size_t chunk_frames,
                           const std::atomic<bool>& stop) {
   FlatOutFeed out;
   // 256 chunks of frames: a whole number of counter cycles, so the stream repeats seamlessly.

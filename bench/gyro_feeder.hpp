@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "gateway/latency_histogram.hpp"
-#include "gateway/pty_pair.hpp"
-#include "model/expected.hpp"
+#include "posix/pty_pair.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::bench {
 
@@ -42,7 +42,7 @@ struct PacedFeed {
 
 // Writes the frames of `stream` (whole frames of kStim300FrameBytes) at `rate_hz`; one clock
 // read per frame (a system call in User-Mode Linux, where it costs ~65 us).
-[[nodiscard]] PacedFeed feed_paced(gateway::PtyPair& pty, std::span<const std::uint8_t> stream,
+[[nodiscard]] PacedFeed feed_paced(posix::PtyPair& pty, std::span<const std::uint8_t> stream,
                                    double rate_hz, clockid_t stamp_clock, bool realtime,
                                    const std::atomic<bool>& stop);
 
@@ -53,7 +53,7 @@ struct FlatOutFeed {
 };
 
 // Writes frames as fast as the pty takes them for `seconds`, in writes of `chunk_frames` frames.
-[[nodiscard]] FlatOutFeed feed_flat_out(gateway::PtyPair& pty, double seconds,
+[[nodiscard]] FlatOutFeed feed_flat_out(posix::PtyPair& pty, double seconds,
                                         std::size_t chunk_frames, const std::atomic<bool>& stop);
 
 }  // namespace gyrogate::bench

@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "gateway/latency_histogram.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 struct _modbus;
 

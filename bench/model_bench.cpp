@@ -8,9 +8,10 @@
 #include <vector>
 
 #include "model/compensator.hpp"
-#include "model/dataset.hpp"
+#include "model/training/dataset.hpp"
 #include "model/elm.hpp"
-#include "model/trainer.hpp"
+#include "model/training/elm_training.hpp"
+#include "model/training/trainer.hpp"
 
 namespace gm = gyrogate::model;
 

@@ -11,7 +11,7 @@
 
 #include <cstdint>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::bench {
 

@@ -10,7 +10,7 @@
 #include <string_view>
 
 #include "calib/allan_variance.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::calib {
 

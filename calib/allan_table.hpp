@@ -21,7 +21,7 @@
 
 #include "calib/allan_fit.hpp"
 #include "calib/allan_variance.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::calib {
 

@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <iosfwd>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::calib {
 

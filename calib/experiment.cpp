@@ -5,7 +5,7 @@
 
 #include "calib/parallel_evaluator.hpp"
 #include "model/compensator.hpp"
-#include "model/dataset.hpp"
+#include "model/training/dataset.hpp"
 
 namespace gyrogate::calib {
 

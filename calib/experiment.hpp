@@ -35,10 +35,10 @@
 #include "calib/kalman_filter.hpp"
 #include "calib/wavelet_denoise.hpp"
 #include "model/elm.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 #include "model/model_file.hpp"
-#include "model/refine.hpp"
-#include "model/trainer.hpp"
+#include "model/training/refine.hpp"
+#include "model/training/trainer.hpp"
 #include "protocol/recording_csv.hpp"
 
 namespace gyrogate::calib {

@@ -32,7 +32,7 @@
 #include <span>
 #include <string>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::calib {
 

@@ -35,7 +35,7 @@
 #include <vector>
 
 #include "calib/normal_source.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::calib {
 

@@ -1,7 +1,7 @@
 // A particle-swarm batch evaluator that spreads one swarm's evaluations over threads.
 #pragma once
 
-#include "model/pso.hpp"
+#include "model/training/pso.hpp"
 
 namespace gyrogate::calib {
 

@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 #include "protocol/recording_csv.hpp"
 
 namespace gyrogate::calib {

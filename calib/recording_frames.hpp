@@ -19,7 +19,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "protocol/frame_layout.hpp"
 #include "protocol/gyro_sample.hpp"

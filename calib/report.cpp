@@ -3,7 +3,6 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/socket.h>
 #include <sys/types.h>
 #include <sys/wait.h>
@@ -26,100 +25,22 @@
 #include <utility>
 
 #include "calib/results_table.hpp"
-
-extern char** environ;  // NOLINT: POSIX, passed to the child
+#include "posix/child_process.hpp"
+#include "posix/errno_text.hpp"
+#include "posix/unique_fd.hpp"
 
 namespace gyrogate::calib {
 
 namespace {
 
-// ---- Processes and file descriptors --------------------------------------------------------
-
-// Owns one file descriptor; closes it when destroyed or reset.
-class UniqueFd {
- public:
-  UniqueFd() = default;
-  explicit UniqueFd(int fd) : fd_(fd) {}
-  UniqueFd(UniqueFd&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
-  UniqueFd& operator=(UniqueFd&& other) noexcept {
-    if (this != &other) {
-      reset();
-      fd_ = std::exchange(other.fd_, -1);
-    }
-    return *this;
-  }
-  UniqueFd(const UniqueFd&) = delete;
-  UniqueFd& operator=(const UniqueFd&) = delete;
-  ~UniqueFd() { reset(); }
-
-  [[nodiscard]] int get() const { return fd_; }
-  [[nodiscard]] bool is_open() const { return fd_ >= 0; }
-  void reset() {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = -1;
-  }
-
- private:
-  int fd_ = -1;
-};
-
-// posix_spawn_file_actions_t, destroyed with its scope.
-class SpawnFileActions {
- public:
-  SpawnFileActions() { ok_ = ::posix_spawn_file_actions_init(&actions_) == 0; }
-  SpawnFileActions(const SpawnFileActions&) = delete;
-  SpawnFileActions& operator=(const SpawnFileActions&) = delete;
-  ~SpawnFileActions() {
-    if (ok_) ::posix_spawn_file_actions_destroy(&actions_);
-  }
-  [[nodiscard]] bool ok() const { return ok_; }
-  posix_spawn_file_actions_t* get() { return &actions_; }
-
- private:
-  posix_spawn_file_actions_t actions_{};
-  bool ok_ = false;
-};
-
-// A started child. Destroyed before it was waited for, it is killed and reaped (no zombie).
-class ChildProcess {
- public:
-  explicit ChildProcess(pid_t pid) : pid_(pid) {}
-  ChildProcess(ChildProcess&& other) noexcept : pid_(std::exchange(other.pid_, -1)) {}
-  ChildProcess& operator=(ChildProcess&&) = delete;
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
-  ~ChildProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      (void)wait();
-    }
-  }
-
-  // Waits for the child to end; its wait status, or -1 if waitpid failed or it was reaped.
-  int wait() {
-    if (pid_ <= 0) return -1;
-    int status = 0;
-    pid_t r;
-    do {
-      r = ::waitpid(pid_, &status, 0);
-    } while (r < 0 && errno == EINTR);
-    pid_ = -1;
-    return r < 0 ? -1 : status;
-  }
-  void kill() const {
-    if (pid_ > 0) ::kill(pid_, SIGKILL);
-  }
-
- private:
-  pid_t pid_ = -1;
-};
+// ---- File descriptors ----------------------------------------------------------------------
 
 bool set_nonblocking(int fd) {
   const int flags = ::fcntl(fd, F_GETFL);
   return flags >= 0 && ::fcntl(fd, F_SETFL, flags | O_NONBLOCK) == 0;
 }
 
-std::string errno_text(int e) { return std::strerror(e); }
+std::string errno_text(int e) { return posix::describe_errno(e); }
 
 // ---- Text helpers ----------------------------------------------------------------------------
 
@@ -932,35 +853,29 @@ Expected<std::string> run_gnuplot_svg(const std::string& command, std::string_vi
   if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, in_pair) != 0) {
     return Error{where, "cannot create the pipe to " + who + ": " + errno_text(errno)};
   }
-  UniqueFd to_child(in_pair[0]), child_in(in_pair[1]);
+  posix::UniqueFd to_child(in_pair[0]), child_in(in_pair[1]);
   int out_pipe[2];
   if (::pipe2(out_pipe, O_CLOEXEC) != 0) {
     return Error{where, "cannot create the pipe from " + who + ": " + errno_text(errno)};
   }
-  UniqueFd from_child(out_pipe[0]), child_out(out_pipe[1]);
+  posix::UniqueFd from_child(out_pipe[0]), child_out(out_pipe[1]);
   int err_pipe[2];
   if (::pipe2(err_pipe, O_CLOEXEC) != 0) {
     return Error{where, "cannot create the pipe from " + who + ": " + errno_text(errno)};
   }
-  UniqueFd errors_from_child(err_pipe[0]), child_err(err_pipe[1]);
+  posix::UniqueFd errors_from_child(err_pipe[0]), child_err(err_pipe[1]);
 
-  SpawnFileActions actions;
-  if (!actions.ok() ||
-      ::posix_spawn_file_actions_adddup2(actions.get(), child_in.get(), STDIN_FILENO) != 0 ||
-      ::posix_spawn_file_actions_adddup2(actions.get(), child_out.get(), STDOUT_FILENO) != 0 ||
-      ::posix_spawn_file_actions_adddup2(actions.get(), child_err.get(), STDERR_FILENO) != 0) {
-    return Error{where, "cannot prepare the standard streams of " + who};
-  }
-  std::string program = command;
-  char* argv[] = {program.data(), nullptr};
-  pid_t pid = -1;
-  const int spawn_error =
-      ::posix_spawnp(&pid, command.c_str(), actions.get(), nullptr, argv, environ);
-  if (spawn_error != 0) {
-    return Error{where, who + " could not be started: " + errno_text(spawn_error) +
+  posix::ChildOptions options;
+  options.stdin_fd = child_in.get();
+  options.stdout_fd = child_out.get();
+  options.stderr_fd = child_err.get();
+  options.search_path = true;
+  auto spawned = posix::ChildProcess::spawn({command}, options);
+  if (!spawned) {
+    return Error{where, who + " could not be started: " + spawned.error().what +
                             " (is gnuplot installed? Debian: apt-get install gnuplot-nox)"};
   }
-  ChildProcess child(pid);
+  posix::ChildProcess child = std::move(spawned).value();
   child_in.reset();
   child_out.reset();
   child_err.reset();
@@ -977,26 +892,26 @@ Expected<std::string> run_gnuplot_svg(const std::string& command, std::string_vi
                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                             std::chrono::duration<double>(timeout_s));
   char buffer[1 << 16];
-  while (from_child.is_open() || errors_from_child.is_open()) {
+  while (from_child.valid() || errors_from_child.valid()) {
     pollfd fds[3];
     nfds_t count = 0;
     int w = -1, o = -1, e = -1;
-    if (to_child.is_open()) {
+    if (to_child.valid()) {
       w = static_cast<int>(count);
       fds[count++] = {to_child.get(), POLLOUT, 0};
     }
-    if (from_child.is_open()) {
+    if (from_child.valid()) {
       o = static_cast<int>(count);
       fds[count++] = {from_child.get(), POLLIN, 0};
     }
-    if (errors_from_child.is_open()) {
+    if (errors_from_child.valid()) {
       e = static_cast<int>(count);
       fds[count++] = {errors_from_child.get(), POLLIN, 0};
     }
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
         deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) {
-      child.kill();
+      child.signal(SIGKILL);
       return Error{where,
                    who + " did not finish within " + number(timeout_s, "%g") + " s and was killed"};
     }

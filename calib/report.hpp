@@ -32,7 +32,7 @@
 
 #include "calib/allan_table.hpp"
 #include "calib/experiment.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 #include "protocol/recording_csv.hpp"
 
 namespace gyrogate::calib {

@@ -14,7 +14,7 @@
 
 #include "calib/gyro_error_model.hpp"
 #include "calib/turntable_profile.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 #include "protocol/recording_csv.hpp"
 
 namespace gyrogate::calib {

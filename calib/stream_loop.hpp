@@ -31,7 +31,7 @@
 
 #include "calib/frame_stream.hpp"
 #include "calib/recording_frames.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::calib {
 

@@ -26,7 +26,7 @@
 #include <utility>
 #include <vector>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::calib {
 

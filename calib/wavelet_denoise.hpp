@@ -43,7 +43,7 @@
 
 #include <gsl/gsl_wavelet.h>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::calib {
 

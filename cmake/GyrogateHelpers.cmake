@@ -3,13 +3,16 @@
 # gyrogate_test(<folder>/<name> [LIBS extra...])
 #   Builds tests/<folder>/<name>_test.cpp into the executable <folder>_<name>_test, links it to
 #   the folder's library gyrogate_<folder> (plus LIBS) and GoogleTest, and registers every TEST
-#   with ctest (gtest_discover_tests), labelled with the folder name.
+#   with ctest (gtest_discover_tests), labelled with the folder name. A folder of two levels
+#   (model/training) names the library gyrogate_model_training and the target
+#   model_training_<name>_test.
 function(gyrogate_test path)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
-  get_filename_component(folder "${path}" DIRECTORY)
+  get_filename_component(dir "${path}" DIRECTORY)
   get_filename_component(name "${path}" NAME)
+  string(REPLACE "/" "_" folder "${dir}")
   set(target "${folder}_${name}_test")
-  add_executable(${target} "${CMAKE_CURRENT_SOURCE_DIR}/${folder}/${name}_test.cpp")
+  add_executable(${target} "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${name}_test.cpp")
   target_link_libraries(${target} PRIVATE gyrogate_${folder} ${ARG_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${target} PRIVATE
     GYROGATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GYROGATE_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -24,8 +27,9 @@ function(gyrogate_benchmark name)
   target_link_libraries(${name}_bench PRIVATE ${ARG_LIBS} benchmark::benchmark)
 endfunction()
 
-# gyrogate_library(<folder> [DEPS libs...])
-#   The folder's one library, gyrogate_<folder>, from every <folder>/*.cpp except *_main.cpp
+# gyrogate_library(<name> [DEPS libs...])
+#   The current folder's one library, gyrogate_<name>, from every *.cpp of the folder (not of
+#   its subfolders) except *_main.cpp
 #   (those are programs). Includes are spelled from the project root: #include "model/elm.hpp".
 function(gyrogate_library folder)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})

@@ -5,8 +5,9 @@
 #                           etc/gyrogate/gyrogate.toml (CMAKE_INSTALL_SYSCONFDIR);
 #                           share/gyrogate/gyrogate.dbc; lib/systemd/system/gyrogate.service;
 #                           share/doc/gyrogate/README.md (+ docs/ when it has files)
-#   component Development:  the model library (gyrogate::model) for programs that apply a model
-#                           file: include/gyrogate/model/*.hpp, <libdir>/libgyrogate_model.a,
+#   component Development:  the model's runtime library (gyrogate::model, no Ceres) for programs
+#                           that apply a model file: include/gyrogate/{model,base}/*.hpp,
+#                           <libdir>/libgyrogate_model.a,
 #                           <libdir>/cmake/gyrogate/ (find_package(gyrogate CONFIG))
 # `cpack -G DEB` (./run package) makes gyrogate_<version>_<arch>.deb of the Runtime component
 # only, installed under /usr with the settings file in /etc/gyrogate (a conffile); the
@@ -30,28 +31,34 @@ install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT Runtime)
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT Runtime)
 
 # --- The model library as a CMake package: find_package(gyrogate CONFIG) -> gyrogate::model ---
-# Its headers keep their spelling: include dir <prefix>/include/gyrogate, #include
-# "model/compensator.hpp". model/ includes nothing outside model/ (ARCHITECTURE.md), so every
-# model/*.hpp is installed and nothing else is needed. The library is static and built as the
-# project builds it (no -fPIC): Debian's GCC makes position-independent executables by default,
-# so it links into programs; a consumer that is itself a shared library would need
-# -DCMAKE_POSITION_INDEPENDENT_CODE=ON for this build.
+# The model's runtime only (model/*.hpp, not model/training/): what a program needs to apply a
+# model file, without Ceres. Its headers keep their spelling: include dir
+# <prefix>/include/gyrogate, #include "model/compensator.hpp"; they include nothing of the project
+# but base/ (docs/architecture.md), which is installed beside them as the header-only target
+# gyrogate::base. The library is static and built as the project builds it (no -fPIC): Debian's
+# GCC makes position-independent executables by default, so it links into programs; a consumer
+# that is itself a shared library would need -DCMAKE_POSITION_INDEPENDENT_CODE=ON for this build.
 set(GYROGATE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/gyrogate)
-add_library(gyrogate::model ALIAS gyrogate_model)  # the same name inside this build
+add_library(gyrogate::model ALIAS gyrogate_model)  # the same names inside this build
+add_library(gyrogate::base ALIAS gyrogate_base)
 set_target_properties(gyrogate_model PROPERTIES EXPORT_NAME model)
+set_target_properties(gyrogate_base PROPERTIES EXPORT_NAME base)
 # gyrogate_library() gives the source tree as include directory; in the export it is replaced by
 # the installed include/gyrogate.
-get_target_property(model_includes gyrogate_model INTERFACE_INCLUDE_DIRECTORIES)
-set(model_build_includes)
-foreach(dir IN LISTS model_includes)
-  list(APPEND model_build_includes "$<BUILD_INTERFACE:${dir}>")
+foreach(target gyrogate_model gyrogate_base)
+  get_target_property(includes ${target} INTERFACE_INCLUDE_DIRECTORIES)
+  set(build_includes)
+  foreach(dir IN LISTS includes)
+    list(APPEND build_includes "$<BUILD_INTERFACE:${dir}>")
+  endforeach()
+  set_target_properties(${target} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${build_includes}")
 endforeach()
-set_target_properties(gyrogate_model PROPERTIES INTERFACE_INCLUDE_DIRECTORIES
-                                                "${model_build_includes}")
-install(TARGETS gyrogate_model EXPORT gyrogateTargets
+install(TARGETS gyrogate_model gyrogate_base EXPORT gyrogateTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Development
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gyrogate)
 install(DIRECTORY model/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gyrogate/model
+        COMPONENT Development FILES_MATCHING PATTERN "*.hpp" PATTERN "training" EXCLUDE)
+install(DIRECTORY base/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gyrogate/base
         COMPONENT Development FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT gyrogateTargets NAMESPACE gyrogate:: DESTINATION ${GYROGATE_CMAKE_DIR}
         COMPONENT Development)

@@ -19,7 +19,7 @@
 #include <string>
 #include <string_view>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::config {
 

@@ -23,7 +23,7 @@
 
 #include "config/ipv4_network.hpp"
 #include "config/settings.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 #include "protocol/modbus_register_map.hpp"
 
 namespace gyrogate::config {

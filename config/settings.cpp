@@ -16,7 +16,7 @@
 #include "config/ipv4_network.hpp"
 #include "protocol/checksum.hpp"
 #include "protocol/frame_presets.hpp"
-#include "protocol/hex_text.hpp"
+#include "base/hex_text.hpp"
 
 namespace gyrogate::config {
 namespace {
@@ -69,7 +69,7 @@ std::string names_of(std::span<const std::string_view> names) {
 
 // ---- formatting -----------------------------------------------------------------------------
 
-std::string hex(std::int64_t v) { return protocol::format_hex(v, 3); }
+std::string hex(std::int64_t v) { return format_hex(v, 3); }
 
 std::string hex_byte(std::uint8_t b) {
   constexpr std::string_view kDigits = "0123456789ABCDEF";

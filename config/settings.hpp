@@ -82,7 +82,7 @@
 #include <string_view>
 #include <vector>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 #include "protocol/can_layout.hpp"
 #include "protocol/frame_layout.hpp"
 #include "protocol/modbus_word_order.hpp"

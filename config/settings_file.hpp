@@ -35,7 +35,7 @@
 #include <filesystem>
 
 #include "config/settings.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::config {
 

@@ -1,5 +1,5 @@
 # The gateway daemon: devices (serial port, CAN socket, Modbus server), threads, main.
-gyrogate_library(gateway DEPS gyrogate_config gyrogate_protocol gyrogate_model spdlog::spdlog
+gyrogate_library(gateway DEPS gyrogate_config gyrogate_protocol gyrogate_model gyrogate_posix spdlog::spdlog
                  PkgConfig::MODBUS Threads::Threads)
 # gyrogate: the daemon.
 add_executable(gyrogate gyrogate_main.cpp)

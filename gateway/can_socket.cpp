@@ -13,15 +13,15 @@
 #include <ctime>
 #include <utility>
 
-#include "gateway/errno_text.hpp"
-#include "gateway/unique_fd.hpp"
+#include "posix/errno_text.hpp"
+#include "posix/unique_fd.hpp"
 
 namespace gyrogate::gateway {
 namespace {
 
 Error syscall_error(std::string_view ifname, const std::string& call, int error_number,
                     std::string_view hint = {}) {
-  std::string what = call + " failed: " + describe_errno(error_number);
+  std::string what = call + " failed: " + posix::describe_errno(error_number);
   if (!hint.empty()) {
     what += ": ";
     what += hint;
@@ -63,13 +63,13 @@ std::string SendResult::message() const {
     case SendStatus::kOk:
       return "ok";
     case SendStatus::kQueueFull:
-      return "queue full: " + describe_errno(error_number);
+      return "queue full: " + posix::describe_errno(error_number);
     case SendStatus::kInterfaceDown:
-      return "interface down: " + describe_errno(error_number);
+      return "interface down: " + posix::describe_errno(error_number);
     case SendStatus::kError:
       break;
   }
-  return "send failed: " + describe_errno(error_number);
+  return "send failed: " + posix::describe_errno(error_number);
 }
 
 std::string ReceiveResult::message() const {
@@ -79,11 +79,11 @@ std::string ReceiveResult::message() const {
     case ReceiveStatus::kWouldBlock:
       return "no frame queued";
     case ReceiveStatus::kInterfaceDown:
-      return "interface down: " + describe_errno(error_number);
+      return "interface down: " + posix::describe_errno(error_number);
     case ReceiveStatus::kError:
       break;
   }
-  return "receive failed: " + describe_errno(error_number);
+  return "receive failed: " + posix::describe_errno(error_number);
 }
 
 Expected<CanSocket> CanSocket::open(std::string_view ifname, const Options& options) {
@@ -105,7 +105,7 @@ Expected<CanSocket> CanSocket::open(std::string_view ifname, const Options& opti
   }
 
   const int type = SOCK_RAW | SOCK_CLOEXEC | (options.non_blocking ? SOCK_NONBLOCK : 0);
-  UniqueFd fd(::socket(PF_CAN, type, CAN_RAW));
+  posix::UniqueFd fd(::socket(PF_CAN, type, CAN_RAW));
   if (fd.get() < 0) {
     const int e = errno;
     const char* hint = nullptr;

@@ -38,8 +38,8 @@
 #include <string_view>
 #include <vector>
 
-#include "gateway/unique_fd.hpp"
-#include "model/expected.hpp"
+#include "posix/unique_fd.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 
@@ -179,7 +179,7 @@ class CanSocket {
   SendResult send_bytes(const void* data, std::size_t size);
   ReceiveResult receive_into(canfd_frame& frame, bool accept_fd);
 
-  UniqueFd fd_;
+  posix::UniqueFd fd_;
   std::string ifname_;
   bool can_fd_ = false;
   bool report_drops_ = false;

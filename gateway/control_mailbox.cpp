@@ -6,14 +6,14 @@
 #include <cerrno>
 #include <cstdint>
 
-#include "gateway/errno_text.hpp"
+#include "posix/errno_text.hpp"
 
 namespace gyrogate::gateway {
 
 Expected<std::unique_ptr<ControlMailbox>> ControlMailbox::create() {
   const int fd = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
-  if (fd < 0) return Error{"control mailbox", "eventfd failed: " + describe_errno(errno)};
-  return std::unique_ptr<ControlMailbox>(new ControlMailbox(UniqueFd(fd)));
+  if (fd < 0) return Error{"control mailbox", "eventfd failed: " + posix::describe_errno(errno)};
+  return std::unique_ptr<ControlMailbox>(new ControlMailbox(posix::UniqueFd(fd)));
 }
 
 void ControlMailbox::post(ControlRequest request) {

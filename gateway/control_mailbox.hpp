@@ -19,8 +19,8 @@
 #include <optional>
 
 #include "config/settings.hpp"
-#include "gateway/unique_fd.hpp"
-#include "model/expected.hpp"
+#include "posix/unique_fd.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 
@@ -42,9 +42,9 @@ class ControlMailbox {
   [[nodiscard]] int fd() const noexcept { return event_.get(); }
 
  private:
-  explicit ControlMailbox(UniqueFd event) : event_(std::move(event)) {}
+  explicit ControlMailbox(posix::UniqueFd event) : event_(std::move(event)) {}
 
-  UniqueFd event_;
+  posix::UniqueFd event_;
   std::mutex mutex_;
   ControlRequest pending_;
 };

@@ -34,7 +34,7 @@
 
 #include "config/settings.hpp"
 #include "model/compensator.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 #include "protocol/can_layout.hpp"
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_layout.hpp"

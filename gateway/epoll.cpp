@@ -2,14 +2,14 @@
 
 #include <cerrno>
 
-#include "gateway/errno_text.hpp"
+#include "posix/errno_text.hpp"
 
 namespace gyrogate::gateway {
 
 Expected<Epoll> Epoll::create() {
   const int fd = ::epoll_create1(EPOLL_CLOEXEC);
-  if (fd < 0) return Error{"epoll", "epoll_create1 failed: " + describe_errno(errno)};
-  return Epoll(UniqueFd(fd));
+  if (fd < 0) return Error{"epoll", "epoll_create1 failed: " + posix::describe_errno(errno)};
+  return Epoll(posix::UniqueFd(fd));
 }
 
 Status Epoll::add(int fd, std::uint32_t events, std::uint64_t tag) {
@@ -18,7 +18,7 @@ Status Epoll::add(int fd, std::uint32_t events, std::uint64_t tag) {
   ev.data.u64 = tag;
   if (::epoll_ctl(fd_.get(), EPOLL_CTL_ADD, fd, &ev) != 0) {
     return Error{"epoll",
-                 "epoll_ctl(ADD, fd " + std::to_string(fd) + ") failed: " + describe_errno(errno)};
+                 "epoll_ctl(ADD, fd " + std::to_string(fd) + ") failed: " + posix::describe_errno(errno)};
   }
   return Done{};
 }
@@ -36,7 +36,7 @@ Expected<std::size_t> Epoll::wait(std::span<epoll_event> events, std::chrono::na
   const int n = ::epoll_wait(fd_.get(), events.data(), static_cast<int>(events.size()), timeout_ms);
   if (n < 0) {
     if (errno == EINTR) return std::size_t{0};
-    return Error{"epoll", "epoll_wait failed: " + describe_errno(errno)};
+    return Error{"epoll", "epoll_wait failed: " + posix::describe_errno(errno)};
   }
   return static_cast<std::size_t>(n);
 }

@@ -14,8 +14,8 @@
 #include <cstdint>
 #include <span>
 
-#include "gateway/unique_fd.hpp"
-#include "model/expected.hpp"
+#include "posix/unique_fd.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 
@@ -35,8 +35,8 @@ class Epoll {
   [[nodiscard]] int fd() const noexcept { return fd_.get(); }
 
  private:
-  explicit Epoll(UniqueFd fd) : fd_(std::move(fd)) {}
-  UniqueFd fd_;
+  explicit Epoll(posix::UniqueFd fd) : fd_(std::move(fd)) {}
+  posix::UniqueFd fd_;
 };
 
 }  // namespace gyrogate::gateway

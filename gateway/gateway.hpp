@@ -60,7 +60,7 @@
 #include "gateway/serial_port.hpp"
 #include "gateway/signal_fd.hpp"
 #include "gateway/timer_fd.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 

@@ -25,10 +25,10 @@
 #include "config/modbus_settings.hpp"
 #include "config/settings_file.hpp"
 #include "gateway/epoll.hpp"
-#include "gateway/errno_text.hpp"
+#include "posix/errno_text.hpp"
 #include "gateway/modbus_input_values.hpp"
 #include "gateway/serial_port.hpp"
-#include "gateway/unique_fd.hpp"
+#include "posix/unique_fd.hpp"
 #include "protocol/modbus_adu.hpp"
 #include "protocol/modbus_register_map.hpp"
 #include "protocol/modbus_rtu_framer.hpp"
@@ -65,7 +65,7 @@ struct ModbusMappingDeleter {
 using ModbusMapping = std::unique_ptr<modbus_mapping_t, ModbusMappingDeleter>;
 
 Error call_failed(const std::string& where, const std::string& call, int error_number) {
-  return Error{where, call + " failed: " + describe_errno(error_number)};
+  return Error{where, call + " failed: " + posix::describe_errno(error_number)};
 }
 
 Error libmodbus_failed(const std::string& where, const std::string& call, int error_number) {
@@ -107,11 +107,11 @@ SerialOptions rtu_serial_options(const config::ModbusSettings& modbus) {
 }
 
 // The listening socket of tcp_bind:tcp_port: non-blocking, close-on-exec, SO_REUSEADDR.
-Expected<UniqueFd> listen_tcp(const config::ModbusSettings& modbus) {
+Expected<posix::UniqueFd> listen_tcp(const config::ModbusSettings& modbus) {
   const std::string where = "modbus TCP " + modbus.tcp_bind + ":" + std::to_string(modbus.tcp_port);
   const std::optional<std::uint32_t> address = config::parse_ipv4_address(modbus.tcp_bind);
   if (!address) return Error{"modbus.tcp_bind", "'" + modbus.tcp_bind + "' is not an address"};
-  UniqueFd fd(::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0));
+  posix::UniqueFd fd(::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0));
   if (!fd.valid()) return call_failed(where, "socket(AF_INET, SOCK_STREAM)", errno);
   const int one = 1;
   if (::setsockopt(fd.get(), SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0) {
@@ -222,7 +222,7 @@ class ModbusServer::Loop {
  private:
   struct Client {
     std::uint64_t tag = 0;
-    UniqueFd fd;
+    posix::UniqueFd fd;
     std::string peer;  // "a.b.c.d:port"
     std::vector<std::uint8_t> buffer;
     std::optional<Clock::time_point> partial_since;  // a request has been incomplete since
@@ -230,7 +230,7 @@ class ModbusServer::Loop {
 
   Loop(const config::Settings& settings, std::filesystem::path config_path,
        SnapshotFunction snapshot, ControlMailbox& mailbox, const ModbusServerOptions& options,
-       std::vector<config::Ipv4Network> allow, Epoll epoll, UniqueFd stop, ModbusMapping mapping)
+       std::vector<config::Ipv4Network> allow, Epoll epoll, posix::UniqueFd stop, ModbusMapping mapping)
       : options_(options),
         config_path_(std::move(config_path)),
         snapshot_(std::move(snapshot)),
@@ -274,10 +274,10 @@ class ModbusServer::Loop {
   ControlMailbox& mailbox_;
   const std::vector<config::Ipv4Network> allow_;
   Epoll epoll_;
-  UniqueFd stop_;
+  posix::UniqueFd stop_;
   ModbusMapping mapping_;
 
-  UniqueFd listen_;
+  posix::UniqueFd listen_;
   ModbusContext tcp_ctx_;
   bool accepting_ = false;
   Clock::time_point accept_resume_at_{};
@@ -312,7 +312,7 @@ Expected<std::unique_ptr<ModbusServer::Loop>> ModbusServer::Loop::create(
   Expected<std::vector<config::Ipv4Network>> allow = config::modbus_allow_list(modbus);
   if (!allow) return allow.error();
 
-  UniqueFd stop(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC));
+  posix::UniqueFd stop(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC));
   if (!stop.valid()) return call_failed("modbus server", "eventfd", errno);
   Expected<Epoll> epoll = Epoll::create();
   if (!epoll) return epoll.error();
@@ -327,7 +327,7 @@ Expected<std::unique_ptr<ModbusServer::Loop>> ModbusServer::Loop::create(
       settings, std::move(config_path), std::move(snapshot), mailbox, options,
       std::move(allow).value(), std::move(epoll).value(), std::move(stop), std::move(mapping)));
   if (modbus.tcp_enabled) {
-    Expected<UniqueFd> listening = listen_tcp(modbus);
+    Expected<posix::UniqueFd> listening = listen_tcp(modbus);
     if (!listening) return listening.error();
     loop->listen_ = std::move(listening).value();
     loop->tcp_ctx_.reset(modbus_new_tcp(modbus.tcp_bind.c_str(), modbus.tcp_port));
@@ -426,13 +426,13 @@ void ModbusServer::Loop::accept_clients(Clock::time_point now) {
   for (;;) {
     sockaddr_in addr{};
     socklen_t length = sizeof addr;
-    UniqueFd fd(::accept4(listen_.get(), reinterpret_cast<sockaddr*>(&addr), &length,
+    posix::UniqueFd fd(::accept4(listen_.get(), reinterpret_cast<sockaddr*>(&addr), &length,
                           SOCK_NONBLOCK | SOCK_CLOEXEC));
     if (!fd.valid()) {
       const int e = errno;
       if (e == EAGAIN || e == EWOULDBLOCK) return;
       if (e == EINTR || e == ECONNABORTED || e == EPROTO) continue;
-      spdlog::warn("Modbus TCP: accept failed: {}; not accepting for {} s", describe_errno(e),
+      spdlog::warn("Modbus TCP: accept failed: {}; not accepting for {} s", posix::describe_errno(e),
                    kAcceptPause.count());
       epoll_.remove(listen_.get());
       accepting_ = false;
@@ -479,7 +479,7 @@ void ModbusServer::Loop::serve_client(std::size_t index, Clock::time_point now) 
   if (n < 0) {
     const int e = errno;
     if (e == EAGAIN || e == EWOULDBLOCK || e == EINTR) return;
-    close_client(index, "recv failed: " + describe_errno(e), spdlog::level::debug);
+    close_client(index, "recv failed: " + posix::describe_errno(e), spdlog::level::debug);
     return;
   }
   if (n == 0) {

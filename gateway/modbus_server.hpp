@@ -68,7 +68,7 @@
 #include "gateway/control_mailbox.hpp"
 #include "gateway/gateway_snapshot.hpp"
 #include "gateway/modbus_server_counters.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "model/compensator.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 #include "model/model_file.hpp"
 
 namespace gyrogate::gateway {

@@ -15,7 +15,7 @@
 #include <chrono>
 #include <cstdint>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 

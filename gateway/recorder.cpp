@@ -6,7 +6,7 @@
 #include <cerrno>
 #include <utility>
 
-#include "gateway/errno_text.hpp"
+#include "posix/errno_text.hpp"
 #include "protocol/recording_csv.hpp"
 
 namespace gyrogate::gateway {
@@ -14,16 +14,16 @@ namespace gyrogate::gateway {
 Expected<Recorder> Recorder::open(const std::filesystem::path& path) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
-    return Error{"record file '" + path.string() + "'", "open failed: " + describe_errno(errno)};
+    return Error{"record file '" + path.string() + "'", "open failed: " + posix::describe_errno(errno)};
   }
-  Recorder r(UniqueFd(fd), path.string());
+  Recorder r(posix::UniqueFd(fd), path.string());
   r.pending_ += protocol::kRecordingHeaderNoReference;
   r.pending_ += '\n';
   if (Status s = r.flush(); !s) return s.error();
   return r;
 }
 
-Recorder::Recorder(UniqueFd fd, std::string path) : fd_(std::move(fd)), path_(std::move(path)) {
+Recorder::Recorder(posix::UniqueFd fd, std::string path) : fd_(std::move(fd)), path_(std::move(path)) {
   pending_.reserve(kFlushBytes + 256);
 }
 
@@ -56,7 +56,7 @@ Status Recorder::flush() {
     if (n <= 0) {
       const int error = n < 0 ? errno : EIO;
       pending_.erase(0, done);
-      return Error{"record file '" + path_ + "'", "write failed: " + describe_errno(error)};
+      return Error{"record file '" + path_ + "'", "write failed: " + posix::describe_errno(error)};
     }
     done += static_cast<std::size_t>(n);
   }

@@ -21,8 +21,8 @@
 #include <filesystem>
 #include <string>
 
-#include "gateway/unique_fd.hpp"
-#include "model/expected.hpp"
+#include "posix/unique_fd.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 
@@ -51,9 +51,9 @@ class Recorder {
   [[nodiscard]] const std::string& path() const { return path_; }
 
  private:
-  Recorder(UniqueFd fd, std::string path);
+  Recorder(posix::UniqueFd fd, std::string path);
 
-  UniqueFd fd_;
+  posix::UniqueFd fd_;
   std::string path_;
   std::string pending_;
   std::uint64_t rows_ = 0;

@@ -14,9 +14,9 @@
 #include <cstdlib>
 #include <utility>
 
-#include "gateway/errno_text.hpp"
+#include "posix/errno_text.hpp"
 #include "gateway/termios2.hpp"
-#include "gateway/unique_fd.hpp"
+#include "posix/unique_fd.hpp"
 
 namespace gyrogate::gateway {
 namespace {
@@ -58,7 +58,7 @@ Error port_error(const std::string& path, std::string what) {
 
 Error syscall_error(const std::string& path, const std::string& call, int error_number,
                     const std::string& hint = {}) {
-  std::string what = call + " failed: " + describe_errno(error_number);
+  std::string what = call + " failed: " + posix::describe_errno(error_number);
   if (!hint.empty()) what += ": " + hint;
   return port_error(path, std::move(what));
 }
@@ -165,37 +165,6 @@ TermiosWords raw_line_termios(const SerialOptions& options, TermiosWords current
   return w;
 }
 
-ReadStatus read_status_from_errno(int error_number) {
-  switch (error_number) {
-    case EAGAIN:
-#if EWOULDBLOCK != EAGAIN
-    case EWOULDBLOCK:
-#endif
-      return ReadStatus::kWouldBlock;
-    case EIO:
-    case ENXIO:
-    case ENODEV:
-      return ReadStatus::kHangup;
-    default:
-      return ReadStatus::kError;
-  }
-}
-
-std::string ReadResult::message() const {
-  switch (status) {
-    case ReadStatus::kData:
-      return std::to_string(bytes) + " bytes";
-    case ReadStatus::kWouldBlock:
-      return "no data";
-    case ReadStatus::kHangup:
-      return error_number == 0 ? "device hung up (end of file)"
-                               : "device hung up: " + describe_errno(error_number);
-    case ReadStatus::kError:
-      break;
-  }
-  return "read failed: " + describe_errno(error_number);
-}
-
 std::string WriteResult::message() const {
   switch (status) {
     case WriteStatus::kWritten:
@@ -203,11 +172,11 @@ std::string WriteResult::message() const {
     case WriteStatus::kWouldBlock:
       return "output queue full";
     case WriteStatus::kHangup:
-      return "device hung up: " + describe_errno(error_number);
+      return "device hung up: " + posix::describe_errno(error_number);
     case WriteStatus::kError:
       break;
   }
-  return "write failed: " + describe_errno(error_number);
+  return "write failed: " + posix::describe_errno(error_number);
 }
 
 Expected<SerialPort> SerialPort::open(const SerialOptions& options) {
@@ -226,7 +195,7 @@ Expected<SerialPort> SerialPort::open(const SerialOptions& options) {
                                 ", must be none, even or odd");
   }
 
-  UniqueFd fd(::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC));
+  posix::UniqueFd fd(::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC));
   if (fd.get() < 0) {
     const int e = errno;
     std::string hint;

@@ -36,8 +36,9 @@
 #include <span>
 #include <string>
 
-#include "gateway/unique_fd.hpp"
-#include "model/expected.hpp"
+#include "posix/read_result.hpp"
+#include "posix/unique_fd.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 
@@ -97,30 +98,9 @@ struct TermiosWords {
 // (a pty) drops part of it.
 [[nodiscard]] TermiosWords raw_line_termios(const SerialOptions& options, TermiosWords current);
 
-enum class ReadStatus : std::uint8_t {
-  kData,        // `bytes` (>= 1) bytes were written to the front of the caller's buffer
-  kWouldBlock,  // nothing to read now: wait for POLLIN / EPOLLIN
-  kHangup,      // the device went away (the tty was hung up); final: reopen the path
-  kError,       // anything else; error_number says what
-};
-
-// The mapping read() applies to the errno of a failed read(2): EAGAIN -> kWouldBlock;
-// EIO (a hung-up tty, a pty whose other side closed), ENXIO and ENODEV (the driver's device is
-// gone, e.g. an unplugged USB adapter) -> kHangup; anything else -> kError.
-[[nodiscard]] ReadStatus read_status_from_errno(int error_number);
-
-struct [[nodiscard]] ReadResult {
-  ReadStatus status = ReadStatus::kWouldBlock;
-  std::size_t bytes = 0;  // bytes read; > 0 only with kData
-  int error_number = 0;   // errno with kError, and with kHangup when read(2) failed (0 when it
-                          // returned end-of-file, which is what a hung-up tty does)
-
-  [[nodiscard]] bool ok() const { return status == ReadStatus::kData; }
-  [[nodiscard]] bool would_block() const { return status == ReadStatus::kWouldBlock; }
-  [[nodiscard]] bool hangup() const { return status == ReadStatus::kHangup; }
-  // "12 bytes", "no data", "device hung up (end of file)", "read failed: ...".
-  [[nodiscard]] std::string message() const;
-};
+using posix::read_status_from_errno;
+using posix::ReadResult;
+using posix::ReadStatus;
 
 enum class WriteStatus : std::uint8_t {
   kWritten,     // `bytes` (>= 1, maybe fewer than given) bytes were queued for sending
@@ -183,7 +163,7 @@ class SerialPort {
  private:
   SerialPort(int fd, SerialOptions options, LineSettings applied, bool pseudo_terminal) noexcept;
 
-  UniqueFd fd_;
+  posix::UniqueFd fd_;
   SerialOptions options_;
   LineSettings applied_;
   bool pseudo_terminal_ = false;

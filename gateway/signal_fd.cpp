@@ -6,7 +6,7 @@
 
 #include <cerrno>
 
-#include "gateway/errno_text.hpp"
+#include "posix/errno_text.hpp"
 
 namespace gyrogate::gateway {
 
@@ -15,11 +15,11 @@ Expected<SignalFd> SignalFd::block(std::initializer_list<int> signals) {
   sigemptyset(&mask);
   for (const int s : signals) sigaddset(&mask, s);
   if (::sigprocmask(SIG_BLOCK, &mask, nullptr) != 0) {
-    return Error{"signals", "sigprocmask failed: " + describe_errno(errno)};
+    return Error{"signals", "sigprocmask failed: " + posix::describe_errno(errno)};
   }
   const int fd = ::signalfd(-1, &mask, SFD_NONBLOCK | SFD_CLOEXEC);
-  if (fd < 0) return Error{"signals", "signalfd failed: " + describe_errno(errno)};
-  return SignalFd(UniqueFd(fd));
+  if (fd < 0) return Error{"signals", "signalfd failed: " + posix::describe_errno(errno)};
+  return SignalFd(posix::UniqueFd(fd));
 }
 
 std::optional<int> SignalFd::next() {

@@ -9,8 +9,8 @@
 #include <initializer_list>
 #include <optional>
 
-#include "gateway/unique_fd.hpp"
-#include "model/expected.hpp"
+#include "posix/unique_fd.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 
@@ -26,8 +26,8 @@ class SignalFd {
   [[nodiscard]] int fd() const noexcept { return fd_.get(); }
 
  private:
-  explicit SignalFd(UniqueFd fd) : fd_(std::move(fd)) {}
-  UniqueFd fd_;
+  explicit SignalFd(posix::UniqueFd fd) : fd_(std::move(fd)) {}
+  posix::UniqueFd fd_;
 };
 
 }  // namespace gyrogate::gateway

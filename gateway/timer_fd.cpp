@@ -8,7 +8,7 @@
 #include <ctime>
 #include <type_traits>
 
-#include "gateway/errno_text.hpp"
+#include "posix/errno_text.hpp"
 
 namespace gyrogate::gateway {
 
@@ -17,8 +17,8 @@ static_assert(std::is_same_v<TimerFd::Clock, std::chrono::steady_clock>,
 
 Expected<TimerFd> TimerFd::create() {
   const int fd = ::timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
-  if (fd < 0) return Error{"timer", "timerfd_create failed: " + describe_errno(errno)};
-  return TimerFd(UniqueFd(fd));
+  if (fd < 0) return Error{"timer", "timerfd_create failed: " + posix::describe_errno(errno)};
+  return TimerFd(posix::UniqueFd(fd));
 }
 
 void TimerFd::arm_at(Clock::time_point deadline) noexcept {

@@ -11,8 +11,8 @@
 
 #include <chrono>
 
-#include "gateway/unique_fd.hpp"
-#include "model/expected.hpp"
+#include "posix/unique_fd.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 
@@ -32,8 +32,8 @@ class TimerFd {
   [[nodiscard]] int fd() const noexcept { return fd_.get(); }
 
  private:
-  explicit TimerFd(UniqueFd fd) : fd_(std::move(fd)) {}
-  UniqueFd fd_;
+  explicit TimerFd(posix::UniqueFd fd) : fd_(std::move(fd)) {}
+  posix::UniqueFd fd_;
 };
 
 }  // namespace gyrogate::gateway

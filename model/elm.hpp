@@ -9,7 +9,7 @@
 //
 // Inputs and targets are mapped to [-1, 1] by the training set's range (MATLAB's mapminmax, as
 // ELM users do); the mapping is stored in the model. The output layer has a bias term
-// (bias_out) unless ElmSpec::output_bias is false: without it a one-neuron network cannot map
+// (bias_out) unless ElmSpec::output_bias (model/training/elm_training.hpp) is false: without it a one-neuron network cannot map
 // three turntable rates onto themselves (a sigmoid is one-signed), and the paper's L = 1 result
 // is only reachable with it.
 //
@@ -32,8 +32,7 @@
 #include <Eigen/Core>
 
 #include "model/activation.hpp"
-#include "model/dataset.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 #include "model/input_layout.hpp"
 
 namespace gyrogate::model {
@@ -42,22 +41,6 @@ namespace gyrogate::model {
 // equations take dot products of columns).
 using HiddenMatrix = Eigen::MatrixXd;
 
-struct ElmSpec {
-  static constexpr int kMaxHiddenNeurons = 256;
-
-  int hidden_neurons = 10;  // L in [1, kMaxHiddenNeurons]
-  Activation activation;
-  std::uint64_t seed = 1;
-  double ridge = 0.0;  // >= 0, in normalised target units
-  bool output_bias = true;
-  // Learn the correction (reference - raw rate, the first input) instead of the reference rate:
-  // y = raw + net(x). The paper learns the rate. The network then only models the gyro's error,
-  // whose range is small and is what the normalisation maps onto [-1, 1]. Neither form is safe
-  // beyond the rates and motions its training data covered (see calib/experiment.hpp).
-  bool residual = false;
-
-  [[nodiscard]] Status validate() const;
-};
 
 // Affine map of each input column and of the target onto [-1, 1]. A constant column keeps
 // scale 1 (it is only centred), so no division by zero can occur.
@@ -66,14 +49,13 @@ struct Normalisation {
   Eigen::VectorXd input_scale;   // per input, > 0
   double target_offset = 0.0;
   double target_scale = 1.0;  // > 0
-
-  // With `residual`, the target range is that of reference - first input.
-  static Normalisation fit(const Dataset& data, bool residual);
 };
 
 // A trained network: everything needed to reproduce its output. Immutable once trained; every
 // member function is const and safe to call from several threads at once.
 struct ElmModel {
+  static constexpr int kMaxHiddenNeurons = 256;
+
   InputLayout layout;
   Activation activation;
   Normalisation normalisation;
@@ -82,14 +64,11 @@ struct ElmModel {
   Eigen::VectorXd output_weights;  // L, in normalised target units
   double output_bias = 0.0;        // normalised target units; 0 when !has_output_bias
   bool has_output_bias = true;
-  bool residual = false;  // output = first input + network (see ElmSpec::residual)
+  bool residual = false;  // output = first input + network (see ElmSpec::residual, model/training/elm_training.hpp)
   std::uint64_t seed = 0;
   double ridge = 0.0;
 
   [[nodiscard]] int hidden_neurons() const { return static_cast<int>(output_weights.size()); }
-
-  // The dataset's targets as the network sees them: normalised, and corrections when residual.
-  [[nodiscard]] Eigen::VectorXd network_targets(const Dataset& data) const;
 
   // Pre-activations w_i . x_norm + b_i: N x L, for inputs of N x layout.dimension() [deg/s, degC].
   [[nodiscard]] HiddenMatrix pre_activations(const Eigen::MatrixXd& inputs) const;
@@ -107,32 +86,5 @@ struct ElmModel {
 
 // The hidden layer H (N x L) of `model` for inputs (N x d), under `activation`.
 [[nodiscard]] HiddenMatrix hidden_layer(const ElmModel& model, const Eigen::MatrixXd& inputs);
-
-// Draws the hidden layer, fits the normalisation and solves the output weights on `data`.
-[[nodiscard]] Expected<ElmModel> train_elm(const Dataset& data, const InputLayout& layout,
-                                           const ElmSpec& spec);
-
-// train_elm, plus the model's training-set MSE [(deg/s)^2] from the hidden layer it already
-// computed (the particle swarm's fast path).
-struct ElmFit {
-  ElmModel model;
-  double training_mse = 0.0;
-};
-[[nodiscard]] Expected<ElmFit> fit_elm(const Dataset& data, const InputLayout& layout,
-                                       const ElmSpec& spec);
-
-// Closed-form output weights for a fixed hidden layer H (N x L) and targets (normalised).
-// Returns L weights, then the bias when `output_bias` (size L + 1).
-[[nodiscard]] Eigen::VectorXd solve_output_layer(const HiddenMatrix& hidden,
-                                                 const Eigen::VectorXd& targets, double ridge,
-                                                 bool output_bias);
-
-// Mean squared and mean absolute error of predictions against targets.
-struct ErrorStats {
-  double mse = 0.0;
-  double mae = 0.0;
-};
-[[nodiscard]] ErrorStats error_stats(const Eigen::VectorXd& predicted,
-                                     const Eigen::VectorXd& targets);
 
 }  // namespace gyrogate::model

@@ -12,7 +12,7 @@ GYROGATE_TARGET_CLONES double elm_output(const double* __restrict weights,
                                          const double* __restrict x, std::size_t d,
                                          const Activation& activation) {
   constexpr std::size_t kLanes = 8;
-  alignas(64) double z[ElmSpec::kMaxHiddenNeurons];
+  alignas(64) double z[ElmModel::kMaxHiddenNeurons];
   const double x0 = x[0];
   for (std::size_t i = 0; i < l; ++i) z[i] = biases[i] + weights[i] * x0;
   for (std::size_t j = 1; j < d; ++j) {

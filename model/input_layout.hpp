@@ -9,7 +9,7 @@
 
 #include <string>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::model {
 

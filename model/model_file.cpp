@@ -218,9 +218,9 @@ Expected<ElmModel> read_elm(Reader& r) {
 
   GYROGATE_READ(m.output_weights, r.vector("output_weights", -1));
   const Eigen::Index l = m.output_weights.size();
-  if (l < 1 || l > ElmSpec::kMaxHiddenNeurons) {
+  if (l < 1 || l > ElmModel::kMaxHiddenNeurons) {
     return Error{r.at("output_weights"), "must have 1 to " +
-                                             std::to_string(ElmSpec::kMaxHiddenNeurons) +
+                                             std::to_string(ElmModel::kMaxHiddenNeurons) +
                                              " entries, has " + std::to_string(l)};
   }
   const Json* rows = nullptr;

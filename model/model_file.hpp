@@ -32,7 +32,7 @@
 #include <vector>
 
 #include "model/elm.hpp"
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::model {
 

@@ -1,5 +1,7 @@
 #include "protocol/checksum.hpp"
 
+#include "protocol/crc16_modbus.hpp"
+
 namespace gyrogate::protocol {
 namespace {
 
@@ -28,18 +30,6 @@ constexpr std::array<std::uint16_t, 256> make_crc16_msb_table(std::uint16_t poly
   return table;
 }
 
-constexpr std::array<std::uint16_t, 256> make_crc16_lsb_table(std::uint16_t reflected_poly) {
-  std::array<std::uint16_t, 256> table{};
-  for (unsigned i = 0; i < 256; ++i) {
-    auto crc = static_cast<std::uint16_t>(i);
-    for (int bit = 0; bit < 8; ++bit) {
-      crc = static_cast<std::uint16_t>((crc & 1U) ? ((crc >> 1) ^ reflected_poly) : (crc >> 1));
-    }
-    table[i] = crc;
-  }
-  return table;
-}
-
 constexpr std::array<std::uint32_t, 256> make_crc32_msb_table(std::uint32_t poly) {
   std::array<std::uint32_t, 256> table{};
   for (std::uint32_t i = 0; i < 256; ++i) {
@@ -54,7 +44,6 @@ constexpr std::array<std::uint32_t, 256> make_crc32_msb_table(std::uint32_t poly
 
 constexpr auto kCrc8Table = make_crc8_table(0x07);
 constexpr auto kCrc16CcittTable = make_crc16_msb_table(0x1021);
-constexpr auto kCrc16ModbusTable = make_crc16_lsb_table(0xA001);
 constexpr auto kCrc32Mpeg2Table = make_crc32_msb_table(0x04C11DB7);
 
 // Each accumulator takes the bytes of the message and then `zeros` zero bytes.
@@ -88,10 +77,8 @@ std::uint32_t crc16_ccitt_false(std::span<const std::uint8_t> data, std::size_t 
 }
 
 std::uint32_t crc16_modbus(std::span<const std::uint8_t> data, std::size_t zeros) {
-  std::uint16_t crc = 0xFFFF;
-  const auto step = [&crc](std::uint8_t b) {
-    crc = static_cast<std::uint16_t>((crc >> 8) ^ kCrc16ModbusTable[(crc ^ b) & 0xFFU]);
-  };
+  std::uint16_t crc = kCrc16ModbusInit;
+  const auto step = [&crc](std::uint8_t b) { crc = crc16_modbus_step(crc, b); };
   for (const std::uint8_t b : data) step(b);
   for (std::size_t i = 0; i < zeros; ++i) step(0);
   return crc;

@@ -1,6 +1,6 @@
 #include "protocol/modbus_register_map.hpp"
 
-#include "protocol/hex_text.hpp"
+#include "base/hex_text.hpp"
 
 #include <algorithm>
 #include <charconv>

@@ -3,27 +3,15 @@
 #include <algorithm>
 #include <cstring>
 
+#include "protocol/crc16_modbus.hpp"
 #include "protocol/modbus_adu.hpp"
 
 namespace gyrogate::protocol {
 namespace {
 
-// CRC-16/MODBUS (poly 0x8005 reflected = 0xA001, init 0xFFFF), one byte per table look-up.
-constexpr std::array<std::uint16_t, 256> make_crc_table() {
-  std::array<std::uint16_t, 256> table{};
-  for (std::uint32_t i = 0; i < 256; ++i) {
-    std::uint32_t crc = i;
-    for (int bit = 0; bit < 8; ++bit) crc = (crc & 1U) != 0 ? (crc >> 1) ^ 0xA001U : crc >> 1;
-    table[i] = static_cast<std::uint16_t>(crc);
-  }
-  return table;
-}
-constexpr std::array<std::uint16_t, 256> kCrcTable = make_crc_table();
-constexpr std::uint16_t kCrcInit = 0xFFFF;
+constexpr std::uint16_t kCrcInit = kCrc16ModbusInit;
 
-std::uint16_t crc_step(std::uint16_t crc, std::uint8_t byte) {
-  return static_cast<std::uint16_t>((crc >> 8) ^ kCrcTable[(crc ^ byte) & 0xFFU]);
-}
+std::uint16_t crc_step(std::uint16_t crc, std::uint8_t byte) { return crc16_modbus_step(crc, byte); }
 
 // The CRC as the wire carries it: low byte, then high byte.
 bool crc_is(std::uint16_t crc, std::uint8_t low, std::uint8_t high) {

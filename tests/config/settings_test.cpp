@@ -14,7 +14,7 @@
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "protocol/frame_presets.hpp"
-#include "protocol/hex_text.hpp"
+#include "base/hex_text.hpp"
 
 namespace gyrogate::config {
 namespace {
@@ -683,8 +683,8 @@ TEST(SettingsTest, PresetStatusRuleSurvivesTheTomlRoundTrip) {
     }
 
     // The status line of the written text, on the status field only.
-    EXPECT_THAT(text, HasSubstr("status_ok_mask = " + protocol::format_hex(e.mask, 3) + "\n"));
-    EXPECT_THAT(text, HasSubstr("status_ok_value = " + protocol::format_hex(e.value, 3) + "\n"));
+    EXPECT_THAT(text, HasSubstr("status_ok_mask = " + format_hex(e.mask, 3) + "\n"));
+    EXPECT_THAT(text, HasSubstr("status_ok_value = " + format_hex(e.value, 3) + "\n"));
     std::size_t count = 0;
     for (std::size_t at = text.find("status_ok_mask"); at != std::string::npos;
          at = text.find("status_ok_mask", at + 1)) {

@@ -60,7 +60,7 @@ gyrogate_fuzz_target(modbus_request LIBS gyrogate_protocol)
 # corpus/: `cmake --build --preset fuzz --target gyrogate_fuzz_seeds` then run
 # build/fuzz/tests/fuzz/gyrogate_fuzz_seeds tests/fuzz/corpus. Not built by default.
 add_executable(gyrogate_fuzz_seeds EXCLUDE_FROM_ALL "${CMAKE_CURRENT_SOURCE_DIR}/make_seeds.cpp")
-target_link_libraries(gyrogate_fuzz_seeds PRIVATE gyrogate_config gyrogate_model)
+target_link_libraries(gyrogate_fuzz_seeds PRIVATE gyrogate_config gyrogate_model_training)
 target_compile_options(gyrogate_fuzz_seeds PRIVATE ${fuzz_sanitizers} ${fuzz_common})
 target_link_options(gyrogate_fuzz_seeds PRIVATE -fsanitize=fuzzer-no-link ${fuzz_sanitizers})
 target_compile_definitions(gyrogate_fuzz_seeds PRIVATE

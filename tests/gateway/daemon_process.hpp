@@ -27,7 +27,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "gateway/pty_pair.hpp"
+#include "posix/logged_child.hpp"
+#include "posix/pty_pair.hpp"
 #include "model/model_file.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "tests/gateway/test_model.hpp"
@@ -76,106 +77,60 @@ inline std::filesystem::path gyrogate_binary() {
 }
 
 // Credentials the daemon runs with instead of the test's (the test must be root to switch).
-struct RunAs {
-  uid_t uid;
-  gid_t gid;  // the only group: supplementary groups are dropped
-};
+using RunAs = posix::Credentials;
 
-// The daemon as a child process; its stderr (the log) goes to a file (opened before any switch
-// of user, by the test's user). With `run_as`, the child becomes that user for good before the
-// exec (exit code 126 if it cannot, 125 if it could become root again). The destructor kills a
-// daemon that is still running (SIGKILL) so that a failing test leaves nothing behind.
+// The daemon as a child process (posix::LoggedChild); its stdout and stderr (the log) go to a file
+// opened before any switch of user, by the test's user. With `run_as`, the child becomes that
+// user for good before the exec (exit code 126 if it cannot, 125 if it could become root again).
+// The destructor kills a daemon that is still running (SIGKILL) so that a failing test leaves
+// nothing behind. A daemon that cannot be started fails the test at once.
 class Daemon {
  public:
   Daemon(std::vector<std::string> args, std::filesystem::path log,
          std::optional<RunAs> run_as = std::nullopt)
-      : log_(std::move(log)) {
-    args.insert(args.begin(), gyrogate_binary().string());
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        ::dup2(fd, 2);
-        ::dup2(fd, 1);
-      }
-      if (run_as) {
-        if (::setgroups(0, nullptr) != 0 || ::setgid(run_as->gid) != 0 ||
-            ::setuid(run_as->uid) != 0) {
-          std::fprintf(stderr, "test: cannot become uid %u gid %u\n", run_as->uid, run_as->gid);
-          ::_exit(126);
-        }
-        if (::setuid(0) == 0) ::_exit(125);  // the switch must be for good
-      }
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
-  }
-  ~Daemon() {
-    if (pid_ > 0 && !exited_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  Daemon(const Daemon&) = delete;
-  Daemon& operator=(const Daemon&) = delete;
+      : child_(start(std::move(args), log, run_as)) {}
 
-  [[nodiscard]] pid_t pid() const { return pid_; }
-  [[nodiscard]] std::string log() const { return read_text(log_); }
+  [[nodiscard]] pid_t pid() const { return child_ ? child_->pid() : -1; }
+  [[nodiscard]] std::string log() const { return child_ ? child_->log() : std::string(); }
 
   // Waits until the log contains `text` (true), or the limit passed or the daemon exited.
   bool wait_for_log(const std::string& text,
                     std::chrono::milliseconds limit = std::chrono::seconds(20)) {
-    const auto end = std::chrono::steady_clock::now() + limit;
-    while (std::chrono::steady_clock::now() < end) {
-      if (log().find(text) != std::string::npos) return true;
-      if (!running()) return log().find(text) != std::string::npos;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    return false;
+    return child_ && child_->wait_for_log(text, limit);
   }
   // Counts occurrences of `text` in the log.
   [[nodiscard]] std::size_t count_in_log(const std::string& text) const {
-    const std::string l = log();
-    std::size_t n = 0;
-    for (auto p = l.find(text); p != std::string::npos; p = l.find(text, p + 1)) ++n;
-    return n;
+    return child_ ? child_->count_in_log(text) : 0;
   }
-
-  bool running() {
-    if (exited_) return false;
-    int status = 0;
-    const pid_t r = ::waitpid(pid_, &status, WNOHANG);
-    if (r == pid_) {
-      exited_ = true;
-      status_ = status;
-      return false;
-    }
-    return true;
+  bool running() { return child_ && child_->running(); }
+  void signal(int sig) {
+    if (child_) child_->signal(sig);
   }
-  void signal(int sig) { ::kill(pid_, sig); }
   // Sends SIGTERM and waits for the exit; the exit code, or -1 when killed by a signal or when
   // it did not exit within the limit.
   int stop(std::chrono::milliseconds limit = std::chrono::seconds(20)) {
-    if (!exited_) ::kill(pid_, SIGTERM);
-    return wait_exit(limit);
+    return child_ ? child_->stop(limit).value_or(-1) : -1;
   }
   int wait_exit(std::chrono::milliseconds limit = std::chrono::seconds(20)) {
-    const auto end = std::chrono::steady_clock::now() + limit;
-    while (running() && std::chrono::steady_clock::now() < end) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    if (!exited_) return -1;
-    return WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
+    return child_ ? child_->wait_exit(limit).value_or(-1) : -1;
   }
 
  private:
-  std::filesystem::path log_;
-  pid_t pid_ = -1;
-  bool exited_ = false;
-  int status_ = 0;
+  static std::optional<posix::LoggedChild> start(std::vector<std::string> args,
+                                                 const std::filesystem::path& log,
+                                                 std::optional<RunAs> run_as) {
+    args.insert(args.begin(), gyrogate_binary().string());
+    posix::ChildOptions options;
+    options.run_as = run_as;
+    auto child = posix::LoggedChild::start(args, log, options);
+    if (!child) {
+      ADD_FAILURE() << "cannot start the daemon: " << child.error().message();
+      return std::nullopt;
+    }
+    return std::move(child).value();
+  }
+
+  std::optional<posix::LoggedChild> child_;
 };
 
 // Runs the binary to completion with `args`; stdout+stderr and the exit code.
@@ -211,7 +166,7 @@ inline std::filesystem::path write_test_model(const std::filesystem::path& dir,
 // which a loaded machine can delay: the quiet time is long for that reason. A pty that is
 // closed (unplugged) flushes what its reader did not read yet.
 inline ::testing::AssertionResult wait_until_read(
-    const gateway::PtyPair& pty, std::chrono::milliseconds limit = std::chrono::seconds(20)) {
+    const posix::PtyPair& pty, std::chrono::milliseconds limit = std::chrono::seconds(20)) {
   const int fd = ::open(pty.slave_path().c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) return ::testing::AssertionFailure() << "cannot open " << pty.slave_path();
   const auto end = std::chrono::steady_clock::now() + limit;
@@ -241,7 +196,7 @@ class PacedWriter {
     ::clock_gettime(CLOCK_MONOTONIC, &next_);
   }
   // Waits for the next slot and writes `bytes`.
-  ::testing::AssertionResult write(gateway::PtyPair& pty, std::span<const std::uint8_t> bytes) {
+  ::testing::AssertionResult write(posix::PtyPair& pty, std::span<const std::uint8_t> bytes) {
     next_.tv_nsec += period_.count();
     while (next_.tv_nsec >= 1'000'000'000) {
       next_.tv_nsec -= 1'000'000'000;

@@ -39,8 +39,8 @@ std::vector<std::uint8_t> stim_frames(std::uint32_t first, std::size_t n,
   return bytes;
 }
 
-gateway::PtyPair open_pty(const std::filesystem::path& link) {
-  auto p = gateway::PtyPair::open({link.string()});
+posix::PtyPair open_pty(const std::filesystem::path& link) {
+  auto p = posix::PtyPair::open({link.string()});
   if (!p.ok()) throw std::runtime_error(p.error().message());
   return std::move(p).value();
 }
@@ -104,7 +104,7 @@ TEST_F(GyrogateCli, PrintConfigLoadsBackAsTheSameSettings) {
 // Record mode writes every decoded raw sample; SIGTERM processes what was sent and exits 0.
 TEST_F(GyrogateCli, RecordModeWritesEveryDecodedSampleAndSigtermExitsCleanly) {
   const auto link = dir_ / "gyro";
-  gateway::PtyPair pty = open_pty(link);
+  posix::PtyPair pty = open_pty(link);
   const auto model = write_test_model(dir_.path());
   Daemon d({"--device", link.string(), "--model", model.string(), "--can-interface", "vcan9",
             "--no-modbus", "--record", (dir_ / "rec.csv").string(), "--stats-json",
@@ -145,7 +145,7 @@ TEST_F(GyrogateCli, RecordModeWritesEveryDecodedSampleAndSigtermExitsCleanly) {
 // (it must not wait for the stream to end, which a gyro's never does), exit 0.
 TEST_F(GyrogateCli, SigtermStopsWhileTheGyroKeepsSending) {
   const auto link = dir_ / "gyro";
-  gateway::PtyPair pty = open_pty(link);
+  posix::PtyPair pty = open_pty(link);
   Daemon d({"--device", link.string(), "--can-interface", "vcan9", "--no-modbus", "--stats-json",
             (dir_ / "stats.json").string()},
            dir_ / "log.txt");
@@ -180,7 +180,7 @@ TEST_F(GyrogateCli, SigtermStopsWhileTheGyroKeepsSending) {
 
 TEST_F(GyrogateCli, SighupRefusesAGarbageModelKeepsTheOldOneAndLoadsAGoodOne) {
   const auto link = dir_ / "gyro";
-  gateway::PtyPair pty = open_pty(link);
+  posix::PtyPair pty = open_pty(link);
   const auto model = write_test_model(dir_.path());
   Daemon d({"--device", link.string(), "--model", model.string(), "--can-interface", "vcan9",
             "--no-modbus", "--stats-json", (dir_ / "stats.json").string()},
@@ -201,7 +201,7 @@ TEST_F(GyrogateCli, SighupRefusesAGarbageModelKeepsTheOldOneAndLoadsAGoodOne) {
 
 TEST_F(GyrogateCli, AMissingModelAtStartIsRefusedAndRatesPassThrough) {
   const auto link = dir_ / "gyro";
-  gateway::PtyPair pty = open_pty(link);
+  posix::PtyPair pty = open_pty(link);
   Daemon d({"--device", link.string(), "--model", (dir_ / "none.json").string(), "--can-interface",
             "vcan9", "--no-modbus", "--stats-json", (dir_ / "stats.json").string()},
            dir_ / "log.txt");
@@ -216,7 +216,7 @@ TEST_F(GyrogateCli, AMissingModelAtStartIsRefusedAndRatesPassThrough) {
 // itself and decodes the new stream; the frames missed meanwhile count as lost.
 TEST_F(GyrogateCli, ResumesAfterTheDeviceIsUnpluggedAndPluggedBack) {
   const auto link = dir_ / "gyro";
-  std::optional<gateway::PtyPair> pty = open_pty(link);
+  std::optional<posix::PtyPair> pty = open_pty(link);
   Daemon d({"--device", link.string(), "--can-interface", "vcan9", "--no-modbus", "--stats-json",
             (dir_ / "stats.json").string()},
            dir_ / "log.txt");

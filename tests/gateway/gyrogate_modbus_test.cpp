@@ -52,7 +52,7 @@ class GyrogateModbus : public ::testing::Test {
     port_ = free_tcp_port();
     model_ = write_test_model(dir_.path());
     link_ = dir_ / "gyro";
-    auto p = gateway::PtyPair::open({link_.string()});
+    auto p = posix::PtyPair::open({link_.string()});
     ASSERT_TRUE(p.ok());
     pty_.emplace(std::move(p).value());
     config_ = dir_ / "gyrogate.toml";
@@ -70,7 +70,7 @@ class GyrogateModbus : public ::testing::Test {
   ScratchDir dir_;
   std::uint16_t port_ = 0;
   std::filesystem::path model_, link_, config_;
-  std::optional<gateway::PtyPair> pty_;
+  std::optional<posix::PtyPair> pty_;
   std::unique_ptr<Daemon> daemon_;
 };
 

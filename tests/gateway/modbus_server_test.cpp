@@ -34,8 +34,8 @@
 
 #include "config/settings_file.hpp"
 #include "gateway/modbus_input_values.hpp"
-#include "gateway/pty_pair.hpp"
-#include "gateway/unique_fd.hpp"
+#include "posix/pty_pair.hpp"
+#include "posix/unique_fd.hpp"
 #include "protocol/can_layout.hpp"
 #include "protocol/modbus_adu.hpp"
 #include "protocol/modbus_register_map.hpp"
@@ -430,7 +430,7 @@ TEST_F(ModbusServerTest, NineClientsWhileOneHoldsAHalfSentRequest) {
   start();
   // Read input registers 10..13, transaction 0x0777, sent in two parts.
   const Bytes request = {0x07, 0x77, 0x00, 0x00, 0x00, 0x06, 0x01, 0x04, 0x00, 0x0A, 0x00, 0x04};
-  UniqueFd slow = connect_raw(port());
+  posix::UniqueFd slow = connect_raw(port());
   send_all(slow.get(), Bytes(request.begin(), request.begin() + 3));
 
   std::vector<ModbusClient> clients;
@@ -446,7 +446,7 @@ TEST_F(ModbusServerTest, NineClientsWhileOneHoldsAHalfSentRequest) {
   EXPECT_EQ(server_->counters().clients_open, 9U);
 
   // A tenth is one too many: accepted and closed at once.
-  UniqueFd tenth = connect_raw(port());
+  posix::UniqueFd tenth = connect_raw(port());
   send_all(tenth.get(), request);
   EXPECT_TRUE(closed_by_peer(tenth.get()));
   EXPECT_EQ(server_->counters().clients_refused, 1U);
@@ -487,7 +487,7 @@ TEST_F(ModbusServerTest, SixteenClientsPollingAtOnceAreAllAnsweredAndASeventeent
   for (std::thread& t : pollers) t.join();
   for (int i = 0; i < kClients; ++i) EXPECT_EQ(good[i], kReads) << "client " << i;
   EXPECT_EQ(server_->counters().clients_open, 16U);
-  UniqueFd seventeenth = connect_raw(port());
+  posix::UniqueFd seventeenth = connect_raw(port());
   send_all(seventeenth.get(),
            {0x00, 0x01, 0x00, 0x00, 0x00, 0x06, 0x01, 0x04, 0x00, 0x00, 0x00, 0x01});
   EXPECT_TRUE(closed_by_peer(seventeenth.get()));
@@ -503,7 +503,7 @@ TEST_F(ModbusServerTest, ARequestIncompleteTooLongIsClosedAndIdleClientsStay) {
   start({}, options);
   ModbusClient idle = tcp_client(port());
   ASSERT_EQ(read_input(idle.get(), 0, 1).size(), 1U);
-  UniqueFd stalled = connect_raw(port());
+  posix::UniqueFd stalled = connect_raw(port());
   send_all(stalled.get(), {0x00, 0x01, 0x00});
   EXPECT_TRUE(closed_by_peer(stalled.get()));
   // The idle client (no partial request) was not closed.
@@ -515,7 +515,7 @@ TEST_F(ModbusServerTest, AllowListRefusesOtherPeers) {
   settings_.modbus.allow = {"127.0.0.1"};
   start();
   // From 127.0.0.2 (also loopback): refused.
-  UniqueFd other = connect_raw(port(), "127.0.0.2");
+  posix::UniqueFd other = connect_raw(port(), "127.0.0.2");
   send_all(other.get(), {0x00, 0x01, 0x00, 0x00, 0x00, 0x06, 0x01, 0x04, 0x00, 0x00, 0x00, 0x01});
   EXPECT_TRUE(closed_by_peer(other.get()));
   EXPECT_EQ(server_->counters().clients_refused, 1U);
@@ -529,10 +529,10 @@ TEST_F(ModbusServerTest, AllowListRefusesOtherPeers) {
 TEST_F(ModbusServerTest, MalformedHeaderClosesOnlyThatConnection) {
   start();
   ModbusClient good = tcp_client(port());
-  UniqueFd bad = connect_raw(port());
+  posix::UniqueFd bad = connect_raw(port());
   send_all(bad.get(), {0x00, 0x01, 0x00, 0x01, 0x00, 0x06, 0x01, 0x04, 0x00, 0x00, 0x00, 0x01});
   EXPECT_TRUE(closed_by_peer(bad.get()));
-  UniqueFd too_long = connect_raw(port());
+  posix::UniqueFd too_long = connect_raw(port());
   send_all(too_long.get(), {0x00, 0x01, 0x00, 0x00, 0x01, 0x00});  // length 256
   EXPECT_TRUE(closed_by_peer(too_long.get()));
   EXPECT_EQ(read_input(good.get(), 0, 1)[0], protocol::kModbusMapVersion);
@@ -540,7 +540,7 @@ TEST_F(ModbusServerTest, MalformedHeaderClosesOnlyThatConnection) {
 
 TEST_F(ModbusServerTest, RequestsLibmodbusWouldMishandleAreAnsweredByOurExceptions) {
   start();
-  UniqueFd raw = connect_raw(port());
+  posix::UniqueFd raw = connect_raw(port());
   // Read device identification (0x2B / 0x0E) to unit 0xFF: illegal function, unit echoed.
   send_all(raw.get(), {0x00, 0x09, 0x00, 0x00, 0x00, 0x05, 0xFF, 0x2B, 0x0E, 0x01, 0x00});
   EXPECT_THAT(receive(raw.get(), 9),
@@ -581,7 +581,7 @@ TEST_F(ModbusServerTest, StartErrors) {
   // A port taken by a listener of ours: bound to port 0, so that no other process (ctest runs
   // tests in parallel) can take it between a probe and this bind.
   settings_.modbus.tcp_enabled = true;
-  UniqueFd taken(::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0));
+  posix::UniqueFd taken(::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0));
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_port = 0;
@@ -648,19 +648,19 @@ class PtyRelay {
     }
   }
 
-  UniqueFd stop_;
+  posix::UniqueFd stop_;
   std::thread thread_;
 };
 
-PtyPair open_pty() {
-  auto pty = PtyPair::open();
+posix::PtyPair open_pty() {
+  auto pty = posix::PtyPair::open();
   EXPECT_TRUE(pty) << pty.error().message();
   return std::move(pty).value();
 }
 
 TEST_F(ModbusServerTest, RtuWithALibmodbusClient) {
-  PtyPair server_side = open_pty();
-  PtyPair client_side = open_pty();
+  posix::PtyPair server_side = open_pty();
+  posix::PtyPair client_side = open_pty();
   settings_.modbus.tcp_enabled = false;
   settings_.modbus.rtu_device = server_side.slave_path();
   settings_.modbus.rtu_baud = 19200;
@@ -699,7 +699,7 @@ TEST_F(ModbusServerTest, RtuWithALibmodbusClient) {
 
 TEST_F(ModbusServerTest, RtuDeviceThatGoesAwayIsOpenedAgain) {
   const std::string link = (dir_ / "ttyRTU").string();
-  auto first = PtyPair::open(PtyPairOptions{link});
+  auto first = posix::PtyPair::open(posix::PtyPairOptions{link});
   ASSERT_TRUE(first) << first.error().message();
   settings_.modbus.tcp_enabled = false;
   settings_.modbus.rtu_device = link;
@@ -715,7 +715,7 @@ TEST_F(ModbusServerTest, RtuDeviceThatGoesAwayIsOpenedAgain) {
   // is written before it opens is discarded by the open), for at most kReopenBound: a bound
   // never reached when things work, long enough for a loaded machine and a sanitizer build.
   static constexpr auto kReopenBound = std::chrono::seconds(30);
-  const auto ask = [&request](PtyPair& pty) {
+  const auto ask = [&request](posix::PtyPair& pty) {
     const auto end = std::chrono::steady_clock::now() + kReopenBound;
     while (std::chrono::steady_clock::now() < end) {
       if (!pty.write_all(request, std::chrono::milliseconds(kIoTimeoutMs))) return false;
@@ -729,7 +729,7 @@ TEST_F(ModbusServerTest, RtuDeviceThatGoesAwayIsOpenedAgain) {
   };
   EXPECT_TRUE(ask(first.value()));
   first.value().close();  // unplugged: the server sees a hangup
-  auto second = PtyPair::open(PtyPairOptions{link});
+  auto second = posix::PtyPair::open(posix::PtyPairOptions{link});
   ASSERT_TRUE(second) << second.error().message();
   EXPECT_TRUE(ask(second.value()));
   server_.reset();  // before its pty goes away
@@ -769,7 +769,7 @@ class ModbusRtuRawTest : public ModbusServerTest {
     return out;
   }
 
-  std::optional<PtyPair> pty_;  // closed after TearDown() stopped the server
+  std::optional<posix::PtyPair> pty_;  // closed after TearDown() stopped the server
 };
 
 TEST_F(ModbusRtuRawTest, AnswersItsUnitIdOnly) {

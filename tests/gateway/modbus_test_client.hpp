@@ -20,7 +20,7 @@
 #include <string_view>
 #include <vector>
 
-#include "gateway/unique_fd.hpp"
+#include "posix/unique_fd.hpp"
 #include "protocol/modbus_register_map.hpp"
 
 namespace gyrogate::testing {
@@ -29,7 +29,7 @@ using Bytes = std::vector<std::uint8_t>;
 inline constexpr int kIoTimeoutMs = 5000;  // bound of every wait; never reached when things work
 
 inline std::uint16_t free_tcp_port() {
-  gateway::UniqueFd fd(::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0));
+  posix::UniqueFd fd(::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0));
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
@@ -39,8 +39,8 @@ inline std::uint16_t free_tcp_port() {
   return ntohs(addr.sin_port);
 }
 
-inline gateway::UniqueFd connect_raw(std::uint16_t port, const char* source = nullptr) {
-  gateway::UniqueFd fd(::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0));
+inline posix::UniqueFd connect_raw(std::uint16_t port, const char* source = nullptr) {
+  posix::UniqueFd fd(::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0));
   if (source != nullptr) {
     sockaddr_in local{};
     local.sin_family = AF_INET;

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "model/elm.hpp"
+#include "model/training/elm_training.hpp"
 
 namespace gyrogate::gateway {
 namespace {

@@ -20,7 +20,7 @@
 #include <utility>
 #include <vector>
 
-#include "gateway/pty_pair.hpp"
+#include "posix/pty_pair.hpp"
 #include "gateway/termios2.hpp"
 
 namespace gyrogate::gateway {
@@ -36,12 +36,12 @@ constexpr int kPollTimeoutMs = 20000;
 bool fd_is_open(int fd) { return ::fcntl(fd, F_GETFD) != -1; }
 
 // A pty whose line is cooked again, the way a fresh pty (or a tty someone used from a shell)
-// starts: canonical, echo, signals, CR -> NL, XON/XOFF, NL -> CR NL on output. PtyPair made it
+// starts: canonical, echo, signals, CR -> NL, XON/XOFF, NL -> CR NL on output. posix::PtyPair made it
 // raw; undoing that makes every test here depend on SerialPort::open() alone for raw mode.
-PtyPair make_pty() {
-  auto opened = PtyPair::open();
+posix::PtyPair make_pty() {
+  auto opened = posix::PtyPair::open();
   EXPECT_TRUE(opened.ok()) << opened.error().message();
-  PtyPair pty = std::move(opened).value();
+  posix::PtyPair pty = std::move(opened).value();
   termios t{};
   EXPECT_EQ(::tcgetattr(pty.master_fd(), &t), 0);  // on a master: the slave's termios
   t.c_iflag |= ICRNL | IXON | IXANY | BRKINT | IMAXBEL;
@@ -107,7 +107,7 @@ void expect_raw(const termios& t) {
 class SerialPortRate : public ::testing::TestWithParam<std::uint32_t> {};
 
 TEST_P(SerialPortRate, NonStandardAndHighRatesAreSetWithTermios2AndReadBack) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
   options.baud = GetParam();
@@ -130,7 +130,7 @@ TEST_P(SerialPortRate, NonStandardAndHighRatesAreSetWithTermios2AndReadBack) {
 INSTANTIATE_TEST_SUITE_P(Rates, SerialPortRate, ::testing::Values(921'600u, 1'843'200u, 123'457u));
 
 TEST(SerialPortSettings, EvenParityAndTwoStopBitsAreRequestedAndAPtyKeepsOnlyTheStopBits) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
   options.baud = 1'843'200;
@@ -168,7 +168,7 @@ TEST(SerialPortSettings, OddParityIsRequestedWithParodd) {
   EXPECT_EQ(request.cflag & (PARENB | PARODD | CSTOPB),
             static_cast<std::uint32_t>(PARENB | PARODD));
 
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   options.path = pty.device_path();
   SerialPort port = open_port(options);
   const termios t = read_termios(port.fd());
@@ -176,7 +176,7 @@ TEST(SerialPortSettings, OddParityIsRequestedWithParodd) {
 }
 
 TEST(SerialPortSettings, NoParityOneStopBitReadsBackAsRequested) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
   SerialPort port = open_port(options);
@@ -185,7 +185,7 @@ TEST(SerialPortSettings, NoParityOneStopBitReadsBackAsRequested) {
 }
 
 TEST(SerialPortSettings, WithoutTermios2TheNearestStandardRateIsUsedAndFlagged) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
   options.allow_termios2 = false;
@@ -216,7 +216,7 @@ TEST(SerialPortSettings, NearestStandardBaud) {
 }
 
 TEST(SerialPortData, AllByteValuesPassUnchanged) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
   options.baud = 1'843'200;
@@ -234,7 +234,7 @@ TEST(SerialPortData, AllByteValuesPassUnchanged) {
 }
 
 TEST(SerialPortData, WritesReachTheMasterUnchanged) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
   SerialPort port = open_port(options);
@@ -251,7 +251,7 @@ TEST(SerialPortData, WritesReachTheMasterUnchanged) {
 }
 
 TEST(SerialPortData, ReadWithNothingQueuedReportsWouldBlock) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
   SerialPort port = open_port(options);
@@ -270,7 +270,7 @@ TEST(SerialPortData, ReadWithNothingQueuedReportsWouldBlock) {
 // read_timeout_ds > 0: one read() waits for the first byte (the gateway's serial thread makes
 // one system call per wake-up this way) and gives up after the timeout.
 TEST(SerialPortBlockingRead, WaitsForTheFirstByteAndTimesOutWithWouldBlock) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
   options.read_timeout_ds = 1;
@@ -306,7 +306,7 @@ TEST(SerialPortBlockingRead, WaitsForTheFirstByteAndTimesOutWithWouldBlock) {
 }
 
 TEST(SerialPortBlockingRead, AHangupEndsAWaitingRead) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
   options.read_timeout_ds = 255;  // 25.5 s: far longer than the hangup takes to arrive
@@ -325,7 +325,7 @@ TEST(SerialPortBlockingRead, AHangupEndsAWaitingRead) {
 }
 
 TEST(SerialPortData, BytesWrittenBeforeOpeningAreDiscardedUnlessAskedToKeep) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   const std::array<std::uint8_t, 4> stale = {0xDE, 0xAD, 0xBE, 0xEF};
   SerialOptions options;
   options.path = pty.device_path();
@@ -346,7 +346,7 @@ TEST(SerialPortData, BytesWrittenBeforeOpeningAreDiscardedUnlessAskedToKeep) {
 }
 
 TEST(SerialPortHangup, ClosingTheMasterHangsThePortUp) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
   SerialPort port = open_port(options);
@@ -427,7 +427,7 @@ int open_in_unprivileged_child(const std::string& path) {
 }
 
 TEST(SerialPortOpen, ExclusiveAccessRefusesASecondOpener) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   ASSERT_EQ(::chmod(pty.slave_path().c_str(), 0666), 0) << std::strerror(errno);
   SerialOptions options;
   options.path = pty.device_path();
@@ -441,7 +441,7 @@ TEST(SerialPortOpen, ExclusiveAccessRefusesASecondOpener) {
 }
 
 TEST(SerialPortOwnership, MovingTransfersTheDescriptorAndClosesItOnce) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
   options.baud = 921'600;
@@ -475,7 +475,7 @@ TEST(SerialPortOwnership, MovingTransfersTheDescriptorAndClosesItOnce) {
 }
 
 TEST(SerialPortOwnership, MoveAssignmentClosesTheOldDescriptor) {
-  PtyPair pty = make_pty();
+  posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
   SerialPort a = open_port(options);

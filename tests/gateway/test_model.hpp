@@ -8,8 +8,9 @@
 #include <cmath>
 #include <string>
 
-#include "model/dataset.hpp"
+#include "model/training/dataset.hpp"
 #include "model/elm.hpp"
+#include "model/training/elm_training.hpp"
 #include "model/model_file.hpp"
 
 namespace gyrogate::testing {

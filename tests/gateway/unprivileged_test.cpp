@@ -70,10 +70,10 @@ class Unprivileged : public ::testing::Test {
   }
 
   // A pty linked at dir/name whose slave is root:dialout with `mode`.
-  gateway::PtyPair gyro_pty(const std::string& name, mode_t mode) {
-    auto p = gateway::PtyPair::open({(dir_ / name).string()});
+  posix::PtyPair gyro_pty(const std::string& name, mode_t mode) {
+    auto p = posix::PtyPair::open({(dir_ / name).string()});
     if (!p.ok()) throw std::runtime_error(p.error().message());
-    gateway::PtyPair pty = std::move(p).value();
+    posix::PtyPair pty = std::move(p).value();
     EXPECT_EQ(::chown(pty.slave_path().c_str(), 0, dialout_gid_), 0) << std::strerror(errno);
     EXPECT_EQ(::chmod(pty.slave_path().c_str(), mode), 0) << std::strerror(errno);
     return pty;
@@ -85,7 +85,7 @@ class Unprivileged : public ::testing::Test {
 };
 
 TEST_F(Unprivileged, DecodesEveryFrameFromADialoutDevice) {
-  gateway::PtyPair pty = gyro_pty("gyro", 0660);
+  posix::PtyPair pty = gyro_pty("gyro", 0660);
   struct stat st {};
   ASSERT_EQ(::stat(pty.slave_path().c_str(), &st), 0);
   EXPECT_EQ(st.st_uid, 0U);
@@ -126,7 +126,7 @@ TEST_F(Unprivileged, DecodesEveryFrameFromADialoutDevice) {
 }
 
 TEST_F(Unprivileged, ADeviceItMayNotOpenIsNamedWithPermissionDeniedUntilItMay) {
-  gateway::PtyPair pty = gyro_pty("gyro", 0600);  // root only
+  posix::PtyPair pty = gyro_pty("gyro", 0600);  // root only
   const std::string device = (dir_ / "gyro").string();
   Daemon d({"--device", device, "--can-interface", "vcan9", "--no-modbus", "--stats-json",
             (out_ / "stats.json").string()},
@@ -150,7 +150,7 @@ TEST_F(Unprivileged, ADeviceItMayNotOpenIsNamedWithPermissionDeniedUntilItMay) {
 }
 
 TEST_F(Unprivileged, SaveIntoAFileItMayNotReplaceIsException04AndChangesNothing) {
-  gateway::PtyPair pty = gyro_pty("gyro", 0660);
+  posix::PtyPair pty = gyro_pty("gyro", 0660);
   const std::uint16_t port = free_tcp_port();
   ASSERT_GT(port, 1024);
   // root's file in root's directory (0755, 0644): readable by the user, not replaceable.

@@ -159,7 +159,7 @@ class GatewayOnVcan : public ::testing::Test {
   void SetUp() override {
     model_ = write_test_model(dir_.path());
     link_ = dir_ / "gyro";
-    auto p = gateway::PtyPair::open({link_.string()});
+    auto p = posix::PtyPair::open({link_.string()});
     ASSERT_TRUE(p.ok()) << p.error().message();
     pty_.emplace(std::move(p).value());
   }
@@ -184,7 +184,7 @@ class GatewayOnVcan : public ::testing::Test {
 
   ScratchDir dir_;
   std::filesystem::path model_, link_;
-  std::optional<gateway::PtyPair> pty_;
+  std::optional<posix::PtyPair> pty_;
 };
 
 std::vector<std::uint8_t> encode(std::uint32_t first, std::uint32_t n) {
@@ -268,7 +268,7 @@ TEST_F(GatewayOnVcan, UnpluggedDeviceResumesOutputWithinOneSecond) {
   pty_.reset();  // unplug
   ASSERT_TRUE(d->wait_for_log(" lost (")) << d->log();
   std::this_thread::sleep_for(300ms);
-  auto p = gateway::PtyPair::open({link_.string()});
+  auto p = posix::PtyPair::open({link_.string()});
   ASSERT_TRUE(p.ok());
   pty_.emplace(std::move(p).value());
   const auto plugged = std::chrono::steady_clock::now();
@@ -423,7 +423,7 @@ TEST_F(GatewayOnVcan, ModbusLoadAndAStalledClientAddNoGapToTheCanOutput) {
       }
     });
   }
-  gateway::UniqueFd half = connect_raw(1502);
+  posix::UniqueFd half = connect_raw(1502);
   send_all(half.get(), {0x00, 0x01, 0x00});  // 3 bytes of a 7-byte MBAP header, then silence
   stalled = true;
 

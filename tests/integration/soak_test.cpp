@@ -299,7 +299,7 @@ class SlotPacer {
     slots_ = 0;
   }
   // Queues the bytes of one slot; writes when the next slot is not due yet or the batch is full.
-  ::testing::AssertionResult emit(gateway::PtyPair& pty, std::span<const std::uint8_t> bytes) {
+  ::testing::AssertionResult emit(posix::PtyPair& pty, std::span<const std::uint8_t> bytes) {
     pending_.insert(pending_.end(), bytes.begin(), bytes.end());
     ++batched_;
     ++slots_;
@@ -312,7 +312,7 @@ class SlotPacer {
     }
     return ::testing::AssertionSuccess();
   }
-  ::testing::AssertionResult flush(gateway::PtyPair& pty) {
+  ::testing::AssertionResult flush(posix::PtyPair& pty) {
     batched_ = 0;
     if (pending_.empty()) return ::testing::AssertionSuccess();
     const Status s = pty.write_all(pending_, std::chrono::seconds(5));
@@ -431,7 +431,7 @@ class SoakOnVcan : public ::testing::Test {
   std::filesystem::path model_, link_, log_;
   std::string good_model_text_;
   std::uint16_t port_ = 0;
-  std::optional<gateway::PtyPair> pty_;
+  std::optional<posix::PtyPair> pty_;
   std::atomic<bool> stop_faults_{false};  // the soak time is over
   std::atomic<bool> feeder_warm_{false};  // the feeder injected one fault of every kind
   std::atomic<bool> others_warm_{false};  // the fault thread did one of every kind
@@ -537,7 +537,7 @@ void SoakOnVcan::feeder(Ledger& l) {
       l.window_lost += lost;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(rng() % 300));  // absent
-    auto p = gateway::PtyPair::open({link_.string()});
+    auto p = posix::PtyPair::open({link_.string()});
     EXPECT_TRUE(p.ok()) << p.error().message();
     pty_.emplace(std::move(p).value());
     EXPECT_TRUE(opens.wait_for(unplugs + 1))
@@ -643,7 +643,7 @@ void SoakOnVcan::other_faults(Daemon& d, Poller& control) {
         ++can_faults_;
         break;
       case OtherFault::kModbusStall: {
-        gateway::UniqueFd half = connect_raw(port_);
+        posix::UniqueFd half = connect_raw(port_);
         const Bytes request = read_request(1, 0, 2);
         send_all(half.get(), Bytes(request.begin(), request.begin() + 1 + rng() % 10));
         const std::uint64_t before = poll_answers_;
@@ -652,7 +652,7 @@ void SoakOnVcan::other_faults(Daemon& d, Poller& control) {
         break;
       }
       case OtherFault::kModbusDisconnect: {
-        gateway::UniqueFd fd = connect_raw(port_);
+        posix::UniqueFd fd = connect_raw(port_);
         const Bytes request = read_request(2, 0, 2);
         send_all(fd.get(), Bytes(request.begin(), request.begin() + 1 + rng() % 10));
         if (rng() % 2 == 0) {  // a reset instead of an orderly close
@@ -662,7 +662,7 @@ void SoakOnVcan::other_faults(Daemon& d, Poller& control) {
         break;  // closed here
       }
       case OtherFault::kModbusPipelineFlood: {
-        gateway::UniqueFd fd = connect_raw(port_);
+        posix::UniqueFd fd = connect_raw(port_);
         const int n = 200;
         Bytes all;
         for (int i = 0; i < n; ++i) {
@@ -737,7 +737,7 @@ void SoakOnVcan::other_faults(Daemon& d, Poller& control) {
 
 TEST_F(SoakOnVcan, TwoKilohertzUnderRandomFaultsLosesOnlyWhatWasDamaged) {
   {
-    auto p = gateway::PtyPair::open({link_.string()});
+    auto p = posix::PtyPair::open({link_.string()});
     ASSERT_TRUE(p.ok()) << p.error().message();
     pty_.emplace(std::move(p).value());
   }

@@ -1,3 +1,4 @@
+#include "model/training/elm_training.hpp"
 #include "model/compensator.hpp"
 
 #include <atomic>
@@ -7,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "model/dataset.hpp"
+#include "model/training/dataset.hpp"
 #include "tests/model/test_data.hpp"
 
 // Counts heap allocations so the test can prove the hot path makes none. (Not under a sanitizer,

@@ -1,4 +1,5 @@
 #include "model/elm.hpp"
+#include "model/training/elm_training.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -62,7 +63,7 @@ TEST(Elm, NormalisationMapsTrainingRangeOntoUnitInterval) {
   d.inputs << -20, 5, 0, 5, 10, 5;
   d.targets.resize(3);
   d.targets << -2, 0, 6;
-  const Normalisation n = Normalisation::fit(d, false);
+  const Normalisation n = fit_normalisation(d, false);
   EXPECT_DOUBLE_EQ(n.input_offset(0), -5.0);
   EXPECT_DOUBLE_EQ(n.input_scale(0), 15.0);
   EXPECT_DOUBLE_EQ(n.input_offset(1), 5.0);  // constant column: centred, scale 1

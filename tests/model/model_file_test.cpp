@@ -1,3 +1,4 @@
+#include "model/training/elm_training.hpp"
 #include "model/model_file.hpp"
 
 #include <cmath>

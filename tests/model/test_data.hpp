@@ -6,7 +6,7 @@
 #include <random>
 #include <vector>
 
-#include "model/dataset.hpp"
+#include "model/training/dataset.hpp"
 
 namespace gyrogate::model::testing {
 

@@ -1,4 +1,4 @@
-#include "model/pso.hpp"
+#include "model/training/pso.hpp"
 
 #include <cmath>
 #include <numeric>

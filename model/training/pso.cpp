@@ -1,11 +1,11 @@
-#include "model/pso.hpp"
+#include "model/training/pso.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 
-#include "model/random.hpp"
+#include "model/training/random.hpp"
 
 namespace gyrogate::model {
 

@@ -5,7 +5,7 @@
 
 #include <utility>
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 class UniqueFd {
  public:
@@ -36,4 +36,4 @@ class UniqueFd {
   int fd_ = -1;
 };
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

@@ -14,7 +14,7 @@
 #include <span>
 #include <vector>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::model {
 

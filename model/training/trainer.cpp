@@ -1,4 +1,4 @@
-#include "model/trainer.hpp"
+#include "model/training/trainer.hpp"
 
 #include <sstream>
 

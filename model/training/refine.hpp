@@ -17,9 +17,10 @@
 
 #include <string>
 
-#include "model/dataset.hpp"
+#include "model/training/dataset.hpp"
 #include "model/elm.hpp"
-#include "model/expected.hpp"
+#include "model/training/elm_training.hpp"
+#include "base/expected.hpp"
 
 namespace gyrogate::model {
 

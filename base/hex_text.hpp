@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <string>
 
-namespace gyrogate::protocol {
+namespace gyrogate {
 
 [[nodiscard]] inline std::string format_hex(std::int64_t value, int min_digits = 1) {
   if (value < 0) return std::to_string(value);
@@ -24,4 +24,4 @@ namespace gyrogate::protocol {
   return "0x" + digits;
 }
 
-}  // namespace gyrogate::protocol
+}  // namespace gyrogate

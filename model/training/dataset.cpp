@@ -1,4 +1,4 @@
-#include "model/dataset.hpp"
+#include "model/training/dataset.hpp"
 
 #include <algorithm>
 #include <cmath>

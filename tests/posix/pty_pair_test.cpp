@@ -1,6 +1,6 @@
-// PtyPair: a raw line from the start, data both ways, what each side sees when the other closes,
+// posix::PtyPair: a raw line from the start, data both ways, what each side sees when the other closes,
 // the stable symlink, ownership.
-#include "gateway/pty_pair.hpp"
+#include "posix/pty_pair.hpp"
 
 #include <fcntl.h>
 #include <gmock/gmock.h>
@@ -31,8 +31,8 @@ using namespace std::chrono_literals;
 // loaded machine running a sanitizer build.
 constexpr int kPollTimeoutMs = 20000;
 
-PtyPair make_pty(const PtyPairOptions& options = {}) {
-  auto pty = PtyPair::open(options);
+posix::PtyPair make_pty(const posix::PtyPairOptions& options = {}) {
+  auto pty = posix::PtyPair::open(options);
   EXPECT_TRUE(pty.ok()) << pty.error().message();
   return std::move(pty).value();
 }
@@ -57,8 +57,8 @@ std::string unique_link_path(const char* tag) {
       .string();
 }
 
-TEST(PtyPair, OpensAMasterAndASlavePath) {
-  PtyPair pty = make_pty();
+TEST(posix::PtyPair, OpensAMasterAndASlavePath) {
+  posix::PtyPair pty = make_pty();
   EXPECT_TRUE(pty.is_open());
   EXPECT_GE(pty.master_fd(), 0);
   EXPECT_THAT(pty.slave_path(), StartsWith("/dev/pts/"));
@@ -70,8 +70,8 @@ TEST(PtyPair, OpensAMasterAndASlavePath) {
   EXPECT_NE(::fcntl(pty.master_fd(), F_GETFD) & FD_CLOEXEC, 0);
 }
 
-TEST(PtyPair, TheSlaveIsRawBeforeAnyoneConfiguresIt) {
-  PtyPair pty = make_pty();
+TEST(posix::PtyPair, TheSlaveIsRawBeforeAnyoneConfiguresIt) {
+  posix::PtyPair pty = make_pty();
   const int slave = open_slave(pty.slave_path());
   termios t{};
   ASSERT_EQ(::tcgetattr(slave, &t), 0);
@@ -106,8 +106,8 @@ TEST(PtyPair, TheSlaveIsRawBeforeAnyoneConfiguresIt) {
   ::close(slave);
 }
 
-TEST(PtyPair, ClosingTheSlaveGivesTheMasterPollhupAndEioUntilReopened) {
-  PtyPair pty = make_pty();
+TEST(posix::PtyPair, ClosingTheSlaveGivesTheMasterPollhupAndEioUntilReopened) {
+  posix::PtyPair pty = make_pty();
   std::array<std::uint8_t, 8> buffer{};
   EXPECT_TRUE(pty.read(buffer).would_block()) << "never opened: no hangup yet";
 
@@ -130,8 +130,8 @@ TEST(PtyPair, ClosingTheSlaveGivesTheMasterPollhupAndEioUntilReopened) {
   ::close(slave);
 }
 
-TEST(PtyPair, WriteAllGivesUpWhenTheBufferIsFullAndNoSlaveIsOpen) {
-  PtyPair pty = make_pty();
+TEST(posix::PtyPair, WriteAllGivesUpWhenTheBufferIsFullAndNoSlaveIsOpen) {
+  posix::PtyPair pty = make_pty();
   const int slave = open_slave(pty.slave_path());
   ::close(slave);  // from now on nobody reads
   const std::vector<std::uint8_t> lots(256 * 1024, 0x55);
@@ -142,8 +142,8 @@ TEST(PtyPair, WriteAllGivesUpWhenTheBufferIsFullAndNoSlaveIsOpen) {
   EXPECT_THAT(s.error().message(), HasSubstr("no one has the slave open"));
 }
 
-TEST(PtyPair, ClosingTheMasterRemovesTheSlavePath) {
-  PtyPair pty = make_pty();
+TEST(posix::PtyPair, ClosingTheMasterRemovesTheSlavePath) {
+  posix::PtyPair pty = make_pty();
   const std::string path = pty.slave_path();
   const int slave = open_slave(path);
   pty.close();
@@ -160,12 +160,12 @@ TEST(PtyPair, ClosingTheMasterRemovesTheSlavePath) {
   ::close(slave);
 }
 
-TEST(PtyPair, LinkPathPointsAtTheSlaveAndFollowsARecreatedPair) {
+TEST(posix::PtyPair, LinkPathPointsAtTheSlaveAndFollowsARecreatedPair) {
   const std::string link = unique_link_path("link");
   std::filesystem::remove(link);
   std::string first_slave;
   {
-    PtyPair first = make_pty({.link_path = link});
+    posix::PtyPair first = make_pty({.link_path = link});
     first_slave = first.slave_path();
     EXPECT_EQ(first.device_path(), link);
     EXPECT_EQ(std::filesystem::read_symlink(link).string(), first_slave);
@@ -177,7 +177,7 @@ TEST(PtyPair, LinkPathPointsAtTheSlaveAndFollowsARecreatedPair) {
     ::close(via_link);
 
     // A second pair takes the link over; the first one's close must leave it alone.
-    PtyPair second = make_pty({.link_path = link});
+    posix::PtyPair second = make_pty({.link_path = link});
     EXPECT_EQ(std::filesystem::read_symlink(link).string(), second.slave_path());
     first.close();
     EXPECT_EQ(std::filesystem::read_symlink(link).string(), second.slave_path());
@@ -186,26 +186,26 @@ TEST(PtyPair, LinkPathPointsAtTheSlaveAndFollowsARecreatedPair) {
       << "the last owner removes its link";
 }
 
-TEST(PtyPair, LinkPathRefusesToReplaceARegularFile) {
+TEST(posix::PtyPair, LinkPathRefusesToReplaceARegularFile) {
   const std::string path = unique_link_path("file");
   {
     std::FILE* f = std::fopen(path.c_str(), "w");
     ASSERT_NE(f, nullptr);
     std::fclose(f);
   }
-  auto pty = PtyPair::open({.link_path = path});
+  auto pty = posix::PtyPair::open({.link_path = path});
   ASSERT_FALSE(pty.ok());
   EXPECT_THAT(pty.error().message(), HasSubstr("not a symbolic link"));
   EXPECT_TRUE(std::filesystem::is_regular_file(path));
   std::filesystem::remove(path);
 }
 
-TEST(PtyPair, MovingTransfersTheMasterAndClosesItOnce) {
-  PtyPair a = make_pty();
+TEST(posix::PtyPair, MovingTransfersTheMasterAndClosesItOnce) {
+  posix::PtyPair a = make_pty();
   const int fd = a.master_fd();
   const std::string path = a.slave_path();
   {
-    PtyPair b(std::move(a));
+    posix::PtyPair b(std::move(a));
     EXPECT_EQ(b.master_fd(), fd);
     EXPECT_EQ(b.slave_path(), path);
     EXPECT_EQ(a.master_fd(), -1);  // NOLINT(bugprone-use-after-move): the moved-from state
@@ -213,8 +213,8 @@ TEST(PtyPair, MovingTransfersTheMasterAndClosesItOnce) {
   }
   EXPECT_FALSE(fd_is_open(fd));
 
-  PtyPair c = make_pty();
-  PtyPair d = make_pty();
+  posix::PtyPair c = make_pty();
+  posix::PtyPair d = make_pty();
   const int c_fd = c.master_fd();
   const int d_fd = d.master_fd();
   c = std::move(d);

@@ -1,4 +1,4 @@
-#include "model/refine.hpp"
+#include "model/training/refine.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -20,10 +20,11 @@
 #include <vector>
 
 #include "model/activation.hpp"
-#include "model/dataset.hpp"
+#include "model/training/dataset.hpp"
 #include "model/elm.hpp"
-#include "model/expected.hpp"
-#include "model/pso.hpp"
+#include "model/training/elm_training.hpp"
+#include "base/expected.hpp"
+#include "model/training/pso.hpp"
 
 namespace gyrogate::model {
 

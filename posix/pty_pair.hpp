@@ -28,10 +28,10 @@
 #include <span>
 #include <string>
 
-#include "gateway/serial_port.hpp"
-#include "model/expected.hpp"
+#include "posix/read_result.hpp"
+#include "base/expected.hpp"
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 struct PtyPairOptions {
   // If not empty: a symbolic link at this path to the slave, created by open() (replacing an
@@ -82,4 +82,4 @@ class PtyPair {
   std::string link_path_;
 };
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

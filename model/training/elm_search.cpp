@@ -1,4 +1,4 @@
-#include "model/elm_search.hpp"
+#include "model/training/elm_search.hpp"
 
 #include <cmath>
 #include <limits>

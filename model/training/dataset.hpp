@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "model/expected.hpp"
+#include "base/expected.hpp"
 #include "model/input_layout.hpp"
 
 namespace gyrogate::model {

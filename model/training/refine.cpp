@@ -1,4 +1,4 @@
-#include "model/refine.hpp"
+#include "model/training/refine.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -94,7 +94,7 @@ Expected<RefineSummary> refine_elm(ElmModel& model, const Dataset& train,
 
   const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> z =
       model.pre_activations(train.inputs);
-  const Eigen::VectorXd t = model.network_targets(train);
+  const Eigen::VectorXd t = network_targets(model, train);
   const int l = model.hidden_neurons();
 
   // Parameters, copied so that a failure leaves the model untouched. A sigmoid model is the

@@ -1,8 +1,8 @@
-#include "gateway/errno_text.hpp"
+#include "posix/errno_text.hpp"
 
 #include <cstring>
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 std::string describe_errno(int error_number) {
   const char* name = ::strerrorname_np(error_number);
@@ -14,4 +14,4 @@ std::string describe_errno(int error_number) {
   return out;
 }
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

@@ -5,11 +5,12 @@
 #include <optional>
 #include <string>
 
-#include "model/dataset.hpp"
+#include "model/training/dataset.hpp"
 #include "model/elm.hpp"
-#include "model/elm_search.hpp"
+#include "model/training/elm_training.hpp"
+#include "model/training/elm_search.hpp"
 #include "model/model_file.hpp"
-#include "model/refine.hpp"
+#include "model/training/refine.hpp"
 
 namespace gyrogate::model {
 

@@ -1,4 +1,4 @@
-#include "gateway/pty_pair.hpp"
+#include "posix/pty_pair.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -11,9 +11,9 @@
 #include <cerrno>
 #include <utility>
 
-#include "gateway/errno_text.hpp"
+#include "posix/errno_text.hpp"
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 namespace {
 
 Error pty_error(const std::string& call, int error_number) {
@@ -169,4 +169,4 @@ ReadResult PtyPair::read(std::span<std::uint8_t> buffer) {
   }
 }
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

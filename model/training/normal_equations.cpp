@@ -1,4 +1,4 @@
-#include "model/normal_equations.hpp"
+#include "model/training/normal_equations.hpp"
 
 #include <algorithm>
 

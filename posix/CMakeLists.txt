@@ -1,0 +1,3 @@
+# The operating system once: file descriptors, read results, pseudo-terminals, child processes,
+# errno text. Used by gateway/, calib/, bench/ and the tests; never by protocol/ or model/.
+gyrogate_library(posix DEPS gyrogate_base)
