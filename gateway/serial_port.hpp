@@ -1,5 +1,6 @@
 // A serial device (a UART behind /dev/ttyS*, /dev/ttyUSB*, /dev/ttyAMA*, or a pseudo-terminal
-// slave /dev/pts/N) opened raw and non-blocking, for reading a gyro's datagrams.
+// slave /dev/pts/N) opened raw, for reading a gyro's datagrams. read() either never blocks or
+// waits for the first byte at most SerialOptions::read_timeout_ds (see "Reading" below).
 //
 // Ownership: a SerialPort owns its file descriptor. It is move-only; the descriptor is closed
 // exactly once, by the destructor (or the move assignment) of the object that owns it last. A
@@ -13,9 +14,18 @@
 // Line settings: 8 data bits, parity none/even/odd, 1 or 2 stop bits, raw (no canonical
 // processing, no echo, no signals, no CR/LF translation, no output processing), no flow control
 // (neither XON/XOFF nor RTS/CTS), modem lines ignored (CLOCAL), bytes with framing or parity
-// errors and breaks dropped (IGNPAR, IGNBRK; INPCK when parity is on), VMIN = 0, VTIME = 0,
-// O_NONBLOCK | O_NOCTTY | O_CLOEXEC. The bit rate is set with termios2 (BOTHER), so any rate the
-// driver can make works, standard or not; see baud_applied() for how to tell what the driver did.
+// errors and breaks dropped (IGNPAR, IGNBRK; INPCK when parity is on), O_NOCTTY | O_CLOEXEC. The
+// bit rate is set with termios2 (BOTHER), so any rate the driver can make works, standard or not;
+// see baud_applied() for how to tell what the driver did.
+//
+// Reading: VMIN = 0 and VTIME = SerialOptions::read_timeout_ds. open() opens the device with
+// O_NONBLOCK, so that open(2) cannot wait for a carrier before CLOCAL is set. With
+// read_timeout_ds 0 the descriptor stays non-blocking and read() returns at once (kWouldBlock
+// when nothing is there). With 1..255 open() clears O_NONBLOCK once the line is configured, and
+// read() blocks until at least one byte is there (and returns what is there, without waiting for
+// more) or until that many tenths of a second passed without a byte (kWouldBlock). The gateway's
+// serial thread uses VMIN 0, VTIME 1 (Gateway::kSerialReadTimeout_ds): it blocks in read() and
+// sees a stop request within 100 ms.
 //
 // Pseudo-terminals (checked on Linux 6.18): a pty accepts TCSETS2 with any BOTHER rate and
 // reports it back unchanged although it moves bytes at memory speed; it keeps CSTOPB and PARODD
@@ -99,7 +109,8 @@ struct TermiosWords {
 
 enum class ReadStatus : std::uint8_t {
   kData,        // `bytes` (>= 1) bytes were written to the front of the caller's buffer
-  kWouldBlock,  // nothing to read now: wait for POLLIN / EPOLLIN
+  kWouldBlock,  // nothing to read: none now (read_timeout_ds 0; wait for POLLIN / EPOLLIN), or
+                // none came within read_timeout_ds (read again)
   kHangup,      // the device went away (the tty was hung up); final: reopen the path
   kError,       // anything else; error_number says what
 };

@@ -1,10 +1,14 @@
-// A one-shot deadline as a readable event: the gateway's control thread waits on epoll with no timeout of
-// its own and this timerfd (CLOCK_MONOTONIC, the clock of std::chrono::steady_clock on Linux)
-// among the descriptors. epoll_wait with a timeout arms and cancels a kernel timer on every call
-// (2000 times a second at the gyro's rate); the timerfd stays armed across many waits and is only
-// set again when the deadline moves earlier or after it fired.
+// A one-shot deadline as a readable event, for the gateway's control thread. That thread waits on
+// epoll with no timeout; its deadlines (aux and heartbeat frames, the gyro-timeout check, fault
+// hold, CAN retries, recorder flush) reach it as this timerfd's readiness (CLOCK_MONOTONIC, the
+// clock of std::chrono::steady_clock on Linux), among its other descriptors (CAN socket,
+// signalfd, control mailbox), and are handled like them. The deadline is an absolute time
+// (TFD_TIMER_ABSTIME): it stays armed across waits that other events end, and the control thread
+// sets it again only when its earliest deadline moves earlier or after it fired. The serial
+// thread does not use it (it blocks in read()).
 //
-// Ownership: move-only; owns the timerfd (closed once). Not thread-safe.
+// Ownership: move-only; owns the timerfd (closed once). Not thread-safe: one thread (the
+// control thread) uses it.
 // Errors: create() names the failed call; arm_at() and clear() cannot fail on a valid timerfd
 // (their results are ignored).
 #pragma once
