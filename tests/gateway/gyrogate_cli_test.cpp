@@ -57,19 +57,21 @@ TEST_F(GyrogateCli, PrintDbcIsTheCommittedFile) {
             read_text(std::filesystem::path(GYROGATE_SOURCE_DIR) / "config" / "gyrogate.dbc"));
 }
 
-// The README's copy of the register map is the one the code prints (between the markers).
-TEST_F(GyrogateCli, ReadmeRegisterMapIsThePrintedOne) {
+// docs/register-map.md's copy of the register map is the one the code prints (between the
+// markers).
+TEST_F(GyrogateCli, RegisterMapDocIsThePrintedOne) {
   const RunResult r = run_gyrogate({"--print-register-map"}, dir_.path());
   ASSERT_EQ(r.exit_code, 0);
-  const std::string readme = read_text(std::filesystem::path(GYROGATE_SOURCE_DIR) / "README.md");
+  const std::string doc =
+      read_text(std::filesystem::path(GYROGATE_SOURCE_DIR) / "docs" / "register-map.md");
   const std::string begin = "<!-- register map: begin (gyrogate --print-register-map) -->\n";
   const std::string end = "<!-- register map: end -->";
-  const auto b = readme.find(begin);
-  const auto e = readme.find(end);
-  ASSERT_NE(b, std::string::npos) << "README has no register map begin marker";
-  ASSERT_NE(e, std::string::npos) << "README has no register map end marker";
-  EXPECT_EQ(readme.substr(b + begin.size(), e - b - begin.size()), r.output)
-      << "regenerate: gyrogate --print-register-map";
+  const auto b = doc.find(begin);
+  const auto e = doc.find(end);
+  ASSERT_NE(b, std::string::npos) << "docs/register-map.md has no register map begin marker";
+  ASSERT_NE(e, std::string::npos) << "docs/register-map.md has no register map end marker";
+  EXPECT_EQ(doc.substr(b + begin.size(), e - b - begin.size()), r.output)
+      << "regenerate docs/register-map.md from gyrogate --print-register-map (see its top)";
 }
 
 TEST_F(GyrogateCli, AnInvalidSettingNamesFileKeyValueAndRange) {
