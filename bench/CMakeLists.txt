@@ -4,7 +4,7 @@ gyrogate_benchmark(allan LIBS gyrogate_calib)
 gyrogate_benchmark(model LIBS gyrogate_model)
 gyrogate_benchmark(simulator LIBS gyrogate_calib)
 gyrogate_benchmark(frame_decoder LIBS gyrogate_protocol)
-# gateway_bench: end-to-end benchmarks of the real gyrogate binary (README, "Gateway end to end"),
+# gateway_bench: end-to-end benchmarks of the real gyrogate binary (docs/performance.md),
 # with minimal_relay, the reference relay of its latency scenario. Not a Google Benchmark program.
 add_executable(minimal_relay minimal_relay.cpp)
 add_executable(gateway_bench gateway_bench_main.cpp gateway_scenarios.cpp bench_report.cpp

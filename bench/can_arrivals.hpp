@@ -76,7 +76,7 @@ struct LatencyMatch {
   std::uint64_t matched = 0;
   std::uint64_t missing = 0;     // frames written that never arrived
   std::uint64_t unexpected = 0;  // arrivals that match no frame written
-  std::uint64_t negative = 0;    // arrival stamped before the write's stamp (see the README)
+  std::uint64_t negative = 0;    // arrival stamped before the write's stamp (docs/performance.md)
 };
 
 // Frame i was written at written_ns[i] with counter i mod 256. Arrivals come in order; each is

@@ -1,5 +1,5 @@
-// gateway_bench: end-to-end benchmarks of the real gyrogate binary (README, "Performance",
-// "Gateway end to end"). Starts the gateway, the reference relay and the clients itself, writes
+// gateway_bench: end-to-end benchmarks of the real gyrogate binary (docs/performance.md, "The
+// gateway end to end"). Starts the gateway, the reference relay and the clients itself, writes
 // the figures as JSON (--out) and a Markdown summary (stdout and --summary), and compares two
 // result files.
 //

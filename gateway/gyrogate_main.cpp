@@ -178,7 +178,7 @@ int main(int argc, char** argv) {
                "print the DBC file of the configured CAN layout and exit (config/gyrogate.dbc "
                "is the default layout's)");
   app.add_flag("--print-register-map", print_map,
-               "print the Modbus register map (Markdown, as in the README) and exit");
+               "print the Modbus register map (Markdown, as in docs/register-map.md) and exit");
   app.add_flag("--print-config", print_config,
                "print the effective settings (file + overrides) as TOML and exit");
   app.add_flag("--check-config", check_config, "validate the settings and exit");

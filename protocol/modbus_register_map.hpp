@@ -2,7 +2,7 @@
 // (function 04, what the gateway measures and counts) and the holding registers (functions 03,
 // 06, 16: what a user changes in the field). The encoders, the write validation and the
 // Markdown documentation (generate_register_map_markdown(), printed by
-// `gyrogate --print-register-map` and copied into the README) are all derived from these
+// `gyrogate --print-register-map` and copied into docs/register-map.md) are all derived from these
 // tables; no address is written anywhere else except the two constants below that the
 // validation treats specially (unlock and command).
 //
