@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <poll.h>
-#include <stdlib.h>  // NOLINT(modernize-deprecated-headers): posix_openpt, grantpt, ptsname_r
 #include <sys/ioctl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -15,6 +14,8 @@
 #include <optional>
 #include <utility>
 
+#include "posix/errno_text.hpp"
+
 namespace gyrogate::calib {
 namespace {
 
@@ -23,19 +24,8 @@ using Clock = std::chrono::steady_clock;
 constexpr std::chrono::milliseconds kDrainCheckInterval{10};
 constexpr std::chrono::milliseconds kDrainQuietPeriod{100};
 
-// "No such file or directory (ENOENT)"; no static buffer, so thread-safe.
-std::string errno_text(int error_number) {
-  const char* text = ::strerrordesc_np(error_number);
-  const char* name = ::strerrorname_np(error_number);
-  std::string out = text != nullptr ? text : "unknown error";
-  out += " (";
-  out += name != nullptr ? std::string(name) : "errno " + std::to_string(error_number);
-  out += ")";
-  return out;
-}
-
 Error call_failed(const std::string& where, const std::string& call, int error_number) {
-  return Error{where, call + " failed: " + errno_text(error_number)};
+  return Error{where, call + " failed: " + posix::describe_errno(error_number)};
 }
 
 bool stop_requested(const WaitOptions& wait) {
@@ -65,34 +55,6 @@ std::string seconds_text(std::chrono::milliseconds d) {
 
 // Sleeps for ms milliseconds (less when a signal arrives).
 void pause_ms(int ms) { ::poll(nullptr, 0, ms); }
-
-// The target of the symlink at `path`, or "" when it is none.
-std::string link_target(const std::string& path) {
-  std::array<char, 256> buffer{};
-  const ssize_t n = ::readlink(path.c_str(), buffer.data(), buffer.size());
-  if (n <= 0 || static_cast<std::size_t>(n) >= buffer.size()) return {};
-  return std::string(buffer.data(), static_cast<std::size_t>(n));
-}
-
-// link_path -> target, replacing an older symlink in one rename() (a reader finds the old link
-// or the new one, never none); refuses any other kind of file at link_path.
-Status make_link(const std::string& link_path, const std::string& target) {
-  struct stat st {};
-  if (::lstat(link_path.c_str(), &st) == 0 && !S_ISLNK(st.st_mode)) {
-    return Error{link_path, "exists and is not a symbolic link; refusing to replace it"};
-  }
-  const std::string temporary = link_path + ".tmp-" + std::to_string(::getpid());
-  ::unlink(temporary.c_str());
-  if (::symlink(target.c_str(), temporary.c_str()) != 0) {
-    return call_failed(link_path, "symlink('" + target + "', '" + temporary + "')", errno);
-  }
-  if (::rename(temporary.c_str(), link_path.c_str()) != 0) {
-    const int e = errno;
-    ::unlink(temporary.c_str());
-    return call_failed(link_path, "rename('" + temporary + "')", e);
-  }
-  return Done{};
-}
 
 struct StandardRate {
   std::uint32_t baud_bps;
@@ -127,16 +89,16 @@ Expected<FrameStream> FrameStream::open_tty(const std::string& path, std::uint32
                            "1000000, 2000000)"};
   }
   FrameStream s;
-  s.path_ = path;
-  s.fd_ = ::open(path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC | O_NONBLOCK);
-  if (s.fd_ < 0) {
+  s.tty_path_ = path;
+  s.tty_.reset(::open(path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC | O_NONBLOCK));
+  if (!s.tty_.valid()) {
     return call_failed(path, "open(O_WRONLY | O_NOCTTY | O_CLOEXEC | O_NONBLOCK)", errno);
   }
   termios t{};
-  if (::tcgetattr(s.fd_, &t) != 0) {
+  if (::tcgetattr(s.tty_.get(), &t) != 0) {
     const int e = errno;
     return Error{path,
-                 "tcgetattr failed: " + errno_text(e) +
+                 "tcgetattr failed: " + posix::describe_errno(e) +
                      (e == ENOTTY ? ": not a terminal (give a serial device or a pty slave)" : "")};
   }
   ::cfmakeraw(&t);
@@ -146,7 +108,7 @@ Expected<FrameStream> FrameStream::open_tty(const std::string& path, std::uint32
   if (::cfsetispeed(&t, *speed) != 0 || ::cfsetospeed(&t, *speed) != 0) {
     return call_failed(path, "cfsetspeed(" + std::to_string(baud_bps) + ")", errno);
   }
-  if (::tcsetattr(s.fd_, TCSANOW, &t) != 0) {
+  if (::tcsetattr(s.tty_.get(), TCSANOW, &t) != 0) {
     return call_failed(path, "tcsetattr(raw, " + std::to_string(baud_bps) + " bit/s)", errno);
   }
   return s;
@@ -154,81 +116,43 @@ Expected<FrameStream> FrameStream::open_tty(const std::string& path, std::uint32
 
 Expected<FrameStream> FrameStream::create_pty(const std::string& link_path) {
   const std::string where = link_path.empty() ? std::string("pseudo-terminal") : link_path;
+  auto pair = posix::PtyPair::open(posix::PtyPairOptions{link_path});
+  if (!pair) return Error{where, pair.error().what};
   FrameStream s;  // owns every descriptor from here on: an early return closes them
-  s.fd_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
-  if (s.fd_ < 0) return call_failed(where, "posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC)", errno);
-  if (::grantpt(s.fd_) != 0) return call_failed(where, "grantpt", errno);
-  if (::unlockpt(s.fd_) != 0) return call_failed(where, "unlockpt", errno);
-  std::array<char, 128> name{};
-  if (const int e = ::ptsname_r(s.fd_, name.data(), name.size()); e != 0) {
-    return call_failed(where, "ptsname_r", e);
-  }
-  s.slave_path_ = name.data();
-
-  // termios requests on the master act on the slave: raw, so no byte (0x0D, 0x11, ...) is
-  // translated, swallowed or echoed. cfmakeraw's VMIN 1, VTIME 0 let a plain blocking reader
-  // (cat, dd) wait for bytes; the gateway sets its own.
-  termios t{};
-  if (::tcgetattr(s.fd_, &t) != 0) return call_failed(where, "tcgetattr(master)", errno);
-  ::cfmakeraw(&t);
-  if (::tcsetattr(s.fd_, TCSANOW, &t) != 0) return call_failed(where, "tcsetattr(master)", errno);
-  const int flags = ::fcntl(s.fd_, F_GETFL);
-  if (flags < 0 || ::fcntl(s.fd_, F_SETFL, flags | O_NONBLOCK) != 0) {
-    return call_failed(where, "fcntl(master, O_NONBLOCK)", errno);
-  }
-
-  s.pty_slave_fd_ = ::open(s.slave_path_.c_str(), O_RDONLY | O_NOCTTY | O_CLOEXEC | O_NONBLOCK);
-  if (s.pty_slave_fd_ < 0) {
-    return call_failed(where, "open('" + s.slave_path_ + "', O_RDONLY | O_NOCTTY)", errno);
-  }
-
-  if (!link_path.empty()) {
-    if (Status made = make_link(link_path, s.slave_path_); !made) return made.error();
-    s.path_ = link_path;
-    s.owns_link_ = true;
+  s.pty_.emplace(std::move(pair).value());
+  s.pty_slave_.reset(
+      ::open(s.pty_->slave_path().c_str(), O_RDONLY | O_NOCTTY | O_CLOEXEC | O_NONBLOCK));
+  if (!s.pty_slave_.valid()) {
+    return call_failed(where, "open('" + s.pty_->slave_path() + "', O_RDONLY | O_NOCTTY)", errno);
   }
   return s;
 }
 
-FrameStream::FrameStream(FrameStream&& other) noexcept
-    : fd_(std::exchange(other.fd_, -1)),
-      pty_slave_fd_(std::exchange(other.pty_slave_fd_, -1)),
-      path_(std::move(other.path_)),
-      slave_path_(std::move(other.slave_path_)),
-      owns_link_(std::exchange(other.owns_link_, false)) {}
-
-FrameStream& FrameStream::operator=(FrameStream&& other) noexcept {
-  if (this != &other) {
-    close();
-    fd_ = std::exchange(other.fd_, -1);
-    pty_slave_fd_ = std::exchange(other.pty_slave_fd_, -1);
-    path_ = std::move(other.path_);
-    slave_path_ = std::move(other.slave_path_);
-    owns_link_ = std::exchange(other.owns_link_, false);
-  }
-  return *this;
-}
-
-FrameStream::~FrameStream() { close(); }
+int FrameStream::fd() const noexcept { return pty_ ? pty_->master_fd() : tty_.get(); }
 
 const std::string& FrameStream::path() const noexcept {
-  return path_.empty() ? slave_path_ : path_;
+  return pty_ ? pty_->device_path() : tty_path_;
+}
+
+const std::string& FrameStream::slave_path() const noexcept {
+  static const std::string kNone;
+  return pty_ ? pty_->slave_path() : kNone;
 }
 
 void FrameStream::close() noexcept {
-  if (owns_link_) {
-    // Leave a link that a newer pty has taken over.
-    if (link_target(path_) == slave_path_) ::unlink(path_.c_str());
-    owns_link_ = false;
+  pty_slave_.reset();
+  if (pty_) {
+    pty_->close();  // removes the link if it still points to this pair's slave
+    pty_.reset();
   }
-  if (pty_slave_fd_ >= 0) ::close(std::exchange(pty_slave_fd_, -1));
-  if (fd_ >= 0) ::close(std::exchange(fd_, -1));
+  tty_.reset();
 }
 
 Expected<WriteProgress> FrameStream::write_all(std::span<const std::uint8_t> bytes,
                                                const WaitOptions& wait) {
   const std::string& where = path();
-  if (fd_ < 0) return call_failed(where, "write", EBADF);
+  const int fd = this->fd();
+  if (fd < 0) return call_failed(where, "write", EBADF);
   WriteProgress progress;
   auto last_progress = Clock::now();
   while (progress.bytes_written < bytes.size()) {
@@ -237,7 +161,7 @@ Expected<WriteProgress> FrameStream::write_all(std::span<const std::uint8_t> byt
       return progress;
     }
     const ssize_t n =
-        ::write(fd_, bytes.data() + progress.bytes_written, bytes.size() - progress.bytes_written);
+        ::write(fd, bytes.data() + progress.bytes_written, bytes.size() - progress.bytes_written);
     if (n > 0) {
       progress.bytes_written += static_cast<std::size_t>(n);
       last_progress = Clock::now();
@@ -254,7 +178,7 @@ Expected<WriteProgress> FrameStream::write_all(std::span<const std::uint8_t> byt
                               std::to_string(bytes.size()) +
                               " bytes of this batch): is a reader attached?"};
     }
-    pollfd p{fd_, POLLOUT, 0};
+    pollfd p{fd, POLLOUT, 0};
     const int r = ::poll(&p, 1, poll_chunk_ms(wait, last_progress));
     if (r < 0) {
       if (errno == EINTR) continue;
@@ -278,10 +202,11 @@ Expected<WriteProgress> FrameStream::write_all(std::span<const std::uint8_t> byt
 
 Expected<DrainEnd> FrameStream::drain(const WaitOptions& wait) {
   const std::string& where = path();
-  if (fd_ < 0) return call_failed(where, "drain", EBADF);
+  const int fd = this->fd();
+  if (fd < 0) return call_failed(where, "drain", EBADF);
   if (!is_pty()) {
     // A serial port: until the UART has sent the bytes. EINTR when a signal arrived.
-    while (::tcdrain(fd_) != 0) {
+    while (::tcdrain(fd) != 0) {
       if (errno != EINTR) return call_failed(where, "tcdrain", errno);
       if (stop_requested(wait)) return DrainEnd::kStopped;
     }
@@ -297,7 +222,7 @@ Expected<DrainEnd> FrameStream::drain(const WaitOptions& wait) {
   int last_pending = -1;
   auto empty_since = std::optional<Clock::time_point>();
   for (;;) {
-    pollfd p{pty_slave_fd_, POLLIN, 0};
+    pollfd p{pty_slave_.get(), POLLIN, 0};
     const int r = ::poll(&p, 1, 0);
     if (r < 0 && errno != EINTR) return call_failed(where, "poll(slave, POLLIN)", errno);
     if (stop_requested(wait)) return DrainEnd::kStopped;
@@ -308,7 +233,7 @@ Expected<DrainEnd> FrameStream::drain(const WaitOptions& wait) {
     } else {
       empty_since.reset();
       int pending = 0;
-      if (::ioctl(pty_slave_fd_, FIONREAD, &pending) != 0) {
+      if (::ioctl(pty_slave_.get(), FIONREAD, &pending) != 0) {
         return call_failed(where, "ioctl(slave, FIONREAD)", errno);
       }
       if (pending != last_pending) {

@@ -33,6 +33,8 @@
 #include <string>
 
 #include "base/expected.hpp"
+#include "posix/pty_pair.hpp"
+#include "posix/unique_fd.hpp"
 
 namespace gyrogate::calib {
 
@@ -70,8 +72,8 @@ class FrameStream {
   [[nodiscard]] static Expected<FrameStream> open_tty(const std::string& path,
                                                       std::uint32_t baud_bps);
 
-  // Creates a pseudo-terminal pair: posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC), grantpt,
-  // unlockpt, ptsname_r, raw mode set through the master, the master O_NONBLOCK. The slave is
+  // Creates a pseudo-terminal pair (posix::PtyPair: raw mode set through the master, the master
+  // O_NONBLOCK, the link made and owned as that class says). The slave is
   // also opened here (O_RDONLY | O_NOCTTY | O_NONBLOCK, never read) so that drain() can see
   // what the reader has not taken yet, and so the pty stays the same tty across the reader's
   // reconnects. If link_path is not empty, a symbolic link link_path -> /dev/pts/N is made
@@ -81,18 +83,18 @@ class FrameStream {
 
   FrameStream(const FrameStream&) = delete;
   FrameStream& operator=(const FrameStream&) = delete;
-  FrameStream(FrameStream&& other) noexcept;
-  FrameStream& operator=(FrameStream&& other) noexcept;  // closes what it held before
-  ~FrameStream();
+  FrameStream(FrameStream&& other) noexcept = default;
+  FrameStream& operator=(FrameStream&& other) noexcept = default;  // closes what it held before
+  ~FrameStream() = default;
 
   // The descriptor written to (tty, or the pty master); -1 when closed.
-  [[nodiscard]] int fd() const noexcept { return fd_; }
-  [[nodiscard]] bool is_pty() const noexcept { return pty_slave_fd_ >= 0; }
+  [[nodiscard]] int fd() const noexcept;
+  [[nodiscard]] bool is_pty() const noexcept { return pty_slave_.valid(); }
   // The path a reader opens: the tty path, the link of a pty, or the slave path of a pty
   // without a link.
   [[nodiscard]] const std::string& path() const noexcept;
   // "/dev/pts/N" of a pty; empty for a tty.
-  [[nodiscard]] const std::string& slave_path() const noexcept { return slave_path_; }
+  [[nodiscard]] const std::string& slave_path() const noexcept;
 
   // Writes all of `bytes`, waiting for room as the top of this file says. Errors: a failed
   // write() or poll() (EIO when the device hung up, e.g. the master of a --stream pty closed),
@@ -116,11 +118,10 @@ class FrameStream {
  private:
   FrameStream() = default;
 
-  int fd_ = -1;
-  int pty_slave_fd_ = -1;  // pty only: our own, never-read descriptor of the slave
-  std::string path_;       // tty path or link path ("" for a pty without link)
-  std::string slave_path_;
-  bool owns_link_ = false;
+  posix::UniqueFd tty_;                // a tty: the descriptor written to
+  std::optional<posix::PtyPair> pty_;  // a pty: the pair (master written to, link owned)
+  posix::UniqueFd pty_slave_;          // pty only: our own, never-read descriptor of the slave
+  std::string tty_path_;
 };
 
 }  // namespace gyrogate::calib

@@ -6,8 +6,11 @@
 #   with ctest (gtest_discover_tests), labelled with the folder name. A folder of two levels
 #   (model/training) names the library gyrogate_model_training and the target
 #   model_training_<name>_test.
+#   ONE_PROCESS suites...: the TESTs of these suites (whose SetUpTestSuite computes an expensive
+#   fixture: a whole training, a whole report) run as one ctest entry per suite, named after the
+#   suite, in one process, so that the fixture is computed once and not once per TEST.
 function(gyrogate_test path)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LIBS;ONE_PROCESS" ${ARGN})
   get_filename_component(dir "${path}" DIRECTORY)
   get_filename_component(name "${path}" NAME)
   string(REPLACE "/" "_" folder "${dir}")
@@ -16,7 +19,19 @@ function(gyrogate_test path)
   target_link_libraries(${target} PRIVATE gyrogate_${folder} ${ARG_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${target} PRIVATE
     GYROGATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GYROGATE_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${target} PROPERTIES LABELS "${folder}" DISCOVERY_TIMEOUT 60)
+  set(filter "")
+  foreach(suite IN LISTS ARG_ONE_PROCESS)
+    add_test(NAME ${suite} COMMAND ${target} --gtest_filter=${suite}.*)
+    set_tests_properties(${suite} PROPERTIES LABELS "${folder}")
+    string(APPEND filter ":${suite}.*")
+  endforeach()
+  if(filter)
+    string(SUBSTRING "${filter}" 1 -1 filter)
+    gtest_discover_tests(${target} TEST_FILTER "-${filter}" PROPERTIES LABELS "${folder}"
+                         DISCOVERY_TIMEOUT 60)
+  else()
+    gtest_discover_tests(${target} PROPERTIES LABELS "${folder}" DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 # gyrogate_benchmark(<name> LIBS libs...)

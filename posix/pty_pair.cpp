@@ -33,20 +33,18 @@ std::string link_target(const std::string& path) {
 Status make_link(const std::string& link_path, const std::string& target) {
   struct stat st {};
   if (::lstat(link_path.c_str(), &st) == 0 && !S_ISLNK(st.st_mode)) {
-    return Error{"pseudo-terminal link '" + link_path + "'",
-                 "exists and is not a symbolic link; refusing to replace it"};
+    return Error{link_path, "exists and is not a symbolic link; refusing to replace it"};
   }
   const std::string temporary = link_path + ".tmp" + std::to_string(::getpid());
   ::unlink(temporary.c_str());
   if (::symlink(target.c_str(), temporary.c_str()) != 0) {
-    return Error{"pseudo-terminal link '" + link_path + "'",
+    return Error{link_path,
                  "symlink('" + target + "', '" + temporary + "') failed: " + describe_errno(errno)};
   }
   if (::rename(temporary.c_str(), link_path.c_str()) != 0) {
     const int e = errno;
     ::unlink(temporary.c_str());
-    return Error{"pseudo-terminal link '" + link_path + "'",
-                 "rename('" + temporary + "') failed: " + describe_errno(e)};
+    return Error{link_path, "rename('" + temporary + "') failed: " + describe_errno(e)};
   }
   return Done{};
 }
@@ -70,9 +68,9 @@ Expected<PtyPair> PtyPair::open(const PtyPairOptions& options) {
   // On a pty master these act on the slave's termios (see the header).
   termios t{};
   if (::tcgetattr(fd, &t) != 0) return pty_error("tcgetattr(master)", errno);
+  // cfmakeraw's VMIN 1, VTIME 0: a plain blocking reader of the slave (cat, dd) waits for
+  // bytes; the gateway's serial port sets its own.
   ::cfmakeraw(&t);
-  t.c_cc[VMIN] = 0;
-  t.c_cc[VTIME] = 0;
   if (::tcsetattr(fd, TCSANOW, &t) != 0) return pty_error("tcsetattr(master, raw)", errno);
 
   const int flags = ::fcntl(fd, F_GETFL);

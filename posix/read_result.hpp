@@ -10,7 +10,8 @@ namespace gyrogate::posix {
 
 enum class ReadStatus : std::uint8_t {
   kData,        // `bytes` (>= 1) bytes were written to the front of the caller's buffer
-  kWouldBlock,  // nothing to read now: wait for POLLIN / EPOLLIN
+  kWouldBlock,  // nothing to read: none now (a non-blocking descriptor; wait for POLLIN /
+                // EPOLLIN), or none came within the tty's read timeout (read again)
   kHangup,      // the device went away (the tty was hung up); final: reopen the path
   kError,       // anything else; error_number says what
 };

@@ -26,8 +26,8 @@ gyrogate_test(protocol/frame_encoder)
 gyrogate_test(calib/allan_fit)
 gyrogate_test(gateway/can_socket)
 gyrogate_test(calib/allan_table)
-gyrogate_test(calib/report)
-gyrogate_test(calib/experiment)
+gyrogate_test(calib/report ONE_PROCESS ReportTest)
+gyrogate_test(calib/experiment ONE_PROCESS PaperExperiment)
 gyrogate_test(calib/gyrocal_cli)
 add_dependencies(calib_gyrocal_cli_test gyrocal)  # the test runs the real binary
 gyrogate_vcan_test(integration/can_socket)
@@ -72,3 +72,6 @@ gyrogate_test(gateway/unprivileged LIBS gyrogate_model_training nlohmann_json::n
 add_dependencies(gateway_unprivileged_test gyrogate)  # the test runs the real binary
 gyrogate_test(gateway/concurrency)
 gyrogate_test(protocol/can_signal_packing)
+# gyrogate, gyrogate-view and the installed consumer apply model files: none of them links Ceres.
+add_test(NAME install_runtime_deps COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/runtime_deps_test.sh $<TARGET_FILE:gyrocal> $<TARGET_FILE:gyrogate> $<TARGET_FILE:gyrogate-view> $<TARGET_FILE:install_apply_model>)
+set_tests_properties(install_runtime_deps PROPERTIES LABELS install)

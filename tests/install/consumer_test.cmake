@@ -61,6 +61,16 @@ foreach(h IN LISTS installed_headers)
     endif()
   endforeach()
 endforeach()
+file(GLOB_RECURSE all_installed_headers "${prefix}/include/gyrogate/*.hpp")
+foreach(h IN LISTS all_installed_headers)
+  file(STRINGS "${h}" ceres_includes REGEX "^#include [<\"](ceres|glog)/")
+  if(ceres_includes)
+    list(APPEND missing "(nothing: ${h} includes Ceres: ${ceres_includes})")
+  endif()
+endforeach()
+if(EXISTS "${prefix}/include/gyrogate/model/training")
+  list(APPEND missing "(nothing: the training headers were installed)")
+endif()
 if(missing)
   list(JOIN missing "\n  " shown)
   message(FATAL_ERROR "install_consumer: cmake --install did not install:\n  ${shown}")
@@ -98,9 +108,11 @@ run("gyrocal train" "${GYROCAL}" train ${recordings} --method ours --delay-taps 
     --iterations 3 --swarm 6 --threads 1 --train-first 200 --out model.json)
 
 # 3. The consumer, configured and built against the installed prefix only.
+#    Ceres is made unfindable: the package applies models and must not need it (neither its
+#    CMake package nor its headers).
 set(configure "${CMAKE_COMMAND}" -S "${CONSUMER_SOURCE}" -B "${WORK}/consumer" -G "${GENERATOR}"
     "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}" "-DCMAKE_PREFIX_PATH=${prefix}"
-    -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
+    -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_DISABLE_FIND_PACKAGE_Ceres=ON)
 if(BUILD_TYPE)
   list(APPEND configure "-DCMAKE_BUILD_TYPE=${BUILD_TYPE}")  # the build tree's flags
 endif()
