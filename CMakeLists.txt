@@ -12,6 +12,15 @@ option(GYROGATE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GYROGATE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(GYROGATE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; CMake preset \"fuzz\")" OFF)
 
+# ccache, when installed, makes a rebuild after a checkout or a branch switch cheap (./run installs
+# it; GYROGATE_CCACHE=OFF or an explicit CMAKE_CXX_COMPILER_LAUNCHER turns it off).
+option(GYROGATE_CCACHE "Compile through ccache when it is installed" ON)
+find_program(GYROGATE_CCACHE_PROGRAM ccache)
+if(GYROGATE_CCACHE AND GYROGATE_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER "${GYROGATE_CCACHE_PROGRAM}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${GYROGATE_CCACHE_PROGRAM}")
+endif()
+
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(GYROGATE_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
