@@ -22,7 +22,7 @@ function(gyrogate_test path)
   set(filter "")
   foreach(suite IN LISTS ARG_ONE_PROCESS)
     add_test(NAME ${suite} COMMAND ${target} --gtest_filter=${suite}.*)
-    set_tests_properties(${suite} PROPERTIES LABELS "${folder}")
+    set_tests_properties(${suite} PROPERTIES LABELS "${folder}" COST 100)
     string(APPEND filter ":${suite}.*")
   endforeach()
   if(filter)
@@ -95,6 +95,9 @@ function(gyrogate_vcan_test path)
                    --timeout ${ARG_TIMEOUT} -- $<TARGET_FILE:${target}> --gtest_color=no
            WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
   math(EXPR ctest_timeout "${ARG_TIMEOUT} + 30")
+  # COST: ctest starts the longest tests first, so that they overlap with the many short ones.
+  # RESOURCE_LOCK: one guest at a time (each guest is one busy CPU; two at once on two cores
+  # starve the host side of the test).
   set_tests_properties(${folder}_${name}_vcan PROPERTIES
-    LABELS "vcan;${folder}" TIMEOUT ${ctest_timeout})
+    LABELS "vcan;${folder}" TIMEOUT ${ctest_timeout} COST 1000 RESOURCE_LOCK uml_guest)
 endfunction()

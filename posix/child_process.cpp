@@ -78,7 +78,7 @@ Expected<ChildProcess> ChildProcess::spawn(const std::vector<std::string>& argv,
   } while (n < 0 && errno == EINTR);
   if (n == static_cast<ssize_t>(sizeof exec_error)) {
     (void)child.wait();
-    return Error{argv[0], "cannot be executed: " + describe_errno(exec_error)};
+    return Error{"cannot execute '" + argv[0] + "'", describe_errno(exec_error)};
   }
   return child;
 }

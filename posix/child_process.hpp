@@ -4,8 +4,9 @@
 // owns it last kills a child that is still running (SIGKILL) and reaps it, so that a caller that
 // fails half way leaves neither a process nor a zombie behind.
 // Errors: spawn() returns an Error when the fork fails or when the program could not be executed
-// (the child reports exec's errno through a close-on-exec pipe before it exits), naming the
-// program and the errno text; an exit code of the program itself is never mistaken for one.
+// (the child reports exec's errno through a close-on-exec pipe before it exits): `where` names the
+// program ("cannot execute 'gnuplot'"), `what` is the errno text alone. An exit code of the program
+// itself is never mistaken for one.
 // Thread-safety: none; one thread uses an object. spawn() may be called from any thread of a
 // multi-threaded process: between fork and exec the child calls only async-signal-safe functions.
 #pragma once
