@@ -15,11 +15,48 @@ Status check_output_options(const DataPathOptions& options) {
   return Done{};
 }
 
+std::uint64_t frame_errors(const protocol::FrameDecoderCounters& c) {
+  return c.lost_frames + c.damaged_frames();
+}
+
+// Numbers and encodes one rate frame; `own_fault`: the fault bit with an after-gap too.
+void publish_rate(const DataPathOptions& options, double x_dps, double y_dps, std::uint8_t status,
+                  std::uint64_t errors, RateFrameSequence& sequence, DataPathOutput& out) {
+  const std::uint64_t before =
+      sequence.errors_at_last_publish.exchange(errors, std::memory_order_relaxed);
+  if (errors != before) {
+    status |= protocol::kCanStatusAfterGap;
+    if (options.fault_bit_from_path) status |= protocol::kCanStatusFault;
+  }
+  const auto counter =
+      static_cast<std::uint8_t>(sequence.counter.fetch_add(1, std::memory_order_relaxed));
+  out.send_frame(protocol::encode_rate_frame(options.can, x_dps, y_dps, counter, status));
+  sequence.published.fetch_add(1, std::memory_order_relaxed);
+}
+
 }  // namespace
 
-Expected<DataPath> DataPath::create(const DataPathOptions& options) {
+void publish_sync_answer(const DataPathOptions& options, const DataPathState& state,
+                         std::uint8_t extra_status, RateFrameSequence& sequence,
+                         DataPathOutput& out) {
+  if (options.mode != CanTxMode::kSync || !state.has_sample) return;
+  publish_rate(options, state.latest.corrected_x_dps, state.latest.corrected_y_dps,
+               static_cast<std::uint8_t>(state.status_bits | extra_status), state.frame_errors,
+               sequence, out);
+  if (options.can.aux.period_ms != 0) {
+    out.send_frame(protocol::encode_aux_frame(options.can, state.latest.raw.temp_degC,
+                                              state.latest.raw.rate_x_dps,
+                                              state.latest.raw.rate_y_dps));
+  }
+}
+
+Status DataPath::check_options(const DataPathOptions& options) {
   if (auto error = options.frame.validate()) return Error{"frame layout", *error};
-  if (Status s = check_output_options(options); !s) return s.error();
+  return check_output_options(options);
+}
+
+Expected<DataPath> DataPath::create(const DataPathOptions& options) {
+  if (Status s = check_options(options); !s) return s.error();
   return DataPath(options);
 }
 
@@ -27,13 +64,22 @@ Status DataPath::reconfigure(const DataPathOptions& options) {
   if (!config::same_frame_layout(options.frame, options_.frame)) {
     return Error{"frame layout", "cannot change while running (restart the gateway)"};
   }
+  DataPathOptions copy = options;
+  return reconfigure_swap(copy);
+}
+
+Status DataPath::reconfigure_swap(DataPathOptions& options) {
+  if (!config::same_frame_layout(options.frame, options_.frame)) {
+    return Error{"frame layout", "cannot change while running (restart the gateway)"};
+  }
   if (Status s = check_output_options(options); !s) return s;
-  options_.can = options.can;
-  options_.mode = options.mode;
-  options_.decimation = options.decimation;
-  options_.compensation = options.compensation;
-  options_.bias_trim_x_dps = options.bias_trim_x_dps;
-  options_.bias_trim_y_dps = options.bias_trim_y_dps;
+  std::swap(options_.can, options.can);
+  std::swap(options_.mode, options.mode);
+  std::swap(options_.decimation, options.decimation);
+  std::swap(options_.compensation, options.compensation);
+  std::swap(options_.bias_trim_x_dps, options.bias_trim_x_dps);
+  std::swap(options_.bias_trim_y_dps, options.bias_trim_y_dps);
+  std::swap(options_.fault_bit_from_path, options.fault_bit_from_path);
   sum_x_ = sum_y_ = sum_raw_x_ = sum_raw_y_ = sum_temp_ = 0.0;
   in_block_ = 0;
   decimation_phase_ = 0;
@@ -42,8 +88,8 @@ Status DataPath::reconfigure(const DataPathOptions& options) {
 
 void DataPath::reset_counters() {
   decoder_.reset_counters();
-  errors_at_last_publish_ = 0;
-  rate_frames_ = 0;
+  sequence_->errors_at_last_publish.store(0, std::memory_order_relaxed);
+  sequence_->published.store(0, std::memory_order_relaxed);
   good_samples_ = 0;
 }
 
@@ -54,9 +100,33 @@ DataPath::DataPath(const DataPathOptions& options) : options_(options), decoder_
 }
 
 void DataPath::set_models(model::Compensator x, model::Compensator y, bool model_loaded) {
-  comp_x_ = std::move(x);
-  comp_y_ = std::move(y);
+  swap_models(x, y, model_loaded);
+}
+
+void DataPath::swap_models(model::Compensator& x, model::Compensator& y, bool model_loaded) {
+  std::swap(comp_x_, x);
+  std::swap(comp_y_, y);
+  comp_x_.reset();
+  comp_y_.reset();
   model_loaded_ = model_loaded;
+}
+
+DataPathState DataPath::state() const {
+  DataPathState s;
+  s.has_sample = has_latest_;
+  s.latest = latest_;
+  s.status_bits = status_bits();
+  s.frame_errors = frame_errors(decoder_.counters());
+  if (options_.mode == CanTxMode::kAveraged && rate_frames_published() > 0) {
+    s.aux_raw_x_dps = mean_raw_x_;
+    s.aux_raw_y_dps = mean_raw_y_;
+    s.aux_temp_degC = mean_temp_;
+  } else {
+    s.aux_raw_x_dps = latest_.raw.rate_x_dps;
+    s.aux_raw_y_dps = latest_.raw.rate_y_dps;
+    s.aux_temp_degC = latest_.raw.temp_degC;
+  }
+  return s;
 }
 
 void DataPath::reset_stream() {
@@ -71,6 +141,9 @@ std::uint8_t DataPath::status_bits() const {
   const bool compensating = options_.compensation && !(comp_x_.is_bypass() && comp_y_.is_bypass());
   if (compensating) bits |= protocol::kCanStatusCompensationOn;
   if (fault_active_) bits |= protocol::kCanStatusFault;
+  if (options_.fault_bit_from_path && (!gyro_status_ok_ || model_rejected_)) {
+    bits |= protocol::kCanStatusFault;
+  }
   if (!gyro_status_ok_) bits |= protocol::kCanStatusGyroStatus;
   if (model_rejected_) bits |= protocol::kCanStatusModelRejected;
   return bits;
@@ -138,14 +211,8 @@ void DataPath::on_sample(const protocol::GyroSample& sample, DataPathOutput& out
 }
 
 void DataPath::publish(double x_dps, double y_dps, DataPathOutput& out) {
-  const protocol::FrameDecoderCounters& c = decoder_.counters();
-  const std::uint64_t errors = c.lost_frames + c.damaged_frames();
-  std::uint8_t status = status_bits();
-  if (errors != errors_at_last_publish_) status |= protocol::kCanStatusAfterGap;
-  errors_at_last_publish_ = errors;
-  out.send_frame(protocol::encode_rate_frame(options_.can, x_dps, y_dps, counter_, status));
-  ++counter_;
-  ++rate_frames_;
+  publish_rate(options_, x_dps, y_dps, status_bits(), frame_errors(decoder_.counters()),
+               *sequence_, out);
 }
 
 void DataPath::publish_aux(double raw_x_dps, double raw_y_dps, double temp_degC,
@@ -154,16 +221,12 @@ void DataPath::publish_aux(double raw_x_dps, double raw_y_dps, double temp_degC,
 }
 
 void DataPath::on_sync(DataPathOutput& out) {
-  if (options_.mode != CanTxMode::kSync || !has_latest_) return;
-  publish(latest_.corrected_x_dps, latest_.corrected_y_dps, out);
-  if (options_.can.aux.period_ms != 0) {
-    publish_aux(latest_.raw.rate_x_dps, latest_.raw.rate_y_dps, latest_.raw.temp_degC, out);
-  }
+  publish_sync_answer(options_, state(), 0, *sequence_, out);
 }
 
 void DataPath::send_aux(DataPathOutput& out) {
   if (options_.mode == CanTxMode::kSync || !has_latest_) return;
-  if (options_.mode == CanTxMode::kAveraged && rate_frames_ > 0) {
+  if (options_.mode == CanTxMode::kAveraged && rate_frames_published() > 0) {
     publish_aux(mean_raw_x_, mean_raw_y_, mean_temp_, out);
   } else {
     publish_aux(latest_.raw.rate_x_dps, latest_.raw.rate_y_dps, latest_.raw.temp_degC, out);

@@ -24,12 +24,22 @@
 //   latest sample, followed by its aux frame when the aux frame is enabled, which is then not sent
 //   periodically (both are synchronous PDOs, as CANopen drives expect them). Before the first
 //   sample a SYNC gets no answer.
+// - Fault bit: set_fault_active(), and, with DataPathOptions::fault_bit_from_path, also while the
+//   path itself sees one of the gateway's faults: frames lost or damaged since the previous
+//   published frame (kGyroFrameErrors), the sample's gyro status (kGyroStatus), a rejected
+//   model (kModelRejected). The gateway sets it, so that the frame after a gap carries the fault
+//   without the serial thread waiting for the thread that keeps the fault list.
+// - Rate frames are numbered by a RateFrameSequence that the DataPath shares (rate_sequence()):
+//   a publisher on another thread (the gateway's SYNC answers, publish_sync_answer()) continues
+//   the same counter.
 // - The delay lines of the compensators restart (Compensator::reset) on reset_stream() (the
 //   serial device was reopened) and when models are set. A lost frame inside a stream does not
 //   restart them: the next good sample is fed as the next input.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <span>
 
 #include "config/settings.hpp"
@@ -50,8 +60,9 @@ struct CompensatedSample {
   bool gyro_status_ok = true;
 };
 
-// Where the data path's results go. Called synchronously from on_bytes / on_sync / send_*; the
-// implementation must not call back into the DataPath.
+// Where the data path's results go. Called synchronously from on_bytes / on_sync / send_* (and
+// publish_sync_answer); the implementation must not call back into the DataPath, not even its
+// const accessors (the DataPath is in the middle of a change).
 class DataPathOutput {
  public:
   virtual ~DataPathOutput() = default;
@@ -71,23 +82,63 @@ struct DataPathOptions {
   // the raw rates (aux frame, recording) are never trimmed.
   double bias_trim_x_dps = 0.0;
   double bias_trim_y_dps = 0.0;
+  // The fault bit also from the faults the path sees itself (see above).
+  bool fault_bit_from_path = false;
 };
+
+// The rate frames' numbering, shared by every publisher of rate frames (lock-free: the serial
+// thread's DataPath and the control thread's SYNC answers may publish at the same time during a
+// change of mode; each frame still gets a number of its own).
+struct RateFrameSequence {
+  std::atomic<std::uint32_t> counter{0};     // the next frame's counter (mod 256 on the wire)
+  std::atomic<std::uint64_t> published{0};   // since start or reset_counters()
+  std::atomic<std::uint64_t> errors_at_last_publish{0};  // lost + damaged frames then
+};
+
+// What a publisher outside the DataPath's thread needs of it (SYNC answers, aux and heartbeat
+// frames): trivially copyable, so that it can travel through a Seqlock.
+struct DataPathState {
+  bool has_sample = false;
+  CompensatedSample latest;
+  std::uint8_t status_bits = 0;   // status_bits()
+  std::uint64_t frame_errors = 0;  // lost + damaged frames (decoder, cumulative)
+  // What send_aux() would send (the block means in averaged mode).
+  double aux_raw_x_dps = 0.0;
+  double aux_raw_y_dps = 0.0;
+  double aux_temp_degC = 0.0;
+};
+
+// The answer to a SYNC frame (see the rules above) from a published state: in sync mode and
+// after the first sample, the rate frame of state.latest (status: state.status_bits | extra_status,
+// after gap when state.frame_errors moved since the sequence's previous frame), then its aux
+// frame when the aux frame is enabled. Any thread; `options` must pass DataPath::check_options.
+void publish_sync_answer(const DataPathOptions& options, const DataPathState& state,
+                         std::uint8_t extra_status, RateFrameSequence& sequence,
+                         DataPathOutput& out);
 
 class DataPath {
  public:
   // Fails when a layout does not validate or decimation is 0 (the Error names which).
   [[nodiscard]] static Expected<DataPath> create(const DataPathOptions& options);
+  // What create() checks (the Error names the layout or key).
+  [[nodiscard]] static Status check_options(const DataPathOptions& options);
 
   // Changes what is published, between two samples, keeping the decoder (its state and
   // counters), the compensators and the rate frame counter; an averaging block or decimation
   // phase in progress starts over. Fails (and changes nothing) when the frame layout differs
   // (that needs a new DataPath), when the CAN layout is invalid or decimation is 0.
   [[nodiscard]] Status reconfigure(const DataPathOptions& options);
+  // reconfigure() without allocating: the new options are swapped in and `options` holds the
+  // previous ones afterwards (to be destroyed elsewhere). Same checks and failure as reconfigure().
+  [[nodiscard]] Status reconfigure_swap(DataPathOptions& options);
   // Zeroes the decoder counters and the published-frame count (the CAN counter runs on).
   void reset_counters();
 
   // Replaces both axes' compensators (fresh delay lines); `model_loaded` sets the status bit.
   void set_models(model::Compensator x, model::Compensator y, bool model_loaded);
+  // set_models() without destroying anything: `x` and `y` hold the previous compensators
+  // afterwards (whose destruction may free a whole model file).
+  void swap_models(model::Compensator& x, model::Compensator& y, bool model_loaded);
   void set_model_rejected(bool rejected) { model_rejected_ = rejected; }
   void set_fault_active(bool active) { fault_active_ = active; }
 
@@ -112,7 +163,15 @@ class DataPath {
   [[nodiscard]] const protocol::FrameDecoderCounters& decoder_counters() const {
     return decoder_.counters();
   }
-  [[nodiscard]] std::uint64_t rate_frames_published() const { return rate_frames_; }
+  [[nodiscard]] std::uint64_t rate_frames_published() const {
+    return sequence_->published.load(std::memory_order_relaxed);
+  }
+  // The numbering this path shares with other publishers (never null).
+  [[nodiscard]] const std::shared_ptr<RateFrameSequence>& rate_sequence() const {
+    return sequence_;
+  }
+  // The latest sample, status and aux values as one value (for publishers on other threads).
+  [[nodiscard]] DataPathState state() const;
   [[nodiscard]] bool has_sample() const { return has_latest_; }
   [[nodiscard]] const CompensatedSample& latest() const { return latest_; }
   [[nodiscard]] const DataPathOptions& options() const { return options_; }
@@ -134,10 +193,8 @@ class DataPath {
   CompensatedSample latest_;
   bool has_latest_ = false;
   bool gyro_status_ok_ = true;
-  std::uint64_t errors_at_last_publish_ = 0;  // lost + damaged frames
   std::uint64_t good_samples_ = 0;
-  std::uint64_t rate_frames_ = 0;
-  std::uint8_t counter_ = 0;
+  std::shared_ptr<RateFrameSequence> sequence_ = std::make_shared<RateFrameSequence>();
   // Averaged mode: sums over the current block.
   double sum_x_ = 0.0, sum_y_ = 0.0, sum_raw_x_ = 0.0, sum_raw_y_ = 0.0, sum_temp_ = 0.0;
   std::uint32_t in_block_ = 0;

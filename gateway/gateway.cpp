@@ -5,6 +5,8 @@
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -14,6 +16,7 @@
 #include <spdlog/spdlog.h>
 
 #include "gateway/can_frame_bytes.hpp"
+#include "posix/errno_text.hpp"
 
 namespace gyrogate::gateway {
 
@@ -25,6 +28,7 @@ constexpr std::uint64_t kTagCan = 2;
 constexpr std::uint64_t kTagSignals = 3;
 constexpr std::uint64_t kTagControl = 4;
 constexpr std::uint64_t kTagTimer = 5;
+constexpr std::uint64_t kTagWake = 6;
 
 std::uint32_t saturate_u32(std::uint64_t v) {
   return v > 0xFFFFFFFFULL ? 0xFFFFFFFFU : static_cast<std::uint32_t>(v);
@@ -54,6 +58,7 @@ DataPathOptions data_path_options(const config::Settings& settings) {
   options.compensation = settings.model.compensation;
   options.bias_trim_x_dps = settings.model.bias_trim_x_dps;
   options.bias_trim_y_dps = settings.model.bias_trim_y_dps;
+  options.fault_bit_from_path = true;  // the gateway's rule: see gateway.hpp, "Faults"
   return options;
 }
 
@@ -70,40 +75,120 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
   if (!timer) return timer.error();
   auto backoff = ReconnectBackoff::create();
   if (!backoff) return backoff.error();
+  const int wake = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  if (wake < 0) return Error{"gateway", "eventfd failed: " + posix::describe_errno(errno)};
   std::unique_ptr<Gateway> g(new Gateway(settings, options, std::move(path).value(),
                                          std::move(signals), std::move(epoll).value(),
-                                         std::move(timer).value(), backoff.value()));
+                                         std::move(timer).value(), backoff.value(),
+                                         posix::UniqueFd(wake)));
   if (Status s = g->epoll_.add(g->signals_.fd(), EPOLLIN, kTagSignals); !s) return s.error();
   if (Status s = g->epoll_.add(g->timer_.fd(), EPOLLIN, kTagTimer); !s) return s.error();
-  const Lock lock(g->mutex_);  // no other thread yet; the members' rule holds from the start
+  if (Status s = g->epoll_.add(g->wake_.get(), EPOLLIN, kTagWake); !s) return s.error();
   if (!settings.record.path.empty()) {
     auto rec = Recorder::open(settings.record.path);
     if (!rec) return rec.error();
-    g->recorder_.emplace(std::move(rec).value());
+    g->recorder_ = std::make_unique<RecordWriter>(std::move(rec).value());
     spdlog::info("recording raw samples to {}", settings.record.path);
   }
   g->load_model(/*at_start=*/true);
+  // No thread yet: the control thread's first commands apply at once.
+  g->apply_commands();
+  g->collect_returned();
+  g->publish_serial_state();
+  g->publish_control_state();
   return g;
 }
 
 Gateway::Gateway(const config::Settings& settings, GatewayOptions options, DataPath path,
-                 SignalFd signals, Epoll epoll, TimerFd timer, ReconnectBackoff backoff)
+                 SignalFd signals, Epoll epoll, TimerFd timer, ReconnectBackoff backoff,
+                 posix::UniqueFd wake)
     : options_(options),
       serial_options_(serial_options(settings.serial)),
       started_(Clock::now()),
-      settings_(settings),
+      sequence_(path.rate_sequence()),
+      wake_(std::move(wake)),
       path_(std::move(path)),
       backoff_(backoff),
+      settings_(settings),
+      path_options_(data_path_options(settings)),
       signals_(std::move(signals)),
       epoll_(std::move(epoll)),
       timer_(std::move(timer)) {}
 
-Gateway::~Gateway() { join_serial_thread(); }
+Gateway::~Gateway() {
+  join_serial_thread();
+  if (recorder_) recorder_->stop();
+}
 
 Status Gateway::attach_control(ControlMailbox& mailbox) {
   if (Status s = epoll_.add(mailbox.fd(), EPOLLIN, kTagControl); !s) return s;
   control_ = &mailbox;
   return Done{};
+}
+
+GatewaySnapshot Gateway::snapshot() const {
+  const SerialState sp = serial_state_.load();
+  const ControlState cp = control_state_.load();
+  GatewaySnapshot s;
+  const CompensatedSample& latest = sp.path.latest;
+  s.has_sample = sp.path.has_sample;
+  s.raw_x_dps = latest.raw.rate_x_dps;
+  s.raw_y_dps = latest.raw.rate_y_dps;
+  s.corrected_x_dps = latest.corrected_x_dps;
+  s.corrected_y_dps = latest.corrected_y_dps;
+  s.has_temp = latest.raw.has_temp;
+  s.temp_degC = latest.raw.temp_degC;
+  s.gyro_counter = latest.raw.counter;
+  s.gyro_status = latest.raw.status;
+  s.status_bits = static_cast<std::uint8_t>((sp.path.status_bits & ~protocol::kCanStatusFault) |
+                                            (cp.fault_active ? protocol::kCanStatusFault : 0));
+  s.fault_code = cp.fault_code;
+  s.fault_events = cp.fault_events;
+  s.decoder = sp.decoder;
+  s.samples = sp.samples;
+  s.rate_frames = sp.rate_frames;
+  s.can_frames_sent = can_sent_.load(std::memory_order_relaxed);
+  s.can_frames_dropped = can_dropped_.load(std::memory_order_relaxed);
+  s.serial_opens = sp.serial_opens;
+  s.serial_losses = sp.serial_losses;
+  s.sync_frames = cp.sync_frames;
+  s.recorded_rows = recorder_ ? recorder_->rows() : 0;
+  s.recording_dropped = recorder_ ? recorder_->dropped() : 0;
+  s.model_generation = cp.model_generation;
+  s.model_rejections = cp.model_rejections;
+  s.uptime_s = cp.uptime_s;
+  s.serial_open = sp.serial_open;
+  s.can_open = cp.can_open;
+  s.model_identity = cp.model_identity;
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Either thread
+
+void Gateway::send_on(CanSocket* socket, const protocol::CanFrameBytes& frame, bool from_serial) {
+  if (socket == nullptr) {
+    can_dropped_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  const SendResult r =
+      socket->can_fd() ? socket->send(to_canfd_frame(frame)) : socket->send(to_can_frame(frame));
+  if (r.ok()) {
+    can_sent_.fetch_add(1, std::memory_order_relaxed);
+    if (can_down_.load(std::memory_order_relaxed)) {
+      can_down_.store(false, std::memory_order_relaxed);
+      if (from_serial) notify_control();
+    }
+    return;
+  }
+  can_dropped_.fetch_add(1, std::memory_order_relaxed);
+  if (r.status == SendStatus::kInterfaceDown) {
+    can_down_.store(true, std::memory_order_relaxed);
+  } else if (r.status == SendStatus::kError) {
+    can_last_errno_.store(r.error_number, std::memory_order_relaxed);
+    can_send_errors_.fetch_add(1, std::memory_order_release);
+  }
+  if (from_serial) notify_control();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -131,16 +216,21 @@ void Gateway::serial_loop() {
   apply_realtime_priority();
   std::array<std::uint8_t, 4096> buffer;
   // The clock is read after a read only when something needs the time of the data.
-  const bool stamp = options_.measure_processing_time || recorder_.has_value();
+  const bool stamp = options_.measure_processing_time || recorder_ != nullptr;
   const auto read_time = [stamp] { return stamp ? Clock::now() : Clock::time_point{}; };
   while (!stopping_.load(std::memory_order_acquire)) {
+    apply_commands();
     if (!serial_) {
       if (!wait_for_serial_retry()) break;
-      try_open_serial();
+      apply_commands();
+      if (Clock::now() >= serial_retry_at_) try_open_serial();
       continue;
     }
     const ReadResult r = serial_->read(buffer);
-    if (r.status == ReadStatus::kWouldBlock) continue;  // 100 ms without a byte
+    if (r.status == ReadStatus::kWouldBlock) {  // 100 ms without a byte
+      publish_serial_state();                   // the commands applied meanwhile
+      continue;
+    }
     if (r.status != ReadStatus::kData) {
       close_serial(r.message());
       continue;
@@ -162,7 +252,8 @@ void Gateway::serial_loop() {
 }
 
 void Gateway::process_bytes(std::span<const std::uint8_t> bytes, Clock::time_point read_done) {
-  const Lock lock(mutex_);
+  apply_commands();
+  path_.set_fault_active(fault_active_.load(std::memory_order_relaxed));
   pass_time_ = read_done;
   const std::uint64_t before = samples_;
   path_.on_bytes(bytes, *this);
@@ -170,14 +261,79 @@ void Gateway::process_bytes(std::span<const std::uint8_t> bytes, Clock::time_poi
     processing_.record(static_cast<std::uint64_t>(
         std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - read_done).count()));
   }
-  note_frame_errors();
-  publish_snapshot();
+  // What the control thread's fault list needs to hear of (at most one wake-up per pass).
+  const protocol::FrameDecoderCounters& c = path_.decoder_counters();
+  const std::uint64_t errors = c.lost_frames + c.damaged_frames();
+  const bool gyro_ok = path_.latest().gyro_status_ok;
+  if (errors != errors_notified_ || gyro_ok != gyro_ok_notified_ ||
+      (samples_ != before && gyro_timeout_active_.load(std::memory_order_relaxed))) {
+    errors_notified_ = errors;
+    gyro_ok_notified_ = gyro_ok;
+    publish_serial_state();
+    notify_control();
+    return;
+  }
+  publish_serial_state();
+}
+
+void Gateway::on_sample(const CompensatedSample& sample) {
+  ++samples_;
+  if (recorder_) {
+    const double t = std::chrono::duration<double>(pass_time_.time_since_epoch()).count();
+    (void)recorder_->push({t, sample.raw.rate_x_dps, sample.raw.rate_y_dps, sample.raw.temp_degC});
+  }
+}
+
+void Gateway::send_frame(const protocol::CanFrameBytes& frame) {
+  send_on(serial_can_.get(), frame, /*from_serial=*/true);
+}
+
+void Gateway::notify_control() {
+  if (wake_pending_.exchange(true, std::memory_order_acq_rel)) return;
+  const std::uint64_t one = 1;
+  (void)!::write(wake_.get(), &one, sizeof one);  // EAGAIN only when already readable
+}
+
+void Gateway::apply_commands() {
+  CommandPtr c;
+  while (to_serial_.try_pop(c)) {
+    apply_command(*c);
+    // Never full: at most kCommandSlots are in flight (see gateway.hpp).
+    (void)from_serial_.try_push(c);
+  }
+}
+
+void Gateway::apply_command(PathCommand& c) {
+  if (c.options) (void)path_.reconfigure_swap(*c.options);  // checked by the control thread
+  if (c.set_models) path_.swap_models(c.model_x, c.model_y, c.model_loaded);
+  if (c.model_rejected) path_.set_model_rejected(*c.model_rejected);
+  if (c.reset_counters) {
+    path_.reset_counters();
+    samples_ = 0;
+    errors_notified_ = 0;
+  }
+  if (c.set_can) std::swap(serial_can_, c.can);
+}
+
+void Gateway::publish_serial_state() {
+  SerialState s;
+  s.path = path_.state();
+  s.decoder = path_.decoder_counters();
+  s.samples = samples_;
+  s.rate_frames = path_.rate_frames_published();
+  s.serial_opens = serial_opens_;
+  s.serial_losses = serial_losses_;
+  s.serial_open_failures = serial_open_failures_;
+  s.serial_open = serial_open_;
+  serial_state_.store(s);
 }
 
 bool Gateway::wait_for_serial_retry() {
   std::unique_lock<std::mutex> lock(stop_mutex_);
-  return !stop_cv_.wait_until(lock, serial_retry_at_,
-                              [&] { return stopping_.load(std::memory_order_acquire); });
+  stop_cv_.wait_until(lock, serial_retry_at_, [&] {
+    return stopping_.load(std::memory_order_acquire) || to_serial_.size_approx() > 0;
+  });
+  return !stopping_.load(std::memory_order_acquire);
 }
 
 void Gateway::request_serial_stop() {
@@ -200,6 +356,7 @@ void Gateway::try_open_serial() {
   if (!port) {
     const auto delay = backoff_.on_failure(now);
     serial_retry_at_ = now + delay;
+    // Logged here: with the port closed this thread has no frame to process.
     if (!serial_failure_logged_) {
       spdlog::warn("{}; retrying (every {} ms at most)", port.error().message(), 1000);
       serial_failure_logged_ = true;
@@ -207,8 +364,9 @@ void Gateway::try_open_serial() {
       spdlog::debug("{}; next attempt in {} ms", port.error().message(),
                     std::chrono::duration_cast<std::chrono::milliseconds>(delay).count());
     }
-    const Lock lock(mutex_);
-    emit_fault(faults_.raise(CanFaultCode::kGyroDeviceLost, saturate_u32(serial_losses_), now));
+    ++serial_open_failures_;
+    publish_serial_state();
+    notify_control();
     return;
   }
   serial_.emplace(std::move(port).value());
@@ -216,12 +374,11 @@ void Gateway::try_open_serial() {
   serial_failure_logged_ = false;
   spdlog::info("serial device {} open ({} bit/s{})", serial_->path(), serial_->applied().baud,
                serial_->is_pseudo_terminal() ? ", pseudo-terminal" : "");
-  const Lock lock(mutex_);
   serial_open_ = true;
   ++serial_opens_;
   path_.reset_stream();
-  emit_fault(faults_.clear(CanFaultCode::kGyroDeviceLost));
-  publish_snapshot();
+  publish_serial_state();
+  notify_control();
 }
 
 void Gateway::close_serial(const std::string& why) {
@@ -229,126 +386,42 @@ void Gateway::close_serial(const std::string& why) {
   serial_.reset();
   const auto now = Clock::now();
   serial_retry_at_ = now + backoff_.on_failure(now);
-  const Lock lock(mutex_);
   serial_open_ = false;
   ++serial_losses_;
-  emit_fault(faults_.raise(CanFaultCode::kGyroDeviceLost, saturate_u32(serial_losses_), now));
-  publish_snapshot();
+  publish_serial_state();
+  notify_control();
 }
 
 // ---------------------------------------------------------------------------------------------
-// Either thread, mutex_ held
+// Control thread
 
-void Gateway::on_sample(const CompensatedSample& sample) {
-  ++samples_;
-  // Before the sample's rate frame goes out, so that the frame after a gap carries the fault.
-  note_frame_errors();
-  if (recorder_) {
-    const double t = std::chrono::duration<double>(pass_time_.time_since_epoch()).count();
-    recorder_->add(t, sample.raw.rate_x_dps, sample.raw.rate_y_dps, sample.raw.temp_degC);
-  }
-  const bool gyro_fault = faults_.active(CanFaultCode::kGyroStatus);
-  if (!sample.gyro_status_ok && !gyro_fault) {
-    emit_fault(faults_.raise(CanFaultCode::kGyroStatus, sample.raw.status, Clock::now()));
-  } else if (sample.gyro_status_ok && gyro_fault) {
-    emit_fault(faults_.clear(CanFaultCode::kGyroStatus));
-  }
-  if (faults_.active(CanFaultCode::kGyroTimeout)) {
-    emit_fault(faults_.clear(CanFaultCode::kGyroTimeout));
-  }
+void Gateway::ControlFrames::send_frame(const protocol::CanFrameBytes& frame) {
+  g_.send_on(g_.can_.get(), frame, /*from_serial=*/false);
 }
 
-void Gateway::note_frame_errors() {
-  const protocol::FrameDecoderCounters& c = path_.decoder_counters();
-  const std::uint64_t errors = c.lost_frames + c.damaged_frames();
-  if (errors != damaged_seen_) {
-    damaged_seen_ = errors;
-    emit_fault(
-        faults_.raise_event(CanFaultCode::kGyroFrameErrors, saturate_u32(errors), Clock::now()));
-  }
+Gateway::PathCommand& Gateway::pending() {
+  if (!pending_) pending_ = std::make_unique<PathCommand>();
+  return *pending_;
 }
 
-void Gateway::send_frame(const protocol::CanFrameBytes& frame) {
-  if (!can_) {
-    ++can_dropped_;
-    return;
-  }
-  const SendResult r =
-      can_->can_fd() ? can_->send(to_canfd_frame(frame)) : can_->send(to_can_frame(frame));
-  if (r.ok()) {
-    ++can_sent_;
-    if (can_down_) {
-      can_down_ = false;
-      spdlog::info("CAN output on {} resumed", can_->interface_name());
-    }
-    return;
-  }
-  ++can_dropped_;
-  if (r.status == SendStatus::kInterfaceDown) {
-    if (!can_down_)
-      spdlog::warn("CAN interface {} is down: dropping frames", can_->interface_name());
-    can_down_ = true;
-  } else if (r.status == SendStatus::kError) {
-    spdlog::error("CAN send on {} failed: {}", can_->interface_name(), r.message());
-  }
-  emit_fault(
-      faults_.raise_event(CanFaultCode::kCanOverrun, saturate_u32(can_dropped_), Clock::now()));
+void Gateway::push_pending() {
+  collect_returned();
+  if (!pending_ || in_flight_ >= kCommandSlots) return;
+  if (!to_serial_.try_push(pending_)) return;
+  pending_.reset();
+  ++in_flight_;
+  // Wakes the serial thread if it sleeps with the port closed (not on the data path).
+  { const std::lock_guard<std::mutex> lock(stop_mutex_); }
+  stop_cv_.notify_all();
 }
 
-void Gateway::reset_counters() {
-  path_.reset_counters();
-  damaged_seen_ = 0;
-  samples_ = 0;
-  can_sent_ = 0;
-  can_dropped_ = 0;
-  sync_frames_ = 0;
-}
-
-void Gateway::emit_fault(const std::optional<protocol::CanErrorValues>& values) {
-  path_.set_fault_active(faults_.any_active());
-  if (!values) return;
-  if (values->fault_code == CanFaultCode::kNone) {
-    spdlog::info("faults cleared");
+void Gateway::collect_returned() {
+  CommandPtr c;
+  while (from_serial_.try_pop(c)) {
+    c.reset();  // the replaced options, compensators (maybe a whole model file), socket
+    --in_flight_;
   }
-  path_.send_error(*values, *this);
 }
-
-void Gateway::publish_snapshot() {
-  GatewaySnapshot s;
-  const CompensatedSample& latest = path_.latest();
-  s.has_sample = path_.has_sample();
-  s.raw_x_dps = latest.raw.rate_x_dps;
-  s.raw_y_dps = latest.raw.rate_y_dps;
-  s.corrected_x_dps = latest.corrected_x_dps;
-  s.corrected_y_dps = latest.corrected_y_dps;
-  s.has_temp = latest.raw.has_temp;
-  s.temp_degC = latest.raw.temp_degC;
-  s.gyro_counter = latest.raw.counter;
-  s.gyro_status = latest.raw.status;
-  s.status_bits = path_.status_bits();
-  s.fault_code = static_cast<std::uint16_t>(faults_.last().fault_code);
-  s.fault_events = faults_.events();
-  s.decoder = path_.decoder_counters();
-  s.samples = samples_;
-  s.rate_frames = path_.rate_frames_published();
-  s.can_frames_sent = can_sent_;
-  s.can_frames_dropped = can_dropped_;
-  s.serial_opens = serial_opens_;
-  s.serial_losses = serial_losses_;
-  s.sync_frames = sync_frames_;
-  s.recorded_rows = recorder_ ? recorder_->rows() : 0;
-  s.model_generation = models_.generation();
-  s.model_rejections = model_rejections_;
-  s.uptime_s = uptime_s_;
-  s.serial_open = serial_open_;
-  s.can_open = can_.has_value();
-  const std::string& id = models_.identity();
-  std::memcpy(s.model_identity.data(), id.data(), std::min(id.size(), s.model_identity.size() - 1));
-  snapshot_.store(s);
-}
-
-// ---------------------------------------------------------------------------------------------
-// Control thread, mutex_ held
 
 void Gateway::apply_control(Clock::time_point now) {
   ControlRequest r = control_->take();
@@ -375,10 +448,17 @@ void Gateway::apply_settings(const config::Settings& next, Clock::time_point now
   applied.can = next.can;
   applied.modbus = next.modbus;
   applied.log = next.log;
-  if (Status s = path_.reconfigure(data_path_options(applied)); !s) {
-    spdlog::error("new settings refused: {}", s.error().message());
+  DataPathOptions options = data_path_options(applied);
+  Status ok = DataPath::check_options(options);
+  if (ok && !config::same_frame_layout(options.frame, path_options_.frame)) {
+    ok = Error{"frame layout", "cannot change while running (restart the gateway)"};
+  }
+  if (!ok) {
+    spdlog::error("new settings refused: {}", ok.error().message());
     return;
   }
+  path_options_ = options;
+  pending().options = std::move(options);
   const bool reopen_can = applied.can.interface != settings_.can.interface ||
                           applied.can.fd != settings_.can.fd ||
                           applied.can.sync_id != settings_.can.sync_id ||
@@ -391,33 +471,55 @@ void Gateway::apply_settings(const config::Settings& next, Clock::time_point now
                settings_.model.compensation ? "on" : "off", settings_.can.rate_id);
   if (reload) load_model(/*at_start=*/false);
   if (reopen_can && can_) {
-    epoll_.remove(can_->fd());
-    can_.reset();
+    close_can();
     try_open_can(now);
   }
+  push_pending();
+}
+
+void Gateway::reset_counters() {
+  pending().reset_counters = true;
+  can_sent_.store(0, std::memory_order_relaxed);
+  can_dropped_.store(0, std::memory_order_relaxed);
+  dropped_seen_ = 0;
+  errors_seen_ = 0;
+  sync_frames_ = 0;
+  push_pending();
 }
 
 void Gateway::load_model(bool at_start) {
   const std::string& file = settings_.model.path;
+  PathCommand& c = pending();
   if (file.empty()) {
-    path_.set_models({}, {}, false);
+    c.set_models = true;
+    c.model_x = {};
+    c.model_y = {};
+    c.model_loaded = false;
     if (at_start) spdlog::info("no model file configured: rates pass through uncompensated");
+    push_pending();
     return;
   }
+  // The slow part (open, read, parse, validate) holds up this thread only.
   if (Status s = models_.load(file); !s) {
     ++model_rejections_;
     spdlog::error("model file refused, {}: {}",
                   models_.loaded() ? "previous model kept" : "rates pass through",
                   s.error().message());
-    path_.set_model_rejected(true);
+    pending().model_rejected = true;
     emit_fault(faults_.raise(CanFaultCode::kModelRejected, model_rejections_, Clock::now()));
+    push_pending();
     return;
   }
-  path_.set_models(models_.compensator("x"), models_.compensator("y"), true);
-  path_.set_model_rejected(false);
+  PathCommand& p = pending();
+  p.set_models = true;
+  p.model_x = models_.compensator("x");
+  p.model_y = models_.compensator("y");
+  p.model_loaded = true;
+  p.model_rejected = false;
   emit_fault(faults_.clear(CanFaultCode::kModelRejected));
   spdlog::info("model loaded: {} (generation {}){}", models_.identity(), models_.generation(),
                settings_.model.compensation ? "" : "; compensation is off");
+  push_pending();
 }
 
 void Gateway::try_open_can(Clock::time_point now) {
@@ -440,16 +542,29 @@ void Gateway::try_open_can(Clock::time_point now) {
     }
     return;
   }
-  can_.emplace(std::move(socket).value());
-  if (Status s = epoll_.add(can_->fd(), EPOLLIN, kTagCan); !s) {
+  auto opened = std::make_shared<CanSocket>(std::move(socket).value());
+  if (Status s = epoll_.add(opened->fd(), EPOLLIN, kTagCan); !s) {
     spdlog::error("{}", s.error().message());
-    can_.reset();
     can_retry_at_ = now + kCanRetryPeriod;
     return;
   }
+  can_ = opened;
+  PathCommand& c = pending();
+  c.set_can = true;
+  c.can = std::move(opened);
+  push_pending();
   can_failure_logged_ = false;
   spdlog::info("CAN interface {} open ({}, mode {})", can_->interface_name(),
                can_->can_fd() ? "CAN FD" : "classic frames", config::to_string(settings_.can.mode));
+}
+
+void Gateway::close_can() {
+  if (!can_) return;
+  epoll_.remove(can_->fd());
+  can_.reset();  // the serial thread's reference goes when it takes the next socket
+  PathCommand& c = pending();
+  c.set_can = true;
+  c.can.reset();
 }
 
 void Gateway::read_can(Clock::time_point now) {
@@ -458,8 +573,9 @@ void Gateway::read_can(Clock::time_point now) {
     const ReceiveResult r = can_->receive(f);
     if (r.status == ReceiveStatus::kWouldBlock) return;
     if (r.status == ReceiveStatus::kInterfaceDown) {
-      if (!can_down_) spdlog::warn("CAN interface {} is down", can_->interface_name());
-      can_down_ = true;
+      if (!can_down_logged_) spdlog::warn("CAN interface {} is down", can_->interface_name());
+      can_down_logged_ = true;
+      can_down_.store(true, std::memory_order_relaxed);
       continue;
     }
     if (r.status == ReceiveStatus::kError) {
@@ -479,7 +595,11 @@ void Gateway::read_can(Clock::time_point now) {
     if ((f.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) == 0 &&
         (f.can_id & CAN_SFF_MASK) == settings_.can.sync_id) {
       ++sync_frames_;
-      path_.on_sync(*this);
+      // Answered here from the latest published sample (see gateway.hpp).
+      const SerialState s = serial_state_.load();
+      DataPathState state = s.path;
+      state.status_bits = status_bits(s);
+      publish_sync_answer(path_options_, state, 0, *sequence_, control_frames_);
     }
   }
 }
@@ -496,18 +616,103 @@ void Gateway::handle_signals() {
   }
 }
 
-void Gateway::check_gyro_progress(Clock::time_point now) {
-  if (now < next_progress_check_) return;
-  next_progress_check_ = now + kProgressCheckPeriod;
+std::uint8_t Gateway::status_bits(const SerialState& s) const {
+  return static_cast<std::uint8_t>((s.path.status_bits & ~protocol::kCanStatusFault) |
+                                   (faults_.any_active() ? protocol::kCanStatusFault : 0));
+}
+
+void Gateway::emit_fault(const std::optional<protocol::CanErrorValues>& values) {
+  fault_active_.store(faults_.any_active(), std::memory_order_relaxed);
+  if (!values) return;
+  if (values->fault_code == CanFaultCode::kNone) {
+    spdlog::info("faults cleared");
+  }
+  control_frames_.send_frame(protocol::encode_error_frame(path_options_.can, *values));
+}
+
+void Gateway::check_serial(Clock::time_point now) {
+  const SerialState s = serial_state_.load();
+  // The serial device.
+  if (s.serial_open) {
+    emit_fault(faults_.clear(CanFaultCode::kGyroDeviceLost));
+  } else if (s.serial_losses + s.serial_open_failures > 0) {
+    emit_fault(faults_.raise(CanFaultCode::kGyroDeviceLost, saturate_u32(s.serial_losses), now));
+  }
+  // Frames lost or damaged (an event, held kEventHold after the last).
+  if (s.path.frame_errors > errors_seen_) {
+    emit_fault(faults_.raise_event(CanFaultCode::kGyroFrameErrors,
+                                   saturate_u32(s.path.frame_errors), now));
+  }
+  errors_seen_ = s.path.frame_errors;
+  // The gyro's own status.
+  const bool gyro_fault = faults_.active(CanFaultCode::kGyroStatus);
+  if (s.path.has_sample && !s.path.latest.gyro_status_ok && !gyro_fault) {
+    emit_fault(faults_.raise(CanFaultCode::kGyroStatus, s.path.latest.raw.status, now));
+  } else if (s.path.latest.gyro_status_ok && gyro_fault) {
+    emit_fault(faults_.clear(CanFaultCode::kGyroStatus));
+  }
+  // CAN frames dropped (by either thread).
+  const std::uint64_t dropped = can_dropped_.load(std::memory_order_relaxed);
+  if (dropped > dropped_seen_) {
+    emit_fault(faults_.raise_event(CanFaultCode::kCanOverrun, saturate_u32(dropped), now));
+  }
+  dropped_seen_ = dropped;
+  // The log lines the serial thread leaves to this thread.
+  const bool down = can_down_.load(std::memory_order_relaxed);
+  if (can_ && down != can_down_logged_) {
+    if (down) {
+      spdlog::warn("CAN interface {} is down: dropping frames", can_->interface_name());
+    } else {
+      spdlog::info("CAN output on {} resumed", can_->interface_name());
+    }
+    can_down_logged_ = down;
+  }
+  const std::uint64_t send_errors = can_send_errors_.load(std::memory_order_acquire);
+  if (send_errors > send_errors_seen_) {
+    const std::uint64_t n = send_errors - send_errors_seen_;
+    send_errors_seen_ = send_errors;
+    if (const auto d = can_error_log_.allow(now); d.log) {
+      const std::uint64_t since = n + d.suppressed;
+      spdlog::error("CAN send on {} failed: {}{}", can_ ? can_->interface_name() : "(closed)",
+                    posix::describe_errno(can_last_errno_.load(std::memory_order_relaxed)),
+                    since > 1 ? fmt::format(" ({} failed sends since the last report)", since)
+                              : std::string());
+    }
+  }
+  if (recorder_) {
+    const std::uint64_t dropped_rows = recorder_->dropped();
+    if (dropped_rows > record_dropped_seen_) {
+      if (const auto d = record_drop_log_.allow(now); d.log) {
+        spdlog::warn("recording {}: {} samples dropped so far (the writer fell behind)",
+                     recorder_->path(), dropped_rows);
+        record_dropped_seen_ = dropped_rows;
+      }
+    }
+  }
+  check_gyro_progress(now, s);
+}
+
+void Gateway::check_gyro_progress(Clock::time_point now, const SerialState& s) {
   // A new sample or a new opening of the port restarts the timeout.
-  const std::uint64_t progress = samples_ + serial_opens_;
+  const std::uint64_t progress = s.samples + s.serial_opens;
   if (progress != progress_seen_) {
     progress_seen_ = progress;
     last_progress_ = now;
   }
-  if (serial_open_ && now - last_progress_ >= kGyroTimeout &&
+  // A sample clears the timeout.
+  if (s.samples != samples_seen_) {
+    samples_seen_ = s.samples;
+    if (faults_.active(CanFaultCode::kGyroTimeout)) {
+      gyro_timeout_active_.store(false, std::memory_order_relaxed);
+      emit_fault(faults_.clear(CanFaultCode::kGyroTimeout));
+    }
+  }
+  if (now < next_progress_check_) return;
+  next_progress_check_ = now + kProgressCheckPeriod;
+  if (s.serial_open && now - last_progress_ >= kGyroTimeout &&
       !faults_.active(CanFaultCode::kGyroTimeout)) {
     spdlog::warn("no valid gyro frame for {} ms", kGyroTimeout.count());
+    gyro_timeout_active_.store(true, std::memory_order_relaxed);
     emit_fault(faults_.raise(CanFaultCode::kGyroTimeout, 0, now));
   }
 }
@@ -523,16 +728,27 @@ void Gateway::on_timers(Clock::time_point now) {
     if (next <= now) next = now + period;  // fell behind (e.g. suspended): no burst
     return true;
   };
-  if (every(next_aux_, can.aux_period_ms)) path_.send_aux(*this);
-  if (every(next_heartbeat_, can.heartbeat_period_ms)) {
-    path_.send_heartbeat(uptime_s_, static_cast<std::uint16_t>(can_dropped_), *this);
+  const bool aux_due = every(next_aux_, can.aux_period_ms);
+  const bool heartbeat_due = every(next_heartbeat_, can.heartbeat_period_ms);
+  if (aux_due || heartbeat_due) {
+    const SerialState s = serial_state_.load();
+    // The aux frame of the latest sample (none before the first, none in sync mode, where it
+    // follows the SYNC answer).
+    if (aux_due && path_options_.mode != config::CanTxMode::kSync && s.path.has_sample) {
+      control_frames_.send_frame(protocol::encode_aux_frame(
+          path_options_.can, s.path.aux_temp_degC, s.path.aux_raw_x_dps, s.path.aux_raw_y_dps));
+    }
+    if (heartbeat_due) {
+      protocol::CanHeartbeatValues v;
+      v.state = protocol::kCanNmtOperational;
+      v.device_status = status_bits(s);
+      v.uptime_s = uptime_s_;
+      v.can_dropped = static_cast<std::uint16_t>(can_dropped_.load(std::memory_order_relaxed));
+      control_frames_.send_frame(protocol::encode_heartbeat_frame(path_options_.can, v));
+    }
   }
-  check_gyro_progress(now);
+  check_serial(now);
   while (const auto values = faults_.tick(now)) emit_fault(values);
-  if (recorder_ && now >= next_flush_) {
-    next_flush_ = now + kRecorderFlushPeriod;
-    if (Status s = recorder_->flush(); !s) spdlog::error("{}", s.error().message());
-  }
 }
 
 Gateway::Clock::time_point Gateway::next_deadline(Clock::time_point now) const {
@@ -541,10 +757,11 @@ Gateway::Clock::time_point Gateway::next_deadline(Clock::time_point now) const {
   if (can.aux_period_ms != 0) t = std::min(t, next_aux_);
   if (can.heartbeat_period_ms != 0) t = std::min(t, next_heartbeat_);
   if (!can_) t = std::min(t, can_retry_at_);
-  if (serial_open_ && !faults_.active(CanFaultCode::kGyroTimeout)) {
-    t = std::min(t, next_progress_check_);
+  if (!faults_.active(CanFaultCode::kGyroTimeout)) t = std::min(t, next_progress_check_);
+  // A change waiting for a free slot, a held event fault: look again soon.
+  if (pending_ || in_flight_ > 0 || faults_.any_active()) {
+    t = std::min(t, now + kProgressCheckPeriod);
   }
-  if (recorder_) t = std::min(t, next_flush_);
   return t;
 }
 
@@ -560,36 +777,44 @@ std::chrono::nanoseconds Gateway::arm_deadline(Clock::time_point now) {
   return std::chrono::nanoseconds(-1);
 }
 
+void Gateway::publish_control_state() {
+  ControlState s;
+  s.fault_code = static_cast<std::uint16_t>(faults_.last().fault_code);
+  s.fault_events = faults_.events();
+  s.fault_active = faults_.any_active();
+  s.sync_frames = sync_frames_;
+  s.model_generation = models_.generation();
+  s.model_rejections = model_rejections_;
+  s.uptime_s = uptime_s_;
+  s.can_open = can_ != nullptr;
+  const std::string& id = models_.identity();
+  std::memcpy(s.model_identity.data(), id.data(), std::min(id.size(), s.model_identity.size() - 1));
+  control_state_.store(s);
+}
+
 Status Gateway::run() {
   Clock::time_point now = Clock::now();
-  {
-    const Lock lock(mutex_);
-    next_aux_ = now + std::chrono::milliseconds(settings_.can.aux_period_ms);
-    next_heartbeat_ = now;  // a heartbeat at once tells the bus the node is up
-    next_flush_ = now + kRecorderFlushPeriod;
-    last_progress_ = now;
-    try_open_can(now);
-  }
+  next_aux_ = now + std::chrono::milliseconds(settings_.can.aux_period_ms);
+  next_heartbeat_ = now;  // a heartbeat at once tells the bus the node is up
+  last_progress_ = now;
+  try_open_can(now);
   serial_retry_at_ = now;
+  if (recorder_) recorder_->start();
   serial_thread_ = std::thread([this] { serial_loop(); });
   std::array<epoll_event, 8> events;
   Status result = Done{};
   while (!stop_) {
-    std::chrono::nanoseconds timeout;
-    {
-      const Lock lock(mutex_);
-      if (!can_ && now >= can_retry_at_) try_open_can(now);
-      on_timers(now);
-      publish_snapshot();
-      timeout = arm_deadline(now);
-    }
+    if (!can_ && now >= can_retry_at_) try_open_can(now);
+    push_pending();
+    on_timers(now);
+    publish_control_state();
+    const std::chrono::nanoseconds timeout = arm_deadline(now);
     auto n = epoll_.wait(events, timeout);
     now = Clock::now();
     if (!n) {
       result = n.error();
       break;
     }
-    const Lock lock(mutex_);
     for (std::size_t i = 0; i < n.value(); ++i) {
       switch (events[i].data.u64) {
         case kTagCan:
@@ -601,6 +826,12 @@ Status Gateway::run() {
         case kTagControl:
           if (control_) apply_control(now);
           break;
+        case kTagWake: {
+          std::uint64_t count = 0;
+          (void)!::read(wake_.get(), &count, sizeof count);
+          wake_pending_.store(false, std::memory_order_release);
+          break;  // on_timers() -> check_serial() looks at what the serial thread published
+        }
         case kTagTimer:
           timer_.clear();
           timer_at_.reset();
@@ -610,19 +841,24 @@ Status Gateway::run() {
       }
     }
   }
-  // Shutdown: the serial thread processes what the gyro already sent, then the recording is
-  // flushed.
+  // Shutdown: the serial thread processes what the gyro already sent; then this thread owns the
+  // data path: the changes still queued are applied, the recording is drained and flushed.
   join_serial_thread();
-  const Lock lock(mutex_);
-  if (recorder_) {
-    if (Status s = recorder_->flush(); !s) spdlog::error("{}", s.error().message());
-  }
+  push_pending();
+  apply_commands();
+  if (pending_) apply_command(*pending_);
+  pending_.reset();
+  collect_returned();
+  if (recorder_) recorder_->stop();
+  now = Clock::now();
+  check_serial(now);
   uptime_s_ = static_cast<std::uint32_t>(
-      std::chrono::duration_cast<std::chrono::seconds>(Clock::now() - started_).count());
-  publish_snapshot();
+      std::chrono::duration_cast<std::chrono::seconds>(now - started_).count());
+  publish_serial_state();
+  publish_control_state();
   if (result) {
     spdlog::info("stopped: {} samples, {} rate frames, {} CAN frames sent, {} dropped", samples_,
-                 path_.rate_frames_published(), can_sent_, can_dropped_);
+                 path_.rate_frames_published(), can_sent_.load(), can_dropped_.load());
   }
   return result;
 }

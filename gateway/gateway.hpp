@@ -1,38 +1,84 @@
-// The gateway daemon's loop, on two threads that share the data path under one mutex:
+// The gateway daemon's loop, on two threads that share no lock (plus a recording writer):
 //
-//   serial thread:   blocking read() of the serial port -> DataPath -> CAN frames (sent at once)
-//   control thread (the caller of run(), waiting on epoll):
-//     CAN fd    --EPOLLIN-->  SYNC frames (mode "sync"), bus-off error frames
+//   serial thread (owns the data path: DataPath, decoder, compensators, the serial port):
+//     blocking read() of the serial port -> DataPath -> rate frames (sent at once) -> its
+//     Seqlock (SerialState: latest sample, status bits, decoder and serial counters)
+//   control thread (the caller of run(), waiting on epoll; owns the settings, the model store,
+//   the fault list, the CAN socket's lifetime and every log line about the data path):
+//     CAN fd    --EPOLLIN-->  SYNC frames (mode "sync"): answered here, bus-off error frames
 //     signalfd  --EPOLLIN-->  SIGHUP: reload the model file; SIGTERM / SIGINT: stop
 //     mailbox   --EPOLLIN-->  settings and commands from the Modbus thread
+//     wake fd   --EPOLLIN-->  the serial thread saw something for the fault list (new frame
+//                             errors, gyro status, a dropped CAN frame, port opened or lost)
 //     timerfd   --EPOLLIN-->  aux and heartbeat frames, gyro timeout, fault hold, CAN retries,
-//                             recorder flush (every second)
+//                             the rate-limited reports (CAN send errors, recording drops)
+//   recording writer (RecordWriter, record mode only): formats and writes the CSV, flushes.
+//
+// What is handed over how (nothing the serial thread does can wait for another thread):
+// - control -> serial: a PathCommand (new DataPathOptions, new compensators, the "model
+//   rejected" bit, a counter reset, a new CAN socket) prepared completely on the control thread
+//   (the model file read, parsed and validated, the options checked, the socket opened), pushed
+//   through a lock-free SPSC queue (SpscQueue of unique_ptr, kCommandSlots deep) and applied by
+//   the serial thread between two reads with swaps only (no allocation, no free). The serial
+//   thread pushes the command back, now holding the objects it replaced, through a second
+//   queue; the control thread destroys them (an old model file is freed there). The control
+//   thread keeps at most kCommandSlots commands in flight, so the return queue never fills; a
+//   newer change waits merged in `pending_` meanwhile. While the serial port is closed the
+//   serial thread sleeps on stop_cv_ (not on the data path), which a push wakes.
+// - serial -> control: counters and the latest state through the serial Seqlock; CAN counters,
+//   "CAN down" and the last send error through atomics; a wake-up through an eventfd, written
+//   only when wake_pending_ was clear (at most once per control pass, never per frame while the
+//   control thread is behind).
+// - control -> serial, immediate: fault_active_ (the fault list's "any active", OR-ed into the
+//   status bits before each read's processing) and gyro_timeout_active_ (the first sample after
+//   a timeout wakes the control thread, which clears the fault).
+// - serial -> recording writer: each raw sample through RecordWriter::push (bounded queue;
+//   full: dropped and counted, never waited for).
+// - CAN frames: both threads send on one socket (the kernel serialises them; CanSocket holds no
+//   user-space state). Rate frames in every_sample / decimated / averaged mode come from the
+//   serial thread; SYNC answers, aux, heartbeat and EMCY frames from the control thread, encoded
+//   from the latest SerialState. SYNC is answered on the control thread because the serial
+//   thread blocks in read() for up to 100 ms when the gyro is quiet (and 1/f between frames),
+//   while the control thread waits on the CAN fd: the answer goes out as soon as the SYNC is
+//   read, and the numbering of rate frames is one shared RateFrameSequence (atomics), so the
+//   counter stays continuous across a change of mode.
+// - Faults: the control thread keeps the FaultMonitor and sends every EMCY frame; the serial
+//   thread sets the fault bit itself for what it sees (DataPathOptions::fault_bit_from_path: the
+//   frame after a gap, a bad gyro status), so a rate frame never waits for the control thread.
+//   The EMCY frame of a new fault follows within the control thread's wake-up.
+// - snapshot() merges the two Seqlocks (each has one writer: the serial part the serial thread,
+//   the control part the control thread; after run() joined the serial thread, the control thread
+//   writes both) and the atomics.
 //
 // Cost per gyro frame (README, "Gateway end to end"): one read() and the sends, nothing else:
-// the serial port blocks in read() until the first byte of a frame arrives (VMIN 0, VTIME 1,
-// so that the thread looks at the stop request every 100 ms), the mutex is uncontended (the
-// control thread wakes about 20 times a second), and the clock is read only when asked for the
-// processing time (GatewayOptions) or for a recording (the arrival time of each read). This is
-// the system-call sequence of bench/minimal_relay, the reference of the latency benchmark.
+// the serial port blocks in read() until the first byte of a frame arrives (VMIN 0, VTIME 1, so
+// that the thread looks at the stop request every 100 ms); per read one empty-queue check, the
+// Seqlock store, and the clock only when asked for the processing time (GatewayOptions) or for a
+// recording (the arrival time of each read). This is the system-call sequence of
+// bench/minimal_relay, the reference of the latency benchmark.
 //
 // Devices that fail are retried, never fatal:
-// - The serial device missing or gone (unplugged adapter): logged once per loss, fault
-//   kGyroDeviceLost (error frame), reopened with ReconnectBackoff (50 ms doubling to 1 s), and
-//   the stream resumes by itself when the device is back.
+// - The serial device missing or gone (unplugged adapter): logged once per loss (by the serial
+//   thread, which then has no frame to process), fault kGyroDeviceLost (error frame), reopened
+//   with ReconnectBackoff (50 ms doubling to 1 s), and the stream resumes by itself.
 // - The CAN interface missing at start: retried every second; frames meanwhile are dropped and
 //   counted. A full queue (ENOBUFS / EAGAIN), an interface that is down, or a bus-off drop the
 //   frame and count it (fault kCanOverrun, held for a second after the last drop); the serial
-//   path never waits for CAN.
+//   path never waits for CAN. Send errors are logged by the control thread, at most
+//   kCanErrorLogsPerSecond lines a second (LogThrottle), with the number suppressed.
 // - A model file that fails to load at start or on SIGHUP: logged with the reason, status bit
 //   "model rejected" and fault kModelRejected; the previous model (or bypass) stays in use.
+//   A reload that is slow (a file on a slow or stuck file system) holds up the control thread
+//   only: the serial thread goes on with the previous model.
 // - No valid gyro frame while the port is open: kGyroTimeout, raised 200 to 250 ms after the
 //   last good sample (the control thread looks at the sample count every 50 ms).
 //
 // Threads: run() runs the control thread on the calling thread and starts and joins the serial
-// thread (GatewayOptions::realtime_priority applies to the serial thread only). snapshot()
-// may be read from any thread at any time (Seqlock, written by both threads under the mutex);
-// everything else belongs to the run() threads as the members below say.
-// Ownership: the Gateway owns every handle it opens (move-only RAII members); it is neither
+// thread and the recording writer (GatewayOptions::realtime_priority applies to the serial
+// thread only). snapshot() may be read from any thread at any time; everything else belongs to
+// the run() threads as the members below say.
+// Ownership: the Gateway owns every handle it opens (move-only RAII members; the CAN socket is
+// shared by the two threads through shared_ptr and closed on the control thread); it is neither
 // copyable nor movable (readers hold references to its snapshot), hence created on the heap.
 #pragma once
 
@@ -56,7 +102,10 @@
 #include "gateway/model_store.hpp"
 #include "gateway/reconnect.hpp"
 #include "gateway/recorder.hpp"
+#include "gateway/log_throttle.hpp"
+#include "gateway/record_writer.hpp"
 #include "gateway/seqlock.hpp"
+#include "gateway/spsc_queue.hpp"
 #include "gateway/serial_port.hpp"
 #include "gateway/signal_fd.hpp"
 #include "gateway/timer_fd.hpp"
@@ -75,6 +124,30 @@ struct GatewayOptions {
   int realtime_priority = 0;
 };
 
+// Gateway's own (snapshot()): the serial thread's part of the snapshot (its Seqlock's only writer).
+struct GatewaySerialState {
+  DataPathState path;
+  protocol::FrameDecoderCounters decoder;
+  std::uint64_t samples = 0;
+  std::uint64_t rate_frames = 0;
+  std::uint64_t serial_opens = 0;
+  std::uint64_t serial_losses = 0;
+  std::uint64_t serial_open_failures = 0;
+  bool serial_open = false;
+};
+// The control thread's part of the snapshot.
+struct GatewayControlState {
+  std::uint16_t fault_code = 0;
+  std::uint32_t fault_events = 0;
+  bool fault_active = false;
+  std::uint64_t sync_frames = 0;
+  std::uint32_t model_generation = 0;
+  std::uint32_t model_rejections = 0;
+  std::uint32_t uptime_s = 0;
+  bool can_open = false;
+  std::array<char, 48> model_identity{};
+};
+
 class Gateway final : private DataPathOutput {
  public:
   using Clock = std::chrono::steady_clock;
@@ -82,13 +155,17 @@ class Gateway final : private DataPathOutput {
   // No valid gyro frame for this long while the port is open raises kGyroTimeout.
   static constexpr std::chrono::milliseconds kGyroTimeout{200};
   static constexpr std::chrono::milliseconds kCanRetryPeriod{1000};
-  static constexpr std::chrono::milliseconds kRecorderFlushPeriod{1000};
   // How often the control thread looks whether samples still arrive (for kGyroTimeout).
   static constexpr std::chrono::milliseconds kProgressCheckPeriod{50};
   // The serial thread's longest wait in read(): how soon it sees a stop request.
   static constexpr std::uint8_t kSerialReadTimeout_ds = 1;
   // At SIGTERM / SIGINT the bytes already received are processed for at most this long.
   static constexpr std::chrono::milliseconds kShutdownDrainLimit{500};
+  // Prepared data-path changes in flight to the serial thread at most.
+  static constexpr std::size_t kCommandSlots = 8;
+  // Rate-limited reports: lines a second (and burst).
+  static constexpr double kCanErrorLogsPerSecond = 2.0;
+  static constexpr double kRecordDropLogsPerSecond = 1.0;
 
   // Validates the settings, builds the data path, loads the model (a model that fails to load
   // is not fatal: see above), opens the recorder (fatal when it cannot be created: the user
@@ -110,8 +187,9 @@ class Gateway final : private DataPathOutput {
   // as they were.
   [[nodiscard]] Status attach_control(ControlMailbox& mailbox);
 
-  // Runs until SIGTERM or SIGINT (Done; the bytes already in the serial buffer are processed and
-  // the recorder is flushed first) or until epoll itself fails (the Error). Call once.
+  // Runs until SIGTERM or SIGINT (Done; the bytes already in the serial buffer are processed,
+  // the recording queue is drained and the file flushed first) or until epoll itself fails (the
+  // Error). Call once.
   [[nodiscard]] Status run();
 
   // The gateway's own processing time per serial read that produced samples: from read()
@@ -121,17 +199,48 @@ class Gateway final : private DataPathOutput {
   [[nodiscard]] const LatencyHistogram& processing_time() const { return processing_; }
 
   // Latest values and counters; safe from any thread.
-  [[nodiscard]] GatewaySnapshot snapshot() const { return snapshot_.load(); }
+  [[nodiscard]] GatewaySnapshot snapshot() const;
 
  private:
-  using Lock = std::lock_guard<std::mutex>;
+  // What the control thread prepares for the serial thread (see above). Each member is applied
+  // when set; afterwards it holds what it replaced, and travels back to be destroyed.
+  struct PathCommand {
+    std::optional<DataPathOptions> options;
+    bool set_models = false;
+    model::Compensator model_x, model_y;
+    bool model_loaded = false;
+    std::optional<bool> model_rejected;
+    bool reset_counters = false;
+    bool set_can = false;
+    std::shared_ptr<CanSocket> can;
+  };
+  using CommandPtr = std::unique_ptr<PathCommand>;
+
+  using SerialState = GatewaySerialState;
+  using ControlState = GatewayControlState;
+
+  // The control thread's frames (SYNC answers, aux, heartbeat, EMCY) to the CAN socket.
+  class ControlFrames final : public DataPathOutput {
+   public:
+    explicit ControlFrames(Gateway& g) : g_(g) {}
+    void send_frame(const protocol::CanFrameBytes& frame) override;
+    void on_sample(const CompensatedSample&) override {}
+
+   private:
+    Gateway& g_;
+  };
 
   Gateway(const config::Settings& settings, GatewayOptions options, DataPath path, SignalFd signals,
-          Epoll epoll, TimerFd timer, ReconnectBackoff backoff);
+          Epoll epoll, TimerFd timer, ReconnectBackoff backoff, posix::UniqueFd wake);
 
-  // DataPathOutput (called with mutex_ held, from either thread)
+  // DataPathOutput of the serial thread's DataPath (serial thread; no call into the DataPath)
   void send_frame(const protocol::CanFrameBytes& frame) override;
   void on_sample(const CompensatedSample& sample) override;
+
+  // --- either thread ---
+  // Sends on `socket` (null: dropped) and counts; the serial thread's failures wake the
+  // control thread (kCanOverrun, the log line).
+  void send_on(CanSocket* socket, const protocol::CanFrameBytes& frame, bool from_serial);
 
   // --- serial thread ---
   void serial_loop();
@@ -141,73 +250,96 @@ class Gateway final : private DataPathOutput {
   // Feeds one read's bytes to the data path; `read_done` is the clock after the read (epoch
   // when neither the processing time nor a recording needs it).
   void process_bytes(std::span<const std::uint8_t> bytes, Clock::time_point read_done);
-  // Waits until the next reopen attempt is due or a stop is requested; false: stop.
+  // Applies the commands that arrived (the serial thread, or the control thread after the join).
+  void apply_commands();
+  void apply_command(PathCommand& c);
+  void publish_serial_state();
+  void notify_control();
+  // Waits until the next reopen attempt is due, a command arrives or a stop is requested;
+  // false: stop.
   [[nodiscard]] bool wait_for_serial_retry();
   void request_serial_stop();
   void join_serial_thread();
 
-  // --- control thread (mutex_ held unless said otherwise) ---
+  // --- control thread ---
+  PathCommand& pending();
+  void push_pending();
+  void collect_returned();
   void load_model(bool at_start);
   void try_open_can(Clock::time_point now);
+  void close_can();
   void read_can(Clock::time_point now);
   void handle_signals();
   void on_timers(Clock::time_point now);
-  void check_gyro_progress(Clock::time_point now);
+  // Looks at what the serial thread published: faults to raise or clear, lines to log.
+  void check_serial(Clock::time_point now);
+  void check_gyro_progress(Clock::time_point now, const SerialState& s);
   [[nodiscard]] Clock::time_point next_deadline(Clock::time_point now) const;
   void apply_control(Clock::time_point now);
   void apply_settings(const config::Settings& settings, Clock::time_point now);
+  void reset_counters();
+  void emit_fault(const std::optional<protocol::CanErrorValues>& values);
+  [[nodiscard]] std::uint8_t status_bits(const SerialState& s) const;
+  void publish_control_state();
   // Arms the timerfd for the next deadline unless it already fires no later; the epoll timeout
   // (0: do not wait, -1: no timeout of epoll's own).
   [[nodiscard]] std::chrono::nanoseconds arm_deadline(Clock::time_point now);
-
-  // --- either thread, mutex_ held ---
-  void reset_counters();
-  // Raises kGyroFrameErrors when the decoder counted new lost or damaged frames.
-  void note_frame_errors();
-  void emit_fault(const std::optional<protocol::CanErrorValues>& values);
-  void publish_snapshot();
 
   // Constant after create().
   const GatewayOptions options_;
   const SerialOptions serial_options_;
   const Clock::time_point started_;
+  std::shared_ptr<RateFrameSequence> sequence_;  // the DataPath's, shared with SYNC answers
 
-  // Shared, guarded by mutex_.
-  std::mutex mutex_;
-  config::Settings settings_;
-  DataPath path_;
-  ModelStore models_;
-  FaultMonitor faults_;
-  std::optional<Recorder> recorder_;  // set by create() only
-  std::optional<CanSocket> can_;
-  Seqlock<GatewaySnapshot> snapshot_;
-  Clock::time_point pass_time_{};  // the serial thread's read_done, for on_sample
-  bool serial_open_ = false;
-  bool can_down_ = false;
-  std::uint32_t uptime_s_ = 0;      // updated by the control thread
-  std::uint64_t damaged_seen_ = 0;  // lost + damaged frames already reported as a fault
-  std::uint64_t samples_ = 0;
-  std::uint64_t can_sent_ = 0;
-  std::uint64_t can_dropped_ = 0;
-  std::uint64_t serial_opens_ = 0;
-  std::uint64_t serial_losses_ = 0;
-  std::uint64_t sync_frames_ = 0;
-  std::uint32_t model_rejections_ = 0;
+  // Shared between threads: lock-free only.
+  Seqlock<SerialState> serial_state_;    // written by the serial thread
+  Seqlock<ControlState> control_state_;  // written by the control thread
+  SpscQueue<CommandPtr> to_serial_{kCommandSlots};    // control -> serial
+  SpscQueue<CommandPtr> from_serial_{kCommandSlots};  // serial -> control (to destroy)
+  std::unique_ptr<RecordWriter> recorder_;  // set by create() only; push() by the serial thread
+  std::atomic<std::uint64_t> can_sent_{0};
+  std::atomic<std::uint64_t> can_dropped_{0};
+  std::atomic<std::uint64_t> can_send_errors_{0};  // kError sends of the serial thread
+  std::atomic<int> can_last_errno_{0};
+  std::atomic<bool> can_down_{false};
+  std::atomic<bool> fault_active_{false};
+  std::atomic<bool> gyro_timeout_active_{false};
+  std::atomic<bool> wake_pending_{false};
+  posix::UniqueFd wake_;  // eventfd: serial -> control
 
-  // Serial thread only.
+  // Serial thread only (the control thread's after join_serial_thread()).
   std::thread serial_thread_;
+  DataPath path_;
+  std::shared_ptr<CanSocket> serial_can_;
   std::optional<SerialPort> serial_;
   ReconnectBackoff backoff_;
   Clock::time_point serial_retry_at_{};
+  Clock::time_point pass_time_{};  // the current read's read_done, for on_sample
   bool serial_failure_logged_ = false;
+  bool serial_open_ = false;
+  std::uint64_t samples_ = 0;
+  std::uint64_t serial_opens_ = 0;
+  std::uint64_t serial_losses_ = 0;
+  std::uint64_t serial_open_failures_ = 0;
+  std::uint64_t errors_notified_ = 0;
+  bool gyro_ok_notified_ = true;
   LatencyHistogram processing_;
 
-  // The stop request to the serial thread (its backoff wait sleeps on the condition variable).
+  // The stop request to the serial thread (its backoff wait sleeps on the condition variable,
+  // which a pushed command also wakes).
   std::mutex stop_mutex_;
   std::condition_variable stop_cv_;
   std::atomic<bool> stopping_{false};
 
   // Control thread only.
+  config::Settings settings_;
+  DataPathOptions path_options_;  // what the serial thread's DataPath has or is about to get
+  ModelStore models_;
+  FaultMonitor faults_;
+  std::shared_ptr<CanSocket> can_;
+  ControlFrames control_frames_{*this};
+  CommandPtr pending_;            // not pushed yet (the queue had kCommandSlots in flight)
+  std::size_t in_flight_ = 0;     // pushed, not returned yet
   SignalFd signals_;
   Epoll epoll_;
   TimerFd timer_;
@@ -216,10 +348,20 @@ class Gateway final : private DataPathOutput {
   Clock::time_point can_retry_at_{};
   Clock::time_point next_aux_{};
   Clock::time_point next_heartbeat_{};
-  Clock::time_point next_flush_{};
   Clock::time_point next_progress_check_{};
   Clock::time_point last_progress_{};  // when the sample or open count was last seen to move
-  std::uint64_t progress_seen_ = 0;    // samples_ + serial_opens_ at that time
+  std::uint64_t progress_seen_ = 0;    // samples + serial_opens at that time
+  std::uint64_t samples_seen_ = 0;     // samples at the previous check
+  std::uint64_t errors_seen_ = 0;      // frame errors already raised as kGyroFrameErrors
+  std::uint64_t dropped_seen_ = 0;     // CAN drops already raised as kCanOverrun
+  std::uint64_t send_errors_seen_ = 0;
+  std::uint64_t record_dropped_seen_ = 0;
+  std::uint64_t sync_frames_ = 0;
+  std::uint32_t model_rejections_ = 0;
+  std::uint32_t uptime_s_ = 0;
+  LogThrottle can_error_log_{kCanErrorLogsPerSecond, kCanErrorLogsPerSecond};
+  LogThrottle record_drop_log_{kRecordDropLogsPerSecond, kRecordDropLogsPerSecond};
+  bool can_down_logged_ = false;
   bool stop_ = false;
   bool can_failure_logged_ = false;
 };

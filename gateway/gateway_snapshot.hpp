@@ -1,6 +1,8 @@
-// The latest values and counters of the running gateway, as one trivially copyable value: the
-// gateway's serial thread publishes it through a Seqlock after each serial read, the control
-// thread after each of its passes (both under the gateway's mutex), readers (the Modbus face, the final statistics) take copies. Units in the names.
+// The latest values and counters of the running gateway, as one trivially copyable value:
+// Gateway::snapshot() merges what the serial thread publishes after each serial read and what
+// the control thread publishes after each of its passes (a Seqlock each, one writer each) with
+// the shared atomic counters; readers (the Modbus face, the final statistics) take copies.
+// Each part is consistent in itself; the parts may be a pass apart. Units in the names.
 #pragma once
 
 #include <array>
@@ -34,6 +36,7 @@ struct GatewaySnapshot {
   std::uint64_t serial_losses = 0;         // hangups / read errors that closed it
   std::uint64_t sync_frames = 0;           // SYNC frames received
   std::uint64_t recorded_rows = 0;
+  std::uint64_t recording_dropped = 0;     // samples not recorded: the writer fell behind
   std::uint32_t model_generation = 0;  // +1 per successful model load
   std::uint32_t model_rejections = 0;  // reloads refused
   std::uint32_t uptime_s = 0;
