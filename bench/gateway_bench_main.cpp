@@ -53,7 +53,8 @@ struct Options {
   std::string scenario = "all";
   bool quick = false;
   std::optional<std::uint32_t> frames;
-  std::optional<double> seconds, throughput_seconds, cpu_seconds, modbus_seconds;
+  std::optional<double> seconds, throughput_seconds, cpu_seconds, modbus_seconds, reload_seconds;
+  double reloads_hz = 10.0;
   double rate_hz = 2000.0;
   std::string out = "gateway_bench.json";
   std::string summary;
@@ -115,7 +116,7 @@ std::set<std::string> parse_scenarios(const std::string& list) {
   std::stringstream s(list);
   for (std::string item; std::getline(s, item, ',');) {
     if (item == "all") {
-      out.insert({"latency", "throughput", "cpu", "modbus", "processing"});
+      out.insert({"latency", "throughput", "cpu", "modbus", "processing", "reload"});
     } else {
       out.insert(item);
     }
@@ -195,7 +196,12 @@ int main(int argc, char** argv) {
       "memory, Modbus), against a minimal relay; JSON result and a Markdown summary"};
   Options o;
   app.add_option("--scenario", o.scenario,
-                 "latency, throughput, cpu, modbus, processing, all (comma-separated)");
+                 "latency, throughput, cpu, modbus, processing, reload, all (comma-separated)");
+  app.add_option("--reload-seconds", o.reload_seconds,
+                 "reload: length of each run (default 20, quick 10; 3 rounds of a run without "
+                 "and a run with reloads)");
+  app.add_option("--reloads-hz", o.reloads_hz, "reload: SIGHUPs a second (default 10)")
+      ->check(CLI::Range(0.1, 1000.0));
   app.add_flag("--quick", o.quick,
                "shorter runs (a few minutes in all): 20 000 latency frames, throughput 10 s, "
                "cpu 30 s, modbus 10 s");
@@ -275,10 +281,11 @@ int main(int argc, char** argv) {
 
   const std::set<std::string> scenarios = parse_scenarios(o.scenario);
   for (const auto& s : scenarios) {
-    if (s != "latency" && s != "throughput" && s != "cpu" && s != "modbus" && s != "processing") {
+    if (s != "latency" && s != "throughput" && s != "cpu" && s != "modbus" && s != "processing" &&
+        s != "reload") {
       std::fprintf(stderr,
                    "gateway_bench: unknown scenario '%s' (latency, throughput, cpu, modbus, "
-                   "processing, all)\n",
+                   "processing, reload, all)\n",
                    s.c_str());
       return 2;
     }
@@ -458,6 +465,16 @@ int main(int argc, char** argv) {
                  modbus_s);
     result["modbus"]["host"] =
         figures_or_error(run_steady(env, modbus_s, o.rate_hz, true, false), "modbus", failed);
+  }
+
+  if (scenarios.count("reload")) {
+    const double s = o.reload_seconds.value_or(o.quick ? 10 : 20);
+    std::fprintf(stderr,
+                 "gateway_bench: 2 kHz on the host, the L=64 k=16 model reloaded %.0f times a "
+                 "second against no reloads, 3 x 2 runs of %.0f s...\n",
+                 o.reloads_hz, s);
+    result["reload"]["host"] =
+        figures_or_error(run_reload(env, s, o.rate_hz, o.reloads_hz, 3), "reload", failed);
   }
 
   // The gateway's own processing time, wherever it was measured.

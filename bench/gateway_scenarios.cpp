@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <atomic>
 #include <cmath>
 #include <fstream>
@@ -736,6 +737,113 @@ Expected<json> run_steady(const BenchEnv& env, double seconds, double rate_hz, b
   out["samples_t_s_cpu_percent_rss_kb"] = std::move(samples);
   if (modbus) out["modbus"] = modbus_json(modbus->result());
   return out;
+}
+
+Status write_large_model(const fs::path& path) {
+  constexpr int kTaps = 16;
+  const auto axis = [](double scale, double bias_dps) -> Expected<model::ElmModel> {
+    const int n = 2000;
+    model::Dataset data;
+    data.inputs.resize(n, kTaps);
+    data.targets.resize(n);
+    for (int i = 0; i < n; ++i) {
+      const double reference = -60.0 + 120.0 * std::sin(0.003 * i);
+      for (int k = 0; k < kTaps; ++k) {
+        const double r = -60.0 + 120.0 * std::sin(0.003 * (i - k));
+        data.inputs(i, k) = scale * r + bias_dps + 0.0004 * r * r;
+      }
+      data.targets(i) = reference;
+    }
+    model::InputLayout layout;
+    layout.delay_taps = kTaps;
+    model::ElmSpec spec;
+    spec.hidden_neurons = 64;
+    spec.activation = model::Activation::improved(2.0, 0.5, 1.0);
+    spec.ridge = 1e-6;
+    spec.seed = 13;
+    return model::train_elm(data, layout, spec);
+  };
+  model::ModelFile file;
+  for (const auto& [name, scale, bias] : {std::tuple{"x", 0.985, 0.004}, {"y", 1.012, -0.02}}) {
+    auto elm = axis(scale, bias);
+    if (!elm) return elm.error();
+    model::AxisModel a;
+    a.axis = name;
+    a.elm = std::move(elm).value();
+    a.training.method = "gateway_bench: ELM L=64 k=16, synthetic";
+    file.axes.push_back(std::move(a));
+  }
+  std::ofstream out(path, std::ios::trunc);
+  out << model::to_json(file);
+  if (!out) return Error{path.string(), "cannot be written"};
+  return Done{};
+}
+
+Expected<json> run_reload(const BenchEnv& env, double seconds, double rate_hz, double reloads_hz,
+                          std::uint32_t rounds) {
+  BenchEnv large = env;
+  large.model = env.work_dir / "large-model.json";
+  if (Status s = write_large_model(large.model); !s) return s.error();
+  const auto frames = static_cast<std::uint32_t>(std::llround(seconds * rate_hz));
+  const std::vector<std::uint8_t> stream = stim300_stream(0, frames);
+  const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / reloads_hz));
+  std::vector<double> p99_none, p99_reload;
+  json per_round = json::array();
+  for (std::uint32_t round = 0; round < 2 * rounds; ++round) {
+    const bool reloading = round % 2 == 1;
+    const std::string tag = std::string(reloading ? "reload" : "no_reload") + "-" +
+                            std::to_string(round / 2);
+    const fs::path link = env.work_dir / ("gyro-" + tag);
+    auto pty = open_pty(link);
+    if (!pty) return pty.error();
+    auto g = start_gateway(large, link, tag, free_tcp_port(), /*measure_processing_time=*/true,
+                           {"--no-modbus"});
+    if (!g) return g.error();
+    std::atomic<bool> stop{false}, done{false};
+    PacedFeed feed;
+    std::thread feeder([&] {
+      feed = feed_paced(pty.value(), stream, rate_hz, CLOCK_MONOTONIC, false, stop);
+      done = true;
+    });
+    std::uint32_t sighups = 0;
+    auto next = std::chrono::steady_clock::now() + period;
+    while (!done) {
+      std::this_thread::sleep_until(next);
+      next += period;
+      if (reloading && !done) {
+        g.value().process.signal(SIGHUP);
+        ++sighups;
+      }
+    }
+    feeder.join();
+    if (!feed.status) return feed.status.error();
+    if (Status s = wait_drained(pty.value(), 10s); !s) return s.error();
+    auto stats = stop_gateway(g.value(), tag);
+    if (!stats) return stats.error();
+    const json p = processing_json(stats.value());
+    const double p99 = p.value("p99_us", 0.0);
+    (reloading ? p99_reload : p99_none).push_back(p99);
+    per_round.push_back({{"run", tag},
+                         {"sighups", sighups},
+                         {"model_generation", stats.value()["model_generation"]},
+                         {"frames_lost", lost_total(stats.value())},
+                         {"processing", p}});
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
+  const double none = median(p99_none), reload = median(p99_reload);
+  return json{{"model", "ELM L=64 hidden neurons, k=16 delay taps per axis, 2 axes"},
+              {"model_bytes", fs::file_size(large.model)},
+              {"rate_hz", rate_hz},
+              {"reloads_hz", reloads_hz},
+              {"seconds_per_run", seconds},
+              {"rounds", rounds},
+              {"median_p99_us_no_reload", none},
+              {"median_p99_us_reload", reload},
+              {"p99_ratio", none > 0 ? round_to(reload / none, 3) : 0.0},
+              {"per_round", per_round}};
 }
 
 }  // namespace gyrogate::bench

@@ -77,4 +77,16 @@ struct LatencyOptions {
                                                   double rate_hz, bool modbus_load,
                                                   bool read_only_baseline);
 
+// A large model (ELM, L = 64 hidden neurons, k = 16 delay taps per axis, both axes) to `path`.
+[[nodiscard]] Status write_large_model(const std::filesystem::path& path);
+
+// The serial thread's processing time while the model is reloaded: `rounds` pairs of runs of
+// `seconds` each at `rate_hz`, alternating "no reload" and "SIGHUP every 1 / reloads_hz" (the
+// large model above, which each reload reads, parses and validates), each a gyrogate of its own
+// with --measure-processing-time. Per round p50 / p99 / p999 / max; the ratio of the median p99
+// with reloads to the median p99 without (goal: at most 1.2).
+[[nodiscard]] Expected<nlohmann::json> run_reload(const BenchEnv& env, double seconds,
+                                                  double rate_hz, double reloads_hz,
+                                                  std::uint32_t rounds);
+
 }  // namespace gyrogate::bench

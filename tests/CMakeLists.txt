@@ -71,4 +71,7 @@ add_test(NAME config_systemd_unit COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/config/
 gyrogate_test(gateway/unprivileged LIBS gyrogate_model_training nlohmann_json::nlohmann_json PkgConfig::MODBUS)
 add_dependencies(gateway_unprivileged_test gyrogate)  # the test runs the real binary
 gyrogate_test(gateway/concurrency)
+gyrogate_test(gateway/spsc_queue)
+gyrogate_test(gateway/record_writer)
+gyrogate_test(gateway/log_throttle)
 gyrogate_test(protocol/can_signal_packing)

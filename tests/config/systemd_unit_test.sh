@@ -2,7 +2,7 @@
 # config/gyrogate.service: `systemd-analyze verify` finds nothing to say, and the sandbox's
 # exposure (`systemd-analyze security --offline=yes`) is at most a threshold.
 #
-#   systemd_unit_test.sh UNIT GYROGATE_BINARY [MAX_EXPOSURE]     (default 2.0; measured 1.6)
+#   systemd_unit_test.sh UNIT GYROGATE_BINARY [MAX_EXPOSURE]     (default 2.0; measured 1.9)
 #
 # verify checks that ExecStart's program exists and is executable; the unit names the installed
 # /usr/bin/gyrogate, so the check runs on a copy whose ExecStart is the freshly built binary (the
@@ -52,9 +52,12 @@ for setting in 'NoNewPrivileges=yes' 'ProtectSystem=strict' 'CapabilityBoundingS
   'DevicePolicy=closed' 'DeviceAllow=char-ttyUSB rw' 'DeviceAllow=char-ttyS rw' \
   'DeviceAllow=char-ttyACM rw' 'ReadWritePaths=/etc/gyrogate /var/lib/gyrogate' \
   'RestrictAddressFamilies=AF_UNIX AF_INET AF_CAN' 'SystemCallFilter=@system-service' \
-  'UMask=0027'; do
+  'UMask=0027' 'RestrictRealtime=no' 'LimitRTPRIO=50'; do
   [ "$(grep -c -x -F "$setting" "$unit")" -eq 1 ] || fail "$unit: expected the line '$setting' once"
 done
+# The serial-to-CAN thread under SCHED_FIFO by default, at the priority RLIMIT_RTPRIO allows.
+grep -q '^ExecStart=/usr/bin/gyrogate .*--realtime-priority 50\( \|$\)' "$unit" ||
+  fail "$unit: ExecStart should start the daemon with --realtime-priority 50 (LimitRTPRIO=50)"
 # PrivateDevices=yes would hide /dev/ttyUSB0: the serial port would be gone.
 ! grep -q '^PrivateDevices=yes' "$unit" || fail "$unit: PrivateDevices=yes hides the serial ports"
 echo "PASS"

@@ -5,6 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <memory>
 
 #include "config/settings_file.hpp"
@@ -107,6 +109,36 @@ TEST_F(GyrogateModbus, Float32RatesAreTheModelOutputOfTheLatestSample) {
   const auto status = read_input(c.get(), input_address("status"), 1)[0];
   EXPECT_EQ(status & 0x3, protocol::kCanStatusModelLoaded | protocol::kCanStatusCompensationOn);
   EXPECT_EQ(daemon_->stop(), 0) << daemon_->log();
+}
+
+// A model reload whose file read is held up (the model path is now a FIFO that nobody writes
+// yet: the reload's open() waits for a writer) holds up no frame: the serial thread decodes
+// every frame meanwhile (counted on Modbus, which reads the serial thread's snapshot), and the
+// reload completes with the new model once the file arrives.
+TEST_F(GyrogateModbus, AModelReloadStuckOnItsFileHoldsUpNoFrame) {
+  ASSERT_TRUE(daemon_->wait_for_log("model loaded")) << daemon_->log();
+  std::filesystem::remove(model_);
+  ASSERT_EQ(::mkfifo(model_.c_str(), 0600), 0);
+  daemon_->signal(SIGHUP);
+  ASSERT_TRUE(daemon_->wait_for_log("SIGHUP: reloading the model file")) << daemon_->log();
+  constexpr std::uint32_t kFrames = 2000;
+  ASSERT_TRUE(pty_->write_all(frames(0, kFrames), 10s).ok());
+  ModbusClient c = tcp_client(port_);
+  for (int i = 0; i < kPollAttempts && read_u32(c.get(), "good_frames") < kFrames; ++i) {
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(read_u32(c.get(), "good_frames"), kFrames) << "frames waited for the reload";
+  // The reload is still waiting for its file: what passed went past it.
+  EXPECT_EQ(daemon_->count_in_log("(generation 2)"), 0U) << daemon_->log();
+  {
+    std::ofstream fifo(model_, std::ios::binary);  // the daemon's open() is waiting: no block
+    fifo << model::to_json(test_model_file());
+  }
+  ASSERT_TRUE(daemon_->wait_for_log("(generation 2)")) << daemon_->log();
+  EXPECT_EQ(daemon_->stop(), 0) << daemon_->log();
+  const auto stats = read_json(dir_ / "stats.json");
+  EXPECT_EQ(stats["decoder"]["good_frames"], kFrames);
+  EXPECT_EQ(stats["model_generation"], 2);
 }
 
 TEST_F(GyrogateModbus, AConfigurationWrittenOverModbusRunsAndIsSaved) {
