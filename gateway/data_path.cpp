@@ -19,7 +19,8 @@ std::uint64_t frame_errors(const protocol::FrameDecoderCounters& c) {
   return c.lost_frames + c.damaged_frames();
 }
 
-// Numbers and encodes one rate frame; `own_fault`: the fault bit with an after-gap too.
+// Numbers and encodes one rate frame (after gap, and then fault with fault_bit_from_path, when
+// frames were lost or damaged since the sequence's previous frame).
 void publish_rate(const DataPathOptions& options, double x_dps, double y_dps, std::uint8_t status,
                   std::uint64_t errors, RateFrameSequence& sequence, DataPathOutput& out) {
   const std::uint64_t before =
@@ -109,6 +110,11 @@ void DataPath::swap_models(model::Compensator& x, model::Compensator& y, bool mo
   comp_x_.reset();
   comp_y_.reset();
   model_loaded_ = model_loaded;
+  // One prediction on copies (no allocation: a copy shares the model) brings the new weights
+  // into this thread's cache now, between two reads, rather than on the next sample's path.
+  model::Compensator warm_x = comp_x_, warm_y = comp_y_;
+  (void)warm_x.correct(0.0, 0.0);
+  (void)warm_y.correct(0.0, 0.0);
 }
 
 DataPathState DataPath::state() const {

@@ -136,8 +136,10 @@ class DataPath {
 
   // Replaces both axes' compensators (fresh delay lines); `model_loaded` sets the status bit.
   void set_models(model::Compensator x, model::Compensator y, bool model_loaded);
-  // set_models() without destroying anything: `x` and `y` hold the previous compensators
-  // afterwards (whose destruction may free a whole model file).
+  // set_models() without destroying or allocating anything: `x` and `y` hold the previous
+  // compensators afterwards (whose destruction may free a whole model file). Runs one
+  // prediction of each new model on a copy, so that its weights are in the calling thread's
+  // cache before the next sample.
   void swap_models(model::Compensator& x, model::Compensator& y, bool model_loaded);
   void set_model_rejected(bool rejected) { model_rejected_ = rejected; }
   void set_fault_active(bool active) { fault_active_ = active; }

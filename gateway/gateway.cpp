@@ -252,6 +252,7 @@ void Gateway::serial_loop() {
 }
 
 void Gateway::process_bytes(std::span<const std::uint8_t> bytes, Clock::time_point read_done) {
+  // Changes that arrived while this thread waited in read() apply before these bytes.
   apply_commands();
   path_.set_fault_active(fault_active_.load(std::memory_order_relaxed));
   pass_time_ = read_done;
