@@ -50,7 +50,7 @@
 //   the control part the control thread; after run() joined the serial thread, the control thread
 //   writes both) and the atomics.
 //
-// Cost per gyro frame (README, "Gateway end to end"): one read() and the sends, nothing else:
+// Cost per gyro frame (docs/performance.md): one read() and the sends, nothing else:
 // the serial port blocks in read() until the first byte of a frame arrives (VMIN 0, VTIME 1, so
 // that the thread looks at the stop request every 100 ms); per read one empty-queue check, the
 // Seqlock store, and the clock only when asked for the processing time (GatewayOptions) or for a
