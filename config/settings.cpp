@@ -6,6 +6,7 @@
 #include <cmath>
 #include <initializer_list>
 #include <limits>
+#include <sstream>
 #include <span>
 #include <string>
 #include <utility>
@@ -32,7 +33,7 @@ using protocol::ModbusWordOrder;
 
 // ---- names ----------------------------------------------------------------------------------
 
-constexpr std::array<Parity, 3> kParities = {Parity::kNone, Parity::kEven, Parity::kOdd};
+using protocol::kParities;
 constexpr std::array<CanTxMode, 4> kModes = {CanTxMode::kEverySample, CanTxMode::kDecimated,
                                              CanTxMode::kAveraged, CanTxMode::kSync};
 constexpr std::array<LogLevel, 7> kLevels = {
@@ -70,59 +71,6 @@ std::string names_of(std::span<const std::string_view> names) {
 // ---- formatting -----------------------------------------------------------------------------
 
 std::string hex(std::int64_t v) { return format_hex(v, 3); }
-
-std::string hex_byte(std::uint8_t b) {
-  constexpr std::string_view kDigits = "0123456789ABCDEF";
-  return std::string("0x") + kDigits[b >> 4] + kDigits[b & 0x0F];
-}
-
-// A TOML float that reads back as the same double.
-std::string toml_double(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::array<char, 32> buf{};
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  std::string s(buf.data(), r.ptr);
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s;
-}
-
-// A TOML float written without exponent where that stays short ("-0.0005", not "-5e-04"),
-// reading back as the same double.
-std::string toml_decimal(double v) {
-  const double a = std::abs(v);
-  if (!(a == 0.0 || (a >= 1e-6 && a < 1e15))) return toml_double(v);
-  std::array<char, 64> buf{};
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::fixed);
-  std::string s(buf.data(), r.ptr);
-  if (s.find('.') == std::string::npos) s += ".0";
-  return s;
-}
-
-// A TOML basic string.
-std::string toml_string(std::string_view s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    const auto u = static_cast<unsigned char>(c);
-    if (c == '"') {
-      out += "\\\"";
-    } else if (c == '\\') {
-      out += "\\\\";
-    } else if (c == '\n') {
-      out += "\\n";
-    } else if (c == '\t') {
-      out += "\\t";
-    } else if (u < 0x20 || u == 0x7F) {
-      constexpr std::string_view kDigits = "0123456789ABCDEF";
-      out += "\\u00";
-      out += kDigits[u >> 4];
-      out += kDigits[u & 0x0F];
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
 
 // The shortest text that reads back as `v` ("5", "3.5", "nan").
 std::string real_text(double v) {
@@ -653,82 +601,123 @@ Error located(const toml::table& root, std::string_view source, const std::strin
   return Error{std::move(where), std::move(what)};
 }
 
-// ---- writing --------------------------------------------------------------------------------
+// ---- writing ----------------------------------------------------------------------------
 
-std::string byte_list(const std::vector<std::uint8_t>& bytes) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < bytes.size(); ++i) {
-    if (i > 0) out += ", ";
-    out += hex_byte(bytes[i]);
-  }
-  return out + "]";
+// An integer that toml++ writes in hexadecimal ("0x181"; 0 is "0x0").
+toml::value<std::int64_t> hex_value(std::int64_t v) {
+  toml::value<std::int64_t> out(v);
+  out.flags(toml::value_flags::format_as_hexadecimal);
+  return out;
 }
 
-void write_layout(const FrameLayout& l, std::string& out) {
-  out += "[frame.layout]\n";
-  out += "name = " + toml_string(l.name) + "\n";
-  out += "sync = " + byte_list(l.sync) + "\n";
-  out += "length = " + std::to_string(l.length) + "\n";
-  out += "trailer = " + byte_list(l.trailer) + "\n";
-  out += "optional_suffix = " + byte_list(l.optional_suffix) + "\n";
-  if (l.fields.empty()) out += "fields = []\n";  // fails validate(), but reads back
-  out += "\n";
+toml::array hex_bytes(const std::vector<std::uint8_t>& bytes) {
+  toml::array out;
+  for (const std::uint8_t b : bytes) out.push_back(hex_value(b));
+  return out;
+}
+
+std::int64_t int_value(std::size_t v) { return static_cast<std::int64_t>(v); }
+
+toml::table layout_table(const FrameLayout& l) {
   const FrameChecksum& c = l.checksum;
-  out += "[frame.layout.checksum]\n";
-  out += "kind = " + toml_string(protocol::to_string(c.kind)) + "\n";
-  out += "begin = " + std::to_string(c.begin) + "\n";
-  out += "end = " + std::to_string(c.end) + "\n";
-  out += "position = " + std::to_string(c.position) + "\n";
-  out += "order = " + toml_string(protocol::to_string(c.order)) + "\n";
-  out += "pad_to_multiple = " + std::to_string(c.pad_to_multiple) + "\n";
+  toml::array fields;  // empty: fails validate(), but reads back
   for (const FrameField& f : l.fields) {
-    out += "\n[[frame.layout.fields]]\n";
-    out += "name = " + toml_string(f.name) + "\n";
-    out += "role = " + toml_string(protocol::to_string(f.role)) + "\n";
-    out += "offset = " + std::to_string(f.offset) + "\n";
-    out += "type = " + toml_string(protocol::to_string(f.type)) + "\n";
-    out += "order = " + toml_string(protocol::to_string(f.order)) + "\n";
-    out += "scale = " + toml_double(f.scale) + "\n";
-    out += "physical_offset = " + toml_double(f.physical_offset) + "\n";
-    out += "counter_modulus = " + std::to_string(f.counter_modulus) + "\n";
-    out += "counter_step = " + std::to_string(f.counter_step) + "\n";
+    toml::table t{
+        {"name", f.name},
+        {"role", protocol::to_string(f.role)},
+        {"offset", int_value(f.offset)},
+        {"type", protocol::to_string(f.type)},
+        {"order", protocol::to_string(f.order)},
+        {"scale", f.scale},
+        {"physical_offset", f.physical_offset},
+        {"counter_modulus", static_cast<std::int64_t>(f.counter_modulus)},
+        {"counter_step", std::int64_t{f.counter_step}},
+    };
     // Other roles must keep the default rule (FrameLayout::validate()): written for status only.
     if (f.role == FrameFieldRole::kStatus) {
-      out += "status_ok_mask = " + hex(f.status_ok_mask) + "\n";
-      out += "status_ok_value = " + hex(f.status_ok_value) + "\n";
+      t.insert("status_ok_mask", hex_value(f.status_ok_mask));
+      t.insert("status_ok_value", hex_value(f.status_ok_value));
     }
+    fields.push_back(std::move(t));
   }
+  return toml::table{
+      {"name", l.name},
+      {"sync", hex_bytes(l.sync)},
+      {"length", int_value(l.length)},
+      {"trailer", hex_bytes(l.trailer)},
+      {"optional_suffix", hex_bytes(l.optional_suffix)},
+      {"checksum", toml::table{{"kind", protocol::to_string(c.kind)},
+                               {"begin", int_value(c.begin)},
+                               {"end", int_value(c.end)},
+                               {"position", int_value(c.position)},
+                               {"order", protocol::to_string(c.order)},
+                               {"pad_to_multiple", int_value(c.pad_to_multiple)}}},
+      {"fields", std::move(fields)},
+  };
 }
 
-std::string_view bool_text(bool b) { return b ? "true" : "false"; }
-
-bool same_field(const FrameField& a, const FrameField& b) {
-  return a.name == b.name && a.role == b.role && a.offset == b.offset && a.type == b.type &&
-         a.order == b.order && a.scale == b.scale && a.physical_offset == b.physical_offset &&
-         a.counter_modulus == b.counter_modulus && a.counter_step == b.counter_step &&
-         a.status_ok_mask == b.status_ok_mask && a.status_ok_value == b.status_ok_value;
+toml::table settings_table(const Settings& s) {
+  toml::table frame;
+  if (s.frame.layout.has_value()) {
+    frame.insert("layout", layout_table(*s.frame.layout));
+  } else {
+    frame.insert("preset", s.frame.preset);
+  }
+  const CanSettings& c = s.can;
+  const ModbusSettings& m = s.modbus;
+  toml::array allow;
+  for (const std::string& a : m.allow) allow.push_back(a);
+  return toml::table{
+      {"serial", toml::table{{"device", s.serial.device},
+                             {"baud", std::int64_t{s.serial.baud}},
+                             {"parity", protocol::to_string(s.serial.parity)},
+                             {"stop_bits", std::int64_t{s.serial.stop_bits}},
+                             {"data_bits", std::int64_t{s.serial.data_bits}}}},
+      {"frame", std::move(frame)},
+      {"model", toml::table{{"path", s.model.path},
+                            {"compensation", s.model.compensation},
+                            {"bias_trim_x_dps", s.model.bias_trim_x_dps},
+                            {"bias_trim_y_dps", s.model.bias_trim_y_dps}}},
+      {"can", toml::table{{"interface", c.interface},
+                          {"node_id", std::int64_t{c.node_id}},
+                          {"rate_id", hex_value(c.rate_id)},
+                          {"aux_id", hex_value(c.aux_id)},
+                          {"heartbeat_id", hex_value(c.heartbeat_id)},
+                          {"error_id", hex_value(c.error_id)},
+                          {"extended_ids", c.extended_ids},
+                          {"sync_id", hex_value(c.sync_id)},
+                          {"mode", to_string(c.mode)},
+                          {"decimation", std::int64_t{c.decimation}},
+                          {"aux_period_ms", std::int64_t{c.aux_period_ms}},
+                          {"heartbeat_period_ms", std::int64_t{c.heartbeat_period_ms}},
+                          {"fd", c.fd}}},
+      {"modbus", toml::table{{"tcp_enabled", m.tcp_enabled},
+                             {"tcp_bind", m.tcp_bind},
+                             {"tcp_port", std::int64_t{m.tcp_port}},
+                             {"max_clients", std::int64_t{m.max_clients}},
+                             {"allow", std::move(allow)},
+                             {"rtu_device", m.rtu_device},
+                             {"rtu_baud", std::int64_t{m.rtu_baud}},
+                             {"rtu_parity", protocol::to_string(m.rtu_parity)},
+                             {"rtu_stop_bits", std::int64_t{m.rtu_stop_bits}},
+                             {"unit_id", std::int64_t{m.unit_id}},
+                             {"word_order", to_string(m.word_order)}}},
+      {"record", toml::table{{"path", s.record.path}}},
+      {"log", toml::table{{"level", to_string(s.log.level)}}},
+  };
 }
 
-bool same_checksum(const FrameChecksum& a, const FrameChecksum& b) {
-  return a.kind == b.kind && a.begin == b.begin && a.end == b.end && a.position == b.position &&
-         a.order == b.order && a.pad_to_multiple == b.pad_to_multiple;
-}
+// toml++'s defaults without literal ('...') and multi-line strings and raw tabs, so that every
+// string is a basic "..." string with escapes, and without indented sub-tables (the file stays
+// flat); long arrays still break over indented lines.
+constexpr toml::format_flags kTomlFlags =
+    toml::toml_formatter::default_flags & ~toml::format_flags::allow_literal_strings &
+    ~toml::format_flags::allow_multi_line_strings &
+    ~toml::format_flags::allow_real_tabs_in_strings & ~toml::format_flags::indent_sub_tables;
 
 }  // namespace
 
 // ---- public ---------------------------------------------------------------------------------
-
-std::string_view to_string(Parity parity) {
-  switch (parity) {
-    case Parity::kNone:
-      return "none";
-    case Parity::kEven:
-      return "even";
-    case Parity::kOdd:
-      return "odd";
-  }
-  return "?";
-}
 
 std::string_view to_string(CanTxMode mode) {
   switch (mode) {
@@ -762,19 +751,6 @@ std::string_view to_string(LogLevel level) {
       return "off";
   }
   return "?";
-}
-
-bool same_frame_layout(const FrameLayout& a, const FrameLayout& b) {
-  return a.name == b.name && a.sync == b.sync && a.length == b.length &&
-         std::equal(a.fields.begin(), a.fields.end(), b.fields.begin(), b.fields.end(),
-                    same_field) &&
-         same_checksum(a.checksum, b.checksum) && a.trailer == b.trailer &&
-         a.optional_suffix == b.optional_suffix;
-}
-
-bool operator==(const FrameSettings& a, const FrameSettings& b) {
-  if (a.preset != b.preset || a.layout.has_value() != b.layout.has_value()) return false;
-  return !a.layout.has_value() || same_frame_layout(*a.layout, *b.layout);
 }
 
 FrameLayout resolved_frame_layout(const FrameSettings& frame) {
@@ -820,66 +796,10 @@ Expected<Settings> load_settings(std::string_view toml_text, std::string_view so
 }
 
 std::string to_toml(const Settings& s) {
-  std::string out;
-  out += "# gyrogate settings (written by gyrogate; config/gyrogate.toml documents every key)\n\n";
-  out += "[serial]\n";
-  out += "device = " + toml_string(s.serial.device) + "\n";
-  out += "baud = " + std::to_string(s.serial.baud) + "\n";
-  out += "parity = " + toml_string(to_string(s.serial.parity)) + "\n";
-  out += "stop_bits = " + std::to_string(s.serial.stop_bits) + "\n";
-  out += "data_bits = " + std::to_string(s.serial.data_bits) + "\n\n";
-
-  if (s.frame.layout.has_value()) {
-    write_layout(*s.frame.layout, out);
-    out += "\n";
-  } else {
-    out += "[frame]\npreset = " + toml_string(s.frame.preset) + "\n\n";
-  }
-
-  out += "[model]\n";
-  out += "path = " + toml_string(s.model.path) + "\n";
-  out += "compensation = " + std::string(bool_text(s.model.compensation)) + "\n";
-  out += "bias_trim_x_dps = " + toml_decimal(s.model.bias_trim_x_dps) + "\n";
-  out += "bias_trim_y_dps = " + toml_decimal(s.model.bias_trim_y_dps) + "\n\n";
-
-  const CanSettings& c = s.can;
-  out += "[can]\n";
-  out += "interface = " + toml_string(c.interface) + "\n";
-  out += "node_id = " + std::to_string(c.node_id) + "\n";
-  out += "rate_id = " + hex(c.rate_id) + "\n";
-  out += "aux_id = " + hex(c.aux_id) + "\n";
-  out += "heartbeat_id = " + hex(c.heartbeat_id) + "\n";
-  out += "error_id = " + hex(c.error_id) + "\n";
-  out += "extended_ids = " + std::string(bool_text(c.extended_ids)) + "\n";
-  out += "sync_id = " + hex(c.sync_id) + "\n";
-  out += "mode = " + toml_string(to_string(c.mode)) + "\n";
-  out += "decimation = " + std::to_string(c.decimation) + "\n";
-  out += "aux_period_ms = " + std::to_string(c.aux_period_ms) + "\n";
-  out += "heartbeat_period_ms = " + std::to_string(c.heartbeat_period_ms) + "\n";
-  out += "fd = " + std::string(bool_text(c.fd)) + "\n\n";
-
-  const ModbusSettings& m = s.modbus;
-  out += "[modbus]\n";
-  out += "tcp_enabled = " + std::string(bool_text(m.tcp_enabled)) + "\n";
-  out += "tcp_bind = " + toml_string(m.tcp_bind) + "\n";
-  out += "tcp_port = " + std::to_string(m.tcp_port) + "\n";
-  out += "max_clients = " + std::to_string(m.max_clients) + "\n";
-  out += "allow = [";
-  for (std::size_t i = 0; i < m.allow.size(); ++i) {
-    if (i > 0) out += ", ";
-    out += toml_string(m.allow[i]);
-  }
-  out += "]\n";
-  out += "rtu_device = " + toml_string(m.rtu_device) + "\n";
-  out += "rtu_baud = " + std::to_string(m.rtu_baud) + "\n";
-  out += "rtu_parity = " + toml_string(to_string(m.rtu_parity)) + "\n";
-  out += "rtu_stop_bits = " + std::to_string(m.rtu_stop_bits) + "\n";
-  out += "unit_id = " + std::to_string(m.unit_id) + "\n";
-  out += "word_order = " + toml_string(to_string(m.word_order)) + "\n\n";
-
-  out += "[record]\npath = " + toml_string(s.record.path) + "\n\n";
-  out += "[log]\nlevel = " + toml_string(to_string(s.log.level)) + "\n";
-  return out;
+  std::ostringstream out;
+  out << "# gyrogate settings (written by gyrogate; config/gyrogate.toml documents every key)\n\n"
+      << toml::toml_formatter(settings_table(s), kTomlFlags) << "\n";
+  return std::move(out).str();
 }
 
 }  // namespace gyrogate::config

@@ -86,6 +86,7 @@
 #include "protocol/can_layout.hpp"
 #include "protocol/frame_layout.hpp"
 #include "protocol/modbus_word_order.hpp"
+#include "protocol/serial_line.hpp"
 
 namespace gyrogate::config {
 
@@ -116,7 +117,9 @@ inline constexpr std::array<std::uint32_t, 23> kModbusRtuBauds = {
     38400,   57600,   115200,  230400,  460800,  500000,  576000, 921600,
     1000000, 1152000, 1500000, 2500000, 3000000, 3500000, 4000000};
 
-enum class Parity : std::uint8_t { kNone, kEven, kOdd };
+// The serial line parity of [serial] and [modbus] (protocol/serial_line.hpp; the gateway's
+// serial port takes the same type).
+using protocol::Parity;
 
 // How rate frames are triggered.
 enum class CanTxMode : std::uint8_t {
@@ -143,8 +146,7 @@ struct FrameSettings {
   std::string preset = "stim300_rate";
   std::optional<protocol::FrameLayout> layout;
 
-  // Field-by-field comparison (FrameLayout has no operator==; see same_frame_layout).
-  friend bool operator==(const FrameSettings& a, const FrameSettings& b);
+  friend bool operator==(const FrameSettings&, const FrameSettings&) = default;
 };
 
 struct ModelSettings {
@@ -240,12 +242,14 @@ struct Settings {
 // The CAN output layout of these settings (ids, kind, aux and heartbeat periods).
 [[nodiscard]] protocol::CanLayout can_layout(const CanSettings& can);
 
-// True when every member of the two layouts (fields and checksum included) is equal.
-[[nodiscard]] bool same_frame_layout(const protocol::FrameLayout& a,
-                                     const protocol::FrameLayout& b);
+// a == b (protocol::FrameLayout's operator==). Kept for gateway/data_path.cpp, which is being
+// rewritten; new code compares with ==.
+[[nodiscard]] inline bool same_frame_layout(const protocol::FrameLayout& a,
+                                            const protocol::FrameLayout& b) {
+  return a == b;
+}
 
-// Names as the TOML file spells them.
-[[nodiscard]] std::string_view to_string(Parity parity);
+// Names as the TOML file spells them (Parity: protocol::to_string).
 [[nodiscard]] std::string_view to_string(CanTxMode mode);
 [[nodiscard]] std::string_view to_string(LogLevel level);
 

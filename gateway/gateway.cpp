@@ -35,9 +35,7 @@ SerialOptions serial_options(const config::SerialSettings& s) {
   o.read_timeout_ds = Gateway::kSerialReadTimeout_ds;
   o.path = s.device;
   o.baud = s.baud;
-  o.parity = s.parity == config::Parity::kEven  ? Parity::kEven
-             : s.parity == config::Parity::kOdd ? Parity::kOdd
-                                                : Parity::kNone;
+  o.parity = s.parity;
   o.stop_bits = s.stop_bits == 2 ? StopBits::kTwo : StopBits::kOne;
   // Bytes that waited in the driver while nobody read are a stale burst: keep them (they are
   // real samples, and the decoder handles what is damaged).

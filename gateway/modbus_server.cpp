@@ -31,6 +31,7 @@
 #include "posix/unique_fd.hpp"
 #include "protocol/modbus_adu.hpp"
 #include "protocol/modbus_register_map.hpp"
+#include "protocol/serial_line.hpp"
 #include "protocol/modbus_rtu_framer.hpp"
 #include "protocol/modbus_unlock.hpp"
 
@@ -72,35 +73,23 @@ Error libmodbus_failed(const std::string& where, const std::string& call, int er
   return Error{where, call + " failed: " + modbus_strerror(error_number)};
 }
 
-char parity_letter(config::Parity parity) {
+char parity_letter(Parity parity) {
   switch (parity) {
-    case config::Parity::kNone:
+    case Parity::kNone:
       return 'N';
-    case config::Parity::kEven:
+    case Parity::kEven:
       return 'E';
-    case config::Parity::kOdd:
+    case Parity::kOdd:
       return 'O';
   }
   return 'N';
-}
-
-Parity serial_parity(config::Parity parity) {
-  switch (parity) {
-    case config::Parity::kNone:
-      return Parity::kNone;
-    case config::Parity::kEven:
-      return Parity::kEven;
-    case config::Parity::kOdd:
-      return Parity::kOdd;
-  }
-  return Parity::kNone;
 }
 
 SerialOptions rtu_serial_options(const config::ModbusSettings& modbus) {
   SerialOptions o;
   o.path = modbus.rtu_device;
   o.baud = modbus.rtu_baud;
-  o.parity = serial_parity(modbus.rtu_parity);
+  o.parity = modbus.rtu_parity;
   o.stop_bits = modbus.rtu_stop_bits == 2 ? StopBits::kTwo : StopBits::kOne;
   o.discard_pending_input = true;
   return o;
@@ -354,7 +343,7 @@ Expected<std::unique_ptr<ModbusServer::Loop>> ModbusServer::Loop::create(
     }
     if (Status s = loop->open_rtu(); !s) return s.error();
     spdlog::info("Modbus RTU server on {} at {} bit/s, parity {}, {} stop bit(s), unit id {}",
-                 modbus.rtu_device, modbus.rtu_baud, config::to_string(modbus.rtu_parity),
+                 modbus.rtu_device, modbus.rtu_baud, protocol::to_string(modbus.rtu_parity),
                  modbus.rtu_stop_bits, modbus.unit_id);
   }
   return loop;

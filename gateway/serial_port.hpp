@@ -38,12 +38,14 @@
 
 #include "posix/read_result.hpp"
 #include "posix/unique_fd.hpp"
+#include "protocol/serial_line.hpp"
 #include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 
-enum class Parity : std::uint8_t { kNone, kEven, kOdd };
-enum class StopBits : std::uint8_t { kOne = 1, kTwo = 2 };
+// The line framing types shared with config/ (protocol/serial_line.hpp).
+using protocol::Parity;
+using protocol::StopBits;
 
 struct SerialOptions {
   std::string path;              // e.g. "/dev/ttyUSB0", "/dev/pts/3"; must not be empty

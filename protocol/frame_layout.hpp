@@ -19,7 +19,7 @@
 //   so configured). Not part of `length`; the decoder accepts frames with or without it.
 // Bytes covered by nothing are reserved: ignored by the decoder, written 0 by the encoder.
 //
-// Plain data: copy it, compare it, fill it field by field. validate() says whether it is usable.
+// Plain data: copy it, compare it (operator==), fill it field by field. validate() says whether it is usable.
 #pragma once
 
 #include <cstddef>
@@ -95,6 +95,8 @@ struct FrameField {
   [[nodiscard]] bool status_ok(std::uint16_t status) const {
     return (status & status_ok_mask) == status_ok_value;
   }
+
+  friend bool operator==(const FrameField&, const FrameField&) = default;
 };
 
 struct FrameChecksum {
@@ -104,6 +106,8 @@ struct FrameChecksum {
   std::size_t position = 0;  // first byte of the stored checksum
   FrameByteOrder order = FrameByteOrder::kBig;
   std::size_t pad_to_multiple = 1;  // zero bytes appended to [begin, end) up to this multiple
+
+  friend bool operator==(const FrameChecksum&, const FrameChecksum&) = default;
 };
 
 struct FrameLayout {
@@ -127,6 +131,10 @@ struct FrameLayout {
 
   // The field with `role`, or nullptr (for kOther: the first such field).
   [[nodiscard]] const FrameField* field_for(FrameFieldRole role) const;
+
+  // Member by member, fields and checksum included. Doubles compare as doubles: a NaN scale or
+  // offset (which validate() refuses) makes a layout unequal to itself, -0.0 equals 0.0.
+  friend bool operator==(const FrameLayout&, const FrameLayout&) = default;
 };
 
 // Size in bytes of a field of this type.

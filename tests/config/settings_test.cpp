@@ -84,7 +84,7 @@ TEST(SettingsTest, DefaultsAreTheDocumentedOnes) {
   EXPECT_EQ(s.record.path, "");
   EXPECT_EQ(s.log.level, LogLevel::kInfo);
   EXPECT_TRUE(validate_settings(s).ok());
-  EXPECT_TRUE(same_frame_layout(resolved_frame_layout(s.frame), protocol::stim300_rate_layout()));
+  EXPECT_TRUE(resolved_frame_layout(s.frame) == protocol::stim300_rate_layout());
 }
 
 TEST(SettingsTest, EmptyFileAndEmptyTablesGiveTheDefaults) {
@@ -139,7 +139,7 @@ TEST(SettingsTest, ExampleLayoutBlockIsTheStim300Preset) {
   const Settings s = load_ok(out);
   ASSERT_TRUE(s.frame.layout.has_value());
   EXPECT_EQ(s.frame.preset, "");
-  EXPECT_TRUE(same_frame_layout(*s.frame.layout, protocol::stim300_rate_layout()));
+  EXPECT_TRUE(*s.frame.layout == protocol::stim300_rate_layout());
 }
 
 constexpr const char* kStim300Toml = R"(
@@ -203,8 +203,8 @@ TEST(SettingsTest, DeclarativeLayoutEqualsTheStim300Preset) {
   const Settings s = load_ok(kStim300Toml);
   ASSERT_TRUE(s.frame.layout.has_value());
   const protocol::FrameLayout preset = protocol::stim300_rate_layout();
-  EXPECT_TRUE(same_frame_layout(*s.frame.layout, preset));
-  EXPECT_TRUE(same_frame_layout(resolved_frame_layout(s.frame), preset));
+  EXPECT_TRUE(*s.frame.layout == preset);
+  EXPECT_TRUE(resolved_frame_layout(s.frame) == preset);
 
   // And it decodes what the preset's encoder writes, value for value.
   protocol::GyroSample in;
@@ -682,9 +682,9 @@ TEST(SettingsTest, PresetStatusRuleSurvivesTheTomlRoundTrip) {
       EXPECT_TRUE(after->status_ok(0x03));
     }
 
-    // The status line of the written text, on the status field only.
-    EXPECT_THAT(text, HasSubstr("status_ok_mask = " + format_hex(e.mask, 3) + "\n"));
-    EXPECT_THAT(text, HasSubstr("status_ok_value = " + format_hex(e.value, 3) + "\n"));
+    // The status line of the written text, in hexadecimal, on the status field only.
+    EXPECT_THAT(text, HasSubstr("status_ok_mask = " + format_hex(e.mask) + "\n"));
+    EXPECT_THAT(text, HasSubstr("status_ok_value = " + format_hex(e.value) + "\n"));
     std::size_t count = 0;
     for (std::size_t at = text.find("status_ok_mask"); at != std::string::npos;
          at = text.find("status_ok_mask", at + 1)) {

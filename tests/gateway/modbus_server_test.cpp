@@ -762,7 +762,7 @@ class ModbusRtuRawTest : public ModbusServerTest {
       pollfd p{pty_->master_fd(), POLLIN, 0};
       if (::poll(&p, 1, kIoTimeoutMs) <= 0) break;
       std::array<std::uint8_t, 512> chunk{};
-      const ReadResult r = pty_->read(std::span(chunk).first(n - out.size()));
+      const posix::ReadResult r = pty_->read(std::span(chunk).first(n - out.size()));
       if (r.ok()) out.insert(out.end(), chunk.begin(), chunk.begin() + r.bytes);
       if (r.hangup()) break;
     }
