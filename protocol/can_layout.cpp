@@ -194,14 +194,13 @@ RawRange bits_range(const CanSignal& s) {
   return {0, (std::int64_t{1} << s.length) - 1};
 }
 
-// What the bits can hold, intersected with [min, max] in raw units.
-RawRange raw_range(const CanSignal& s) {
-  RawRange r = bits_range(s);
-  const double lo = std::round((s.min - s.offset) / s.factor);
-  const double hi = std::round((s.max - s.offset) / s.factor);
-  if (lo > static_cast<double>(r.lo)) r.lo = static_cast<std::int64_t>(lo);
-  if (hi < static_cast<double>(r.hi)) r.hi = static_cast<std::int64_t>(hi);
-  return r;
+// v as an int64, saturating; 0 for a NaN. For the raw range of signals with extreme factors
+// or ranges (outside validate(), or nearly so), where a plain cast would be undefined.
+std::int64_t saturating_int64(double v) {
+  if (std::isnan(v)) return 0;
+  if (v >= 0x1p63) return std::numeric_limits<std::int64_t>::max();
+  if (v < -0x1p63) return std::numeric_limits<std::int64_t>::min();
+  return static_cast<std::int64_t>(v);
 }
 
 // Calls fn(byte index, lowest bit of the signal in that byte, bit count 1..8, significance in
@@ -232,29 +231,6 @@ void for_each_byte(const CanSignal& s, std::size_t size_bytes, Fn&& fn) {
       top = 7;
     }
   }
-}
-
-// n bits from bit `low` of a byte (n <= 8 - low).
-constexpr unsigned byte_mask(unsigned low, unsigned n) { return ((1U << n) - 1U) << low; }
-
-// Writes the low s.length bits of `raw`; the payload's other bits keep their values.
-void put_raw(const CanSignal& s, std::uint64_t raw, std::span<std::uint8_t> data) {
-  std::uint8_t* const bytes = data.data();
-  for_each_byte(s, data.size(), [&](std::size_t byte, unsigned low, unsigned n, unsigned shift) {
-    const unsigned mask = byte_mask(low, n);
-    const unsigned bits = static_cast<unsigned>(raw >> shift) << low;
-    bytes[byte] = static_cast<std::uint8_t>((bytes[byte] & ~mask) | (bits & mask));
-  });
-}
-
-// The signal's bits as an unsigned value (not sign-extended).
-std::uint64_t get_raw_bits(const CanSignal& s, std::span<const std::uint8_t> data) {
-  const std::uint8_t* const bytes = data.data();
-  std::uint64_t raw = 0;
-  for_each_byte(s, data.size(), [&](std::size_t byte, unsigned low, unsigned n, unsigned shift) {
-    raw |= std::uint64_t{(bytes[byte] & byte_mask(low, n)) >> low} << shift;
-  });
-  return raw;
 }
 
 // ---- validation helpers ---------------------------------------------------------------------
@@ -375,37 +351,33 @@ CanFrameBytes empty_frame(const CanFrameLayout& f) {
   return b;
 }
 
-// Writes the physical value of signal `name` (which validate() guarantees to exist).
-bool put(const CanFrameLayout& f, std::string_view name, double physical, CanFrameBytes& b) {
-  const CanSignal* s = f.signal(name);
-  if (s == nullptr) return false;
-  return write_signal(*s, physical, std::span<std::uint8_t>(b.data.data(), b.dlc));
-}
-
-bool put_raw_value(const CanFrameLayout& f, std::string_view name, std::int64_t raw,
-                   CanFrameBytes& b) {
-  const CanSignal* s = f.signal(name);
-  if (s == nullptr) return false;
-  return write_signal_raw(*s, raw, std::span<std::uint8_t>(b.data.data(), b.dlc));
-}
-
 bool matches(const CanFrameLayout& f, const CanFrameBytes& b) {
   return b.id == f.id && b.extended == f.extended && b.dlc >= f.dlc;
 }
 
-double get(const CanFrameLayout& f, std::string_view name, const CanFrameBytes& b) {
+std::span<std::uint8_t> payload_of(CanFrameBytes& b) { return {b.data.data(), b.dlc}; }
+
+CanSignalHandle handle(const CanFrameLayout& f, std::string_view name) {
   const CanSignal* s = f.signal(name);
-  return s == nullptr ? 0.0 : read_signal(*s, b.payload());
+  return s == nullptr ? CanSignalHandle{} : CanSignalHandle(*s, f.dlc);
 }
 
-std::int64_t get_raw(const CanFrameLayout& f, std::string_view name, const CanFrameBytes& b) {
-  const CanSignal* s = f.signal(name);
-  return s == nullptr ? 0 : read_signal_raw(*s, b.payload());
+CanLayoutHandles resolved_handles(const CanLayout& l) {
+  CanLayoutHandles h;
+  h.rate = {handle(l.rate, kCanSignalRateX), handle(l.rate, kCanSignalRateY),
+            handle(l.rate, kCanSignalCounter), handle(l.rate, kCanSignalStatus)};
+  h.aux = {handle(l.aux, kCanSignalTemperature), handle(l.aux, kCanSignalRawRateX),
+           handle(l.aux, kCanSignalRawRateY)};
+  h.heartbeat = {handle(l.heartbeat, kCanSignalState), handle(l.heartbeat, kCanSignalDeviceStatus),
+                 handle(l.heartbeat, kCanSignalUptime), handle(l.heartbeat, kCanSignalCanDropped)};
+  h.error = {handle(l.error, kCanSignalFaultCode), handle(l.error, kCanSignalErrorRegister),
+             handle(l.error, kCanSignalFaultEvents), handle(l.error, kCanSignalFaultDetail)};
+  return h;
 }
 
 template <typename T>
-T get_uint(const CanFrameLayout& f, std::string_view name, const CanFrameBytes& b) {
-  return static_cast<T>(get_raw(f, name, b));
+T read_uint(const CanSignalHandle& h, const CanFrameBytes& b) {
+  return static_cast<T>(h.read_raw(b.payload()));
 }
 
 std::uint32_t dbc_id(const CanFrameLayout& f) { return f.extended ? (f.id | 0x80000000U) : f.id; }
@@ -438,8 +410,11 @@ CanLayout make_can_layout(const CanLayoutParams& params) {
   l.heartbeat =
       heartbeat_frame(params.ids.heartbeat, params.ids.extended, params.heartbeat_period_ms);
   l.error = error_frame(params.ids.error, params.ids.extended);
+  l.resolve();
   return l;
 }
+
+void CanLayout::resolve() { handles_ = resolved_handles(*this); }
 
 CanLayout default_can_layout() { return make_can_layout(CanLayoutParams{}); }
 
@@ -473,142 +448,205 @@ std::optional<std::string> CanLayout::validate() const {
       }
     }
   }
+  if (handles_ != resolved_handles(*this)) {
+    return "the signal handles do not match the frames: call resolve() after changing a frame "
+           "(make_can_layout() resolves)";
+  }
   return std::nullopt;
 }
 
 // ---- signals --------------------------------------------------------------------------------
 
-std::int64_t read_signal_raw(const CanSignal& s, std::span<const std::uint8_t> data) {
-  std::uint64_t raw = get_raw_bits(s, data);
-  if (s.is_signed && s.length < 64 && ((raw >> (s.length - 1)) & 1U)) {
-    raw |= ~std::uint64_t{0} << s.length;  // sign-extend
+CanSignalHandle::CanSignalHandle(const CanSignal& s, std::size_t payload_bytes)
+    : length_(s.length),
+      is_signed_(s.is_signed),
+      present_(true),
+      factor_(s.factor),
+      offset_(s.offset) {
+  for_each_byte(s, payload_bytes, [&](std::size_t byte, unsigned low, unsigned n, unsigned shift) {
+    if (shift >= 64 || piece_count_ == kMaxPieces) return;  // only past a length of 64
+    pieces_[piece_count_++] = Piece{static_cast<std::uint16_t>(byte),
+                                    static_cast<std::uint8_t>(low),
+                                    static_cast<std::uint8_t>(((1U << n) - 1U) << low),
+                                    static_cast<std::uint8_t>(shift)};
+  });
+  // What the bits can hold, intersected with [min, max] in raw units.
+  const RawRange bits = bits_range(s);
+  raw_lo_ = bits.lo;
+  raw_hi_ = bits.hi;
+  const double lo = std::round((s.min - s.offset) / s.factor);
+  const double hi = std::round((s.max - s.offset) / s.factor);
+  if (lo > static_cast<double>(raw_lo_)) raw_lo_ = saturating_int64(lo);
+  if (hi < static_cast<double>(raw_hi_)) raw_hi_ = saturating_int64(hi);
+  raw_lo_value_ = static_cast<double>(raw_lo_);
+  raw_hi_value_ = static_cast<double>(raw_hi_);
+  const double zero = std::round(-s.offset / s.factor);
+  nan_raw_ = saturating_int64(std::clamp(zero, raw_lo_value_, raw_hi_value_));
+}
+
+// Writes the low length bits of `raw`; the payload's other bits keep their values.
+void CanSignalHandle::put(std::uint64_t raw, std::span<std::uint8_t> data) const {
+  std::uint8_t* const bytes = data.data();
+  for (std::size_t i = 0; i < piece_count_; ++i) {
+    const Piece& p = pieces_[i];
+    const unsigned bits = static_cast<unsigned>(raw >> p.shift) << p.low;
+    bytes[p.byte] = static_cast<std::uint8_t>((bytes[p.byte] & ~unsigned{p.mask}) | (bits & p.mask));
   }
-  return static_cast<std::int64_t>(raw);
 }
 
-double read_signal(const CanSignal& s, std::span<const std::uint8_t> data) {
-  return static_cast<double>(read_signal_raw(s, data)) * s.factor + s.offset;
-}
-
-bool write_signal_raw(const CanSignal& s, std::int64_t raw, std::span<std::uint8_t> data) {
-  const RawRange r = raw_range(s);
-  const std::int64_t clamped = std::clamp(raw, r.lo, r.hi);
-  put_raw(s, static_cast<std::uint64_t>(clamped), data);
+bool CanSignalHandle::write_raw(std::int64_t raw, std::span<std::uint8_t> data) const {
+  if (!present_) return false;
+  const std::int64_t clamped = std::clamp(raw, raw_lo_, raw_hi_);
+  put(static_cast<std::uint64_t>(clamped), data);
   return clamped != raw;
 }
 
-bool write_signal(const CanSignal& s, double physical, std::span<std::uint8_t> data) {
-  const RawRange r = raw_range(s);
+bool CanSignalHandle::write(double physical, std::span<std::uint8_t> data) const {
+  if (!present_) return false;
   if (std::isnan(physical)) {
-    const double zero = std::round(-s.offset / s.factor);
-    const auto raw = static_cast<std::int64_t>(
-        std::clamp(zero, static_cast<double>(r.lo), static_cast<double>(r.hi)));
-    put_raw(s, static_cast<std::uint64_t>(raw), data);
+    put(static_cast<std::uint64_t>(nan_raw_), data);
     return true;
   }
-  const double rounded = std::round((physical - s.offset) / s.factor);  // +-inf stays inf
+  const double rounded = std::round((physical - offset_) / factor_);  // +-inf stays inf
   std::int64_t raw = 0;
   bool clamped = false;
-  if (rounded < static_cast<double>(r.lo)) {
-    raw = r.lo;
+  if (rounded < raw_lo_value_) {
+    raw = raw_lo_;
     clamped = true;
-  } else if (rounded > static_cast<double>(r.hi)) {
-    raw = r.hi;
+  } else if (rounded > raw_hi_value_) {
+    raw = raw_hi_;
     clamped = true;
   } else {
     raw = static_cast<std::int64_t>(rounded);
   }
-  put_raw(s, static_cast<std::uint64_t>(raw), data);
+  put(static_cast<std::uint64_t>(raw), data);
   return clamped;
+}
+
+std::int64_t CanSignalHandle::read_raw(std::span<const std::uint8_t> data) const {
+  const std::uint8_t* const bytes = data.data();
+  std::uint64_t raw = 0;
+  for (std::size_t i = 0; i < piece_count_; ++i) {
+    const Piece& p = pieces_[i];
+    raw |= std::uint64_t{static_cast<unsigned>(bytes[p.byte] & p.mask) >> p.low} << p.shift;
+  }
+  if (is_signed_ && length_ < 64 && ((raw >> (length_ - 1)) & 1U)) {
+    raw |= ~std::uint64_t{0} << length_;  // sign-extend
+  }
+  return static_cast<std::int64_t>(raw);
+}
+
+double CanSignalHandle::read(std::span<const std::uint8_t> data) const {
+  return static_cast<double>(read_raw(data)) * factor_ + offset_;
+}
+
+std::int64_t read_signal_raw(const CanSignal& s, std::span<const std::uint8_t> data) {
+  return CanSignalHandle(s, data.size()).read_raw(data);
+}
+
+double read_signal(const CanSignal& s, std::span<const std::uint8_t> data) {
+  return CanSignalHandle(s, data.size()).read(data);
+}
+
+bool write_signal_raw(const CanSignal& s, std::int64_t raw, std::span<std::uint8_t> data) {
+  return CanSignalHandle(s, data.size()).write_raw(raw, data);
+}
+
+bool write_signal(const CanSignal& s, double physical, std::span<std::uint8_t> data) {
+  return CanSignalHandle(s, data.size()).write(physical, data);
 }
 
 // ---- frames ---------------------------------------------------------------------------------
 
 CanFrameBytes encode_rate_frame(const CanLayout& layout, double corrected_x_dps,
                                 double corrected_y_dps, std::uint8_t counter, std::uint8_t status) {
-  const CanFrameLayout& f = layout.rate;
-  CanFrameBytes b = empty_frame(f);
-  bool saturated = put(f, kCanSignalRateX, corrected_x_dps, b);
-  saturated = put(f, kCanSignalRateY, corrected_y_dps, b) || saturated;
+  const CanRateHandles& h = layout.handles().rate;
+  CanFrameBytes b = empty_frame(layout.rate);
+  const std::span<std::uint8_t> data = payload_of(b);
+  bool saturated = h.rate_x.write(corrected_x_dps, data);
+  saturated = h.rate_y.write(corrected_y_dps, data) || saturated;
   if (saturated) status = static_cast<std::uint8_t>(status | kCanStatusSaturated);
-  (void)put_raw_value(f, kCanSignalCounter, counter, b);
-  (void)put_raw_value(f, kCanSignalStatus, status, b);
+  (void)h.counter.write_raw(counter, data);
+  (void)h.status.write_raw(status, data);
   return b;
 }
 
 CanFrameBytes encode_aux_frame(const CanLayout& layout, double temp_degC, double raw_x_dps,
                                double raw_y_dps) {
-  const CanFrameLayout& f = layout.aux;
-  CanFrameBytes b = empty_frame(f);
-  (void)put(f, kCanSignalTemperature, temp_degC, b);
-  (void)put(f, kCanSignalRawRateX, raw_x_dps, b);
-  (void)put(f, kCanSignalRawRateY, raw_y_dps, b);
+  const CanAuxHandles& h = layout.handles().aux;
+  CanFrameBytes b = empty_frame(layout.aux);
+  const std::span<std::uint8_t> data = payload_of(b);
+  (void)h.temperature.write(temp_degC, data);
+  (void)h.raw_rate_x.write(raw_x_dps, data);
+  (void)h.raw_rate_y.write(raw_y_dps, data);
   return b;
 }
 
 CanFrameBytes encode_heartbeat_frame(const CanLayout& layout, const CanHeartbeatValues& v) {
-  const CanFrameLayout& f = layout.heartbeat;
-  CanFrameBytes b = empty_frame(f);
-  (void)put_raw_value(f, kCanSignalState, v.state, b);
-  (void)put_raw_value(f, kCanSignalDeviceStatus, v.device_status, b);
-  (void)put_raw_value(f, kCanSignalUptime, v.uptime_s, b);
-  (void)put_raw_value(f, kCanSignalCanDropped, v.can_dropped, b);
+  const CanHeartbeatHandles& h = layout.handles().heartbeat;
+  CanFrameBytes b = empty_frame(layout.heartbeat);
+  const std::span<std::uint8_t> data = payload_of(b);
+  (void)h.state.write_raw(v.state, data);
+  (void)h.device_status.write_raw(v.device_status, data);
+  (void)h.uptime.write_raw(v.uptime_s, data);
+  (void)h.can_dropped.write_raw(v.can_dropped, data);
   return b;
 }
 
 CanFrameBytes encode_error_frame(const CanLayout& layout, const CanErrorValues& v) {
-  const CanFrameLayout& f = layout.error;
-  CanFrameBytes b = empty_frame(f);
-  (void)put_raw_value(f, kCanSignalFaultCode, static_cast<std::uint16_t>(v.fault_code), b);
-  (void)put_raw_value(f, kCanSignalErrorRegister, v.error_register, b);
-  (void)put_raw_value(f, kCanSignalFaultEvents, v.fault_events, b);
-  (void)put_raw_value(f, kCanSignalFaultDetail, v.fault_detail, b);
+  const CanErrorHandles& h = layout.handles().error;
+  CanFrameBytes b = empty_frame(layout.error);
+  const std::span<std::uint8_t> data = payload_of(b);
+  (void)h.fault_code.write_raw(static_cast<std::uint16_t>(v.fault_code), data);
+  (void)h.error_register.write_raw(v.error_register, data);
+  (void)h.fault_events.write_raw(v.fault_events, data);
+  (void)h.fault_detail.write_raw(v.fault_detail, data);
   return b;
 }
 
 std::optional<CanRateValues> decode_rate_frame(const CanLayout& layout,
                                                const CanFrameBytes& frame) {
-  const CanFrameLayout& f = layout.rate;
-  if (!matches(f, frame)) return std::nullopt;
+  if (!matches(layout.rate, frame)) return std::nullopt;
+  const CanRateHandles& h = layout.handles().rate;
   CanRateValues v;
-  v.rate_x_dps = get(f, kCanSignalRateX, frame);
-  v.rate_y_dps = get(f, kCanSignalRateY, frame);
-  v.counter = get_uint<std::uint8_t>(f, kCanSignalCounter, frame);
-  v.status = get_uint<std::uint8_t>(f, kCanSignalStatus, frame);
+  v.rate_x_dps = h.rate_x.read(frame.payload());
+  v.rate_y_dps = h.rate_y.read(frame.payload());
+  v.counter = read_uint<std::uint8_t>(h.counter, frame);
+  v.status = read_uint<std::uint8_t>(h.status, frame);
   return v;
 }
 
 std::optional<CanAuxValues> decode_aux_frame(const CanLayout& layout, const CanFrameBytes& frame) {
-  const CanFrameLayout& f = layout.aux;
-  if (!matches(f, frame)) return std::nullopt;
+  if (!matches(layout.aux, frame)) return std::nullopt;
+  const CanAuxHandles& h = layout.handles().aux;
   CanAuxValues v;
-  v.temp_degC = get(f, kCanSignalTemperature, frame);
-  v.raw_rate_x_dps = get(f, kCanSignalRawRateX, frame);
-  v.raw_rate_y_dps = get(f, kCanSignalRawRateY, frame);
+  v.temp_degC = h.temperature.read(frame.payload());
+  v.raw_rate_x_dps = h.raw_rate_x.read(frame.payload());
+  v.raw_rate_y_dps = h.raw_rate_y.read(frame.payload());
   return v;
 }
 
 std::optional<CanHeartbeatValues> decode_heartbeat_frame(const CanLayout& layout,
                                                          const CanFrameBytes& frame) {
-  const CanFrameLayout& f = layout.heartbeat;
-  if (!matches(f, frame)) return std::nullopt;
+  if (!matches(layout.heartbeat, frame)) return std::nullopt;
+  const CanHeartbeatHandles& h = layout.handles().heartbeat;
   CanHeartbeatValues v;
-  v.state = get_uint<std::uint8_t>(f, kCanSignalState, frame);
-  v.device_status = get_uint<std::uint8_t>(f, kCanSignalDeviceStatus, frame);
-  v.uptime_s = get_uint<std::uint32_t>(f, kCanSignalUptime, frame);
-  v.can_dropped = get_uint<std::uint16_t>(f, kCanSignalCanDropped, frame);
+  v.state = read_uint<std::uint8_t>(h.state, frame);
+  v.device_status = read_uint<std::uint8_t>(h.device_status, frame);
+  v.uptime_s = read_uint<std::uint32_t>(h.uptime, frame);
+  v.can_dropped = read_uint<std::uint16_t>(h.can_dropped, frame);
   return v;
 }
 
 std::optional<CanErrorValues> decode_error_frame(const CanLayout& layout,
                                                  const CanFrameBytes& frame) {
-  const CanFrameLayout& f = layout.error;
-  if (!matches(f, frame)) return std::nullopt;
+  if (!matches(layout.error, frame)) return std::nullopt;
+  const CanErrorHandles& h = layout.handles().error;
   CanErrorValues v;
-  v.fault_code = static_cast<CanFaultCode>(get_uint<std::uint16_t>(f, kCanSignalFaultCode, frame));
-  v.error_register = get_uint<std::uint8_t>(f, kCanSignalErrorRegister, frame);
-  v.fault_events = get_uint<std::uint16_t>(f, kCanSignalFaultEvents, frame);
-  v.fault_detail = get_uint<std::uint32_t>(f, kCanSignalFaultDetail, frame);
+  v.fault_code = static_cast<CanFaultCode>(read_uint<std::uint16_t>(h.fault_code, frame));
+  v.error_register = read_uint<std::uint8_t>(h.error_register, frame);
+  v.fault_events = read_uint<std::uint16_t>(h.fault_events, frame);
+  v.fault_detail = read_uint<std::uint32_t>(h.fault_detail, frame);
   return v;
 }
 

@@ -155,6 +155,84 @@ struct CanFrameLayout {
   friend bool operator==(const CanFrameLayout&, const CanFrameLayout&) = default;
 };
 
+// One signal prepared for packing into, and unpacking from, a payload of a given size: the
+// bytes it covers with their masks and shifts, and its raw range, computed once from a
+// CanSignal (the work write_signal() and read_signal() do on every call). The encoders and
+// decoders below use the handles a CanLayout resolves, so they look up no signal by name and
+// compute no range per frame. A default-constructed handle stands for a missing signal: it
+// writes nothing (write returns false) and reads 0. Plain value, callable from any thread.
+class CanSignalHandle {
+ public:
+  CanSignalHandle() = default;
+  // For payloads of `payload_bytes` bytes: bits of the signal past them are left out, as
+  // write_signal() leaves them out. Lengths above 64 are outside every contract (only the low
+  // 64 bits are packed).
+  CanSignalHandle(const CanSignal& signal, std::size_t payload_bytes);
+
+  [[nodiscard]] bool present() const { return present_; }
+
+  // What write_signal_raw(), write_signal(), read_signal_raw() and read_signal() do with the
+  // signal, bit for bit. `data` must hold payload_bytes bytes.
+  bool write_raw(std::int64_t raw, std::span<std::uint8_t> data) const;
+  bool write(double physical, std::span<std::uint8_t> data) const;
+  [[nodiscard]] std::int64_t read_raw(std::span<const std::uint8_t> data) const;
+  [[nodiscard]] double read(std::span<const std::uint8_t> data) const;
+
+  friend bool operator==(const CanSignalHandle&, const CanSignalHandle&) = default;
+
+ private:
+  // The signal's bits in one payload byte.
+  struct Piece {
+    std::uint16_t byte = 0;  // index in the payload
+    std::uint8_t low = 0;    // lowest bit of the signal in that byte
+    std::uint8_t mask = 0;   // the signal's bits in that byte
+    std::uint8_t shift = 0;  // significance in the raw value of bit `low`
+    friend bool operator==(const Piece&, const Piece&) = default;
+  };
+  static constexpr std::size_t kMaxPieces = 9;  // 64 bits starting mid-byte span 9 bytes
+
+  void put(std::uint64_t raw, std::span<std::uint8_t> data) const;
+
+  std::array<Piece, kMaxPieces> pieces_{};
+  std::uint8_t piece_count_ = 0;
+  std::uint8_t length_ = 0;
+  bool is_signed_ = false;
+  bool present_ = false;
+  double factor_ = 1.0;
+  double offset_ = 0.0;
+  // What the bits can hold intersected with [min, max], in raw units, and as doubles.
+  std::int64_t raw_lo_ = 0;
+  std::int64_t raw_hi_ = 0;
+  double raw_lo_value_ = 0.0;
+  double raw_hi_value_ = 0.0;
+  std::int64_t nan_raw_ = 0;  // written for a NaN: the raw value nearest to physical 0
+};
+
+// The signals each encoder and decoder uses, by frame (kCanSignal* names below).
+struct CanRateHandles {
+  CanSignalHandle rate_x, rate_y, counter, status;
+  friend bool operator==(const CanRateHandles&, const CanRateHandles&) = default;
+};
+struct CanAuxHandles {
+  CanSignalHandle temperature, raw_rate_x, raw_rate_y;
+  friend bool operator==(const CanAuxHandles&, const CanAuxHandles&) = default;
+};
+struct CanHeartbeatHandles {
+  CanSignalHandle state, device_status, uptime, can_dropped;
+  friend bool operator==(const CanHeartbeatHandles&, const CanHeartbeatHandles&) = default;
+};
+struct CanErrorHandles {
+  CanSignalHandle fault_code, error_register, fault_events, fault_detail;
+  friend bool operator==(const CanErrorHandles&, const CanErrorHandles&) = default;
+};
+struct CanLayoutHandles {
+  CanRateHandles rate;
+  CanAuxHandles aux;
+  CanHeartbeatHandles heartbeat;
+  CanErrorHandles error;
+  friend bool operator==(const CanLayoutHandles&, const CanLayoutHandles&) = default;
+};
+
 // Default ids: CANopen identifiers of node 1.
 inline constexpr std::uint32_t kCanDefaultRateId = 0x181;       // TPDO1
 inline constexpr std::uint32_t kCanDefaultAuxId = 0x281;        // TPDO2
@@ -203,10 +281,24 @@ struct CanLayout {
   // identifiers, dlc a valid length, signals inside the dlc and not overlapping, lengths
   // 1..32, factor > 0 and offset, min, max finite with min <= max, value names C identifiers
   // that fit the signal, period_ms <= kCanMaxPeriodMs, the signals the encoders need present
-  // (kCanSignal* names below), no '"' in units and comments.
+  // (kCanSignal* names below), no '"' in units and comments, and handles() resolved from
+  // the frames as they are.
   [[nodiscard]] std::optional<std::string> validate() const;
 
+  // Resolves handles() from the four frames. make_can_layout() does it; call it again after
+  // changing a frame's signals or dlc (until then validate() reports the layout as stale, and
+  // the encoders would pack the old signals).
+  void resolve();
+
+  // The signals of the encoders and decoders, resolved by resolve(): empty handles in a
+  // default-constructed layout.
+  [[nodiscard]] const CanLayoutHandles& handles() const { return handles_; }
+
+  // Equal frames (and handles, which follow from the frames once resolved).
   friend bool operator==(const CanLayout&, const CanLayout&) = default;
+
+ private:
+  CanLayoutHandles handles_;
 };
 
 // The table above with the given ids and periods. The result passes validate() when the ids are
@@ -293,7 +385,8 @@ struct CanErrorValues {
 };
 
 // Encoders. Precondition: layout.validate() is std::nullopt. The frame gets the layout's id,
-// kind and dlc; bytes not covered by a signal are 0. No allocation.
+// kind and dlc; bytes not covered by a signal are 0. No allocation, no lookup by name: they
+// pack the layout's handles().
 //
 // Rates out of the signal's range (+-512 deg/s by default) are clamped and the
 // kCanStatusSaturated bit is set in the status sent (the other bits are sent as given).

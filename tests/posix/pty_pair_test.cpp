@@ -57,7 +57,7 @@ std::string unique_link_path(const char* tag) {
       .string();
 }
 
-TEST(posix::PtyPair, OpensAMasterAndASlavePath) {
+TEST(PtyPair, OpensAMasterAndASlavePath) {
   posix::PtyPair pty = make_pty();
   EXPECT_TRUE(pty.is_open());
   EXPECT_GE(pty.master_fd(), 0);
@@ -70,7 +70,7 @@ TEST(posix::PtyPair, OpensAMasterAndASlavePath) {
   EXPECT_NE(::fcntl(pty.master_fd(), F_GETFD) & FD_CLOEXEC, 0);
 }
 
-TEST(posix::PtyPair, TheSlaveIsRawBeforeAnyoneConfiguresIt) {
+TEST(PtyPair, TheSlaveIsRawBeforeAnyoneConfiguresIt) {
   posix::PtyPair pty = make_pty();
   const int slave = open_slave(pty.slave_path());
   termios t{};
@@ -106,7 +106,7 @@ TEST(posix::PtyPair, TheSlaveIsRawBeforeAnyoneConfiguresIt) {
   ::close(slave);
 }
 
-TEST(posix::PtyPair, ClosingTheSlaveGivesTheMasterPollhupAndEioUntilReopened) {
+TEST(PtyPair, ClosingTheSlaveGivesTheMasterPollhupAndEioUntilReopened) {
   posix::PtyPair pty = make_pty();
   std::array<std::uint8_t, 8> buffer{};
   EXPECT_TRUE(pty.read(buffer).would_block()) << "never opened: no hangup yet";
@@ -130,7 +130,7 @@ TEST(posix::PtyPair, ClosingTheSlaveGivesTheMasterPollhupAndEioUntilReopened) {
   ::close(slave);
 }
 
-TEST(posix::PtyPair, WriteAllGivesUpWhenTheBufferIsFullAndNoSlaveIsOpen) {
+TEST(PtyPair, WriteAllGivesUpWhenTheBufferIsFullAndNoSlaveIsOpen) {
   posix::PtyPair pty = make_pty();
   const int slave = open_slave(pty.slave_path());
   ::close(slave);  // from now on nobody reads
@@ -142,7 +142,7 @@ TEST(posix::PtyPair, WriteAllGivesUpWhenTheBufferIsFullAndNoSlaveIsOpen) {
   EXPECT_THAT(s.error().message(), HasSubstr("no one has the slave open"));
 }
 
-TEST(posix::PtyPair, ClosingTheMasterRemovesTheSlavePath) {
+TEST(PtyPair, ClosingTheMasterRemovesTheSlavePath) {
   posix::PtyPair pty = make_pty();
   const std::string path = pty.slave_path();
   const int slave = open_slave(path);
@@ -160,7 +160,7 @@ TEST(posix::PtyPair, ClosingTheMasterRemovesTheSlavePath) {
   ::close(slave);
 }
 
-TEST(posix::PtyPair, LinkPathPointsAtTheSlaveAndFollowsARecreatedPair) {
+TEST(PtyPair, LinkPathPointsAtTheSlaveAndFollowsARecreatedPair) {
   const std::string link = unique_link_path("link");
   std::filesystem::remove(link);
   std::string first_slave;
@@ -186,7 +186,7 @@ TEST(posix::PtyPair, LinkPathPointsAtTheSlaveAndFollowsARecreatedPair) {
       << "the last owner removes its link";
 }
 
-TEST(posix::PtyPair, LinkPathRefusesToReplaceARegularFile) {
+TEST(PtyPair, LinkPathRefusesToReplaceARegularFile) {
   const std::string path = unique_link_path("file");
   {
     std::FILE* f = std::fopen(path.c_str(), "w");
@@ -200,7 +200,7 @@ TEST(posix::PtyPair, LinkPathRefusesToReplaceARegularFile) {
   std::filesystem::remove(path);
 }
 
-TEST(posix::PtyPair, MovingTransfersTheMasterAndClosesItOnce) {
+TEST(PtyPair, MovingTransfersTheMasterAndClosesItOnce) {
   posix::PtyPair a = make_pty();
   const int fd = a.master_fd();
   const std::string path = a.slave_path();

@@ -287,6 +287,20 @@ TEST(CanLayoutTest, ValidateNamesTheProblem) {
   EXPECT_THAT(l.validate().value_or(""), HasSubstr("unit has a '\"'"));
 }
 
+// The encoders pack the handles resolved from the frames: a frame changed after
+// make_can_layout() makes the layout stale (validate() says so) until resolve().
+TEST(CanLayoutTest, HandlesFollowTheFramesAfterResolve) {
+  CanLayout l = default_can_layout();
+  EXPECT_EQ(l, default_can_layout());
+  l.rate.signals[2].min = 10;  // counter: raw values below 10 clamp to 10
+  EXPECT_THAT(l.validate().value_or(""), HasSubstr("call resolve()"));
+  l.resolve();
+  EXPECT_EQ(l.validate(), std::nullopt);
+  EXPECT_EQ(encode_rate_frame(l, 0.0, 0.0, 3, 0).data[6], 10);
+  EXPECT_EQ(encode_rate_frame(l, 0.0, 0.0, 11, 0).data[6], 11);
+  EXPECT_EQ(decode_rate_frame(l, encode_rate_frame(l, 0.0, 0.0, 3, 0))->counter, 10);
+}
+
 TEST(CanSignalTest, IntelAndMotorolaBitPositions) {
   CanSignal s;
   s.length = 12;

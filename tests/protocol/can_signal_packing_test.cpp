@@ -301,6 +301,7 @@ CanLayout motorola_layout() {
       s.little_endian = false;
     }
   }
+  l.resolve();
   return l;
 }
 
@@ -314,6 +315,7 @@ CanLayout fd_layout(bool little_endian) {
     l.rate.signals[i].start_bit = starts[i];
     l.rate.signals[i].little_endian = little_endian;
   }
+  l.resolve();
   return l;
 }
 
