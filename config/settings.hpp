@@ -232,7 +232,10 @@ struct Settings {
                                                std::string_view source_name);
 
 // TOML text that load_settings() reads back as `settings` (equal by operator==), every key
-// written. Precondition: validate_settings(settings) is Done (otherwise the text may not load).
+// written: a header comment line, then the tables as toml++ formats them (keys in alphabetical
+// order in each table, CAN ids, frame bytes and status rules in hexadecimal, doubles with up to
+// 17 significant digits). The same settings give the same text. Precondition:
+// validate_settings(settings) is Done (otherwise the text may not load).
 [[nodiscard]] std::string to_toml(const Settings& settings);
 
 // The frame layout the settings describe: the declarative one, or the preset's. An unknown

@@ -26,6 +26,8 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 using namespace std::chrono_literals;
+using posix::ReadResult;
+using posix::ReadStatus;
 
 // A bound for an event that comes at once: never reached when things work, so generous for a
 // loaded machine running a sanitizer build.
