@@ -157,7 +157,7 @@ CanFrameLayout error_frame(std::uint32_t id, bool extended) {
 
 // Calls fn(bit position in the payload, significance in the raw value) for each bit of `s`.
 // Returns false (stopping early) when a position would leave [0, limit_bits). Used by the
-// validation; the packing below visits the same bits a byte at a time (for_each_byte).
+// validation; CanSignalHandle visits the same bits a byte at a time (for_each_byte).
 template <typename Fn>
 bool for_each_bit(const CanSignal& s, std::size_t limit_bits, Fn&& fn) {
   std::size_t pos = s.start_bit;
@@ -465,10 +465,9 @@ CanSignalHandle::CanSignalHandle(const CanSignal& s, std::size_t payload_bytes)
       offset_(s.offset) {
   for_each_byte(s, payload_bytes, [&](std::size_t byte, unsigned low, unsigned n, unsigned shift) {
     if (shift >= 64 || piece_count_ == kMaxPieces) return;  // only past a length of 64
-    pieces_[piece_count_++] = Piece{static_cast<std::uint16_t>(byte),
-                                    static_cast<std::uint8_t>(low),
-                                    static_cast<std::uint8_t>(((1U << n) - 1U) << low),
-                                    static_cast<std::uint8_t>(shift)};
+    pieces_[piece_count_++] =
+        Piece{static_cast<std::uint16_t>(byte), static_cast<std::uint8_t>(low),
+              static_cast<std::uint8_t>(((1U << n) - 1U) << low), static_cast<std::uint8_t>(shift)};
   });
   // What the bits can hold, intersected with [min, max] in raw units.
   const RawRange bits = bits_range(s);
@@ -490,7 +489,8 @@ void CanSignalHandle::put(std::uint64_t raw, std::span<std::uint8_t> data) const
   for (std::size_t i = 0; i < piece_count_; ++i) {
     const Piece& p = pieces_[i];
     const unsigned bits = static_cast<unsigned>(raw >> p.shift) << p.low;
-    bytes[p.byte] = static_cast<std::uint8_t>((bytes[p.byte] & ~unsigned{p.mask}) | (bits & p.mask));
+    bytes[p.byte] =
+        static_cast<std::uint8_t>((bytes[p.byte] & ~unsigned{p.mask}) | (bits & p.mask));
   }
 }
 

@@ -19,7 +19,8 @@
 //   so configured). Not part of `length`; the decoder accepts frames with or without it.
 // Bytes covered by nothing are reserved: ignored by the decoder, written 0 by the encoder.
 //
-// Plain data: copy it, compare it (operator==), fill it field by field. validate() says whether it is usable.
+// Plain data: copy it, compare it (operator==), fill it field by field. validate() says whether it
+// is usable.
 #pragma once
 
 #include <cstddef>
