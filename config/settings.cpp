@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <cctype>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
 #include <span>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -715,6 +717,80 @@ constexpr toml::format_flags kTomlFlags =
     ~toml::format_flags::allow_multi_line_strings &
     ~toml::format_flags::allow_real_tabs_in_strings & ~toml::format_flags::indent_sub_tables;
 
+// toml++ 3.3 writes every double with 17 significant digits (a bias trim of -0.0005 becomes
+// -0.00050000000000000001: the same double, but not what the user wrote). This rewrites each float
+// outside strings and comments as the shortest text that reads back as the same double
+// (std::to_chars; in fixed notation from 1e-6 to 1e15), keeping a '.' or an exponent so that TOML still reads a float. Integers (also
+// 0x.. ones), strings, keys and comments pass unchanged.
+std::string shortest_floats(std::string_view text) {
+  const auto is_word = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_';
+  };
+  const auto is_digit = [](char c) { return c >= '0' && c <= '9'; };
+  std::string out;
+  out.reserve(text.size());
+  bool in_string = false;
+  bool in_comment = false;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const char c = text[i];
+    if (in_comment || in_string) {
+      out += c;
+      if (in_comment && c == '\n') in_comment = false;
+      if (in_string && c == '\\' && i + 1 < text.size()) {
+        out += text[++i];
+      } else if (in_string && c == '"') {
+        in_string = false;
+      }
+      ++i;
+      continue;
+    }
+    const bool number_starts =
+        (is_digit(c) || (c == '-' && i + 1 < text.size() && is_digit(text[i + 1]))) &&
+        (i == 0 || (!is_word(text[i - 1]) && text[i - 1] != '.'));
+    if (!number_starts) {
+      in_string = c == '"';
+      in_comment = c == '#';
+      out += c;
+      ++i;
+      continue;
+    }
+    std::size_t end = i + 1;
+    while (end < text.size() && (is_digit(text[end]) || text[end] == '.' || text[end] == 'e' ||
+                                 text[end] == 'E' || text[end] == '+' || text[end] == '-')) {
+      ++end;
+    }
+    if (end < text.size() && is_word(text[end])) {  // 0x80 and the like: not a decimal number
+      while (end < text.size() && is_word(text[end])) ++end;
+      out.append(text.substr(i, end - i));
+      i = end;
+      continue;
+    }
+    const std::string_view token = text.substr(i, end - i);
+    double value = 0.0;
+    const auto parsed = std::from_chars(token.data(), token.data() + token.size(), value);
+    // Fixed notation for the magnitudes a settings file holds (a user writes 0.0005, not 5e-04),
+    // the shorter of fixed and scientific beyond them.
+    const double magnitude = std::fabs(value);
+    const bool fixed = magnitude == 0.0 || (magnitude >= 1e-6 && magnitude < 1e15);
+    std::array<char, 64> buffer{};
+    const auto written =
+        fixed ? std::to_chars(buffer.data(), buffer.data() + buffer.size(), value,
+                              std::chars_format::fixed)
+              : std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+    std::string shortest(buffer.data(), written.ptr);
+    if (token.find_first_of(".eE") == std::string_view::npos || parsed.ptr != token.data() + token.size() ||
+        written.ec != std::errc{}) {
+      out.append(token);  // an integer, or nothing this function understands: unchanged
+    } else {
+      if (shortest.find_first_of(".e") == std::string::npos) shortest += ".0";
+      out += shortest;
+    }
+    i = end;
+  }
+  return out;
+}
+
 }  // namespace
 
 // ---- public ---------------------------------------------------------------------------------
@@ -799,7 +875,7 @@ std::string to_toml(const Settings& s) {
   std::ostringstream out;
   out << "# gyrogate settings (written by gyrogate; config/gyrogate.toml documents every key)\n\n"
       << toml::toml_formatter(settings_table(s), kTomlFlags) << "\n";
-  return std::move(out).str();
+  return shortest_floats(out.str());
 }
 
 }  // namespace gyrogate::config

@@ -104,9 +104,9 @@ TEST(ModbusSettingsTest, BiasTrimStepsOfOneTenThousandth) {
     ASSERT_TRUE(s.ok()) << lsb << ": " << s.error().message();
     ASSERT_EQ(holding_values_from_settings(s.value()).bias_trim_x_lsb, lsb);
   }
-  // The setting is register / 10000, so the TOML file shows the decimal, without exponent
-  // (toml++ writes 17 significant digits: -0.0005 is -0.00050000000000000001), and reads back
-  // exactly.
+  // The setting is register / 10000, so the TOML file shows the decimal as a user writes it,
+  // without exponent (toml++ alone writes 17 significant digits: -0.00050000000000000001), and
+  // reads back exactly.
   ModbusHoldingValues v;
   v.bias_trim_x_lsb = 123;
   v.bias_trim_y_lsb = -5;
@@ -115,7 +115,7 @@ TEST(ModbusSettingsTest, BiasTrimStepsOfOneTenThousandth) {
   EXPECT_EQ(s.model.bias_trim_y_dps, -0.0005);
   const std::string text = to_toml(s);
   EXPECT_THAT(text, HasSubstr("\nbias_trim_x_dps = 0.0123\n"));
-  EXPECT_THAT(text, HasSubstr("\nbias_trim_y_dps = -0.0005"));
+  EXPECT_THAT(text, HasSubstr("\nbias_trim_y_dps = -0.0005\n"));
   EXPECT_EQ(text.find("e-"), std::string::npos) << text;
   const Expected<Settings> back = load_settings(text, "saved.toml");
   ASSERT_TRUE(back.ok()) << back.error().message();

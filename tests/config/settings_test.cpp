@@ -621,6 +621,28 @@ TEST(SettingsTest, RoundTripThroughToml) {
   EXPECT_EQ(load_ok(to_toml(t)), t);
 }
 
+// Floats are written as a user writes them (toml++ alone writes 17 significant digits), in fixed
+// notation for a settings file's magnitudes, and read back as the same double; integers, hex ids,
+// strings with digits and the header comment stay as they are.
+TEST(SettingsTest, FloatsAreWrittenShortestAndReadBackExactly) {
+  Settings s;
+  s.model.bias_trim_x_dps = -0.0005;
+  s.model.bias_trim_y_dps = 0.1 + 0.2;  // 0.30000000000000004: needs all 17 digits
+  s.serial.device = "/dev/ttyUSB0.5e3";
+  s.frame.preset = "";
+  s.frame.layout = protocol::stim300_rate_layout();
+  s.frame.layout->fields[2].scale = 6.103515625e-05;
+  const std::string text = to_toml(s);
+  EXPECT_THAT(text, HasSubstr("\nbias_trim_x_dps = -0.0005\n"));
+  EXPECT_THAT(text, HasSubstr("\nbias_trim_y_dps = 0.30000000000000004\n"));
+  EXPECT_THAT(text, HasSubstr("0.00006103515625"));
+  EXPECT_THAT(text, HasSubstr("\"/dev/ttyUSB0.5e3\""));
+  EXPECT_THAT(text, HasSubstr("= " + format_hex(s.can.rate_id) + "\n"));
+  EXPECT_EQ(text.rfind("# gyrogate settings", 0), 0U);
+  EXPECT_EQ(text.find("00000000001"), std::string::npos) << text;
+  EXPECT_EQ(load_ok(text), s) << text;
+}
+
 TEST(SettingsTest, EqualityLooksAtTheLayout) {
   Settings a;
   a.frame.preset = "";
