@@ -25,8 +25,8 @@
 #include <thread>
 #include <vector>
 
-#include "gateway/can_socket.hpp"
 #include "base/expected.hpp"
+#include "gateway/can_socket.hpp"
 
 namespace gyrogate::bench {
 

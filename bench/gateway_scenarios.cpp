@@ -11,9 +11,9 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <csignal>
 #include <atomic>
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -26,13 +26,13 @@
 #include "bench/gyro_feeder.hpp"
 #include "bench/modbus_load.hpp"
 #include "bench/proc_usage.hpp"
+#include "model/elm.hpp"
+#include "model/model_file.hpp"
+#include "model/training/dataset.hpp"
+#include "model/training/elm_training.hpp"
 #include "posix/logged_child.hpp"
 #include "posix/pty_pair.hpp"
 #include "posix/unique_fd.hpp"
-#include "model/training/dataset.hpp"
-#include "model/elm.hpp"
-#include "model/training/elm_training.hpp"
-#include "model/model_file.hpp"
 #include "protocol/can_layout.hpp"
 
 namespace gyrogate::bench {
@@ -281,7 +281,8 @@ Expected<RunOutcome> latency_run(const BenchEnv& env, LatencyKind kind,
   if (kind == LatencyKind::kRelay || kind == LatencyKind::kRelayGatewayCalls) {
     std::vector<std::string> argv = {env.relay.string(), link.string(), env.can_interface};
     if (kind == LatencyKind::kRelayGatewayCalls) argv.insert(argv.begin() + 1, "--gateway-calls");
-    auto p = posix::LoggedChild::start(argv, env.work_dir / (tag + ".log"), {}, posix::LogMode::kAppend);
+    auto p =
+        posix::LoggedChild::start(argv, env.work_dir / (tag + ".log"), {}, posix::LogMode::kAppend);
     if (!p) return p.error();
     relay.emplace(std::move(p).value());
     if (!relay->wait_for_log("minimal_relay: ready", env.start_limit)) {
@@ -431,6 +432,40 @@ json merge_rounds(LatencyKind kind, const std::vector<RunOutcome>& rounds) {
   return out;
 }
 
+// The paper's improved activation (a = 2, b = 0.5, c = 1) on `data`.
+Expected<model::ElmModel> train_improved_elm(const model::Dataset& data, int delay_taps, int hidden,
+                                             double ridge, std::uint64_t seed) {
+  model::InputLayout layout;
+  layout.delay_taps = delay_taps;
+  model::ElmSpec spec;
+  spec.hidden_neurons = hidden;
+  spec.activation = model::Activation::improved(2.0, 0.5, 1.0);
+  spec.ridge = ridge;
+  spec.seed = seed;
+  return model::train_elm(data, layout, spec);
+}
+
+// Writes a model file of the axes x and y, each from train_axis(scale, bias_dps) for a synthetic
+// gyro with that scale error and bias (x: 0.985 and +0.004 deg/s, y: 1.012 and -0.02 deg/s).
+template <typename TrainAxis>
+Status write_two_axis_model(const fs::path& path, const TrainAxis& train_axis,
+                            const std::string& method) {
+  model::ModelFile file;
+  for (const auto& [name, scale, bias] : {std::tuple{"x", 0.985, 0.004}, {"y", 1.012, -0.02}}) {
+    auto elm = train_axis(scale, bias);
+    if (!elm) return elm.error();
+    model::AxisModel a;
+    a.axis = name;
+    a.elm = std::move(elm).value();
+    a.training.method = method;
+    file.axes.push_back(std::move(a));
+  }
+  std::ofstream out(path, std::ios::trunc);
+  out << model::to_json(file);
+  if (!out) return Error{path.string(), "cannot be written"};
+  return Done{};
+}
+
 }  // namespace
 
 Status write_bench_model(const fs::path& path) {
@@ -446,29 +481,9 @@ Status write_bench_model(const fs::path& path) {
       data.inputs(i, 0) = scale * reference + bias_dps + 0.0004 * reference * reference;
       data.targets(i) = reference;
     }
-    model::InputLayout layout;
-    layout.delay_taps = 1;
-    model::ElmSpec spec;
-    spec.hidden_neurons = 20;
-    spec.activation = model::Activation::improved(2.0, 0.5, 1.0);
-    spec.ridge = 1e-8;
-    spec.seed = 11;
-    return model::train_elm(data, layout, spec);
+    return train_improved_elm(data, /*delay_taps=*/1, /*hidden=*/20, /*ridge=*/1e-8, /*seed=*/11);
   };
-  model::ModelFile file;
-  for (const auto& [name, scale, bias] : {std::tuple{"x", 0.985, 0.004}, {"y", 1.012, -0.02}}) {
-    auto elm = axis(scale, bias);
-    if (!elm) return elm.error();
-    model::AxisModel a;
-    a.axis = name;
-    a.elm = std::move(elm).value();
-    a.training.method = "gateway_bench: ELM L=20 k=1, synthetic";
-    file.axes.push_back(std::move(a));
-  }
-  std::ofstream out(path, std::ios::trunc);
-  out << model::to_json(file);
-  if (!out) return Error{path.string(), "cannot be written"};
-  return Done{};
+  return write_two_axis_model(path, axis, "gateway_bench: ELM L=20 k=1, synthetic");
 }
 
 bool interface_exists(const std::string& name) { return ::if_nametoindex(name.c_str()) != 0; }
@@ -617,7 +632,8 @@ Expected<json> run_steady(const BenchEnv& env, double seconds, double rate_hz, b
     if (!bp) return bp.error();
     baseline_pty.emplace(std::move(bp).value());
     auto p = posix::LoggedChild::start({env.relay.string(), baseline_link.string(), "-"},
-                                 env.work_dir / (tag + "-read-only.log"), {}, posix::LogMode::kAppend);
+                                       env.work_dir / (tag + "-read-only.log"), {},
+                                       posix::LogMode::kAppend);
     if (!p) return p.error();
     baseline.emplace(std::move(p).value());
     if (!baseline->wait_for_log("minimal_relay: ready", env.start_limit)) {
@@ -754,29 +770,9 @@ Status write_large_model(const fs::path& path) {
       }
       data.targets(i) = reference;
     }
-    model::InputLayout layout;
-    layout.delay_taps = kTaps;
-    model::ElmSpec spec;
-    spec.hidden_neurons = 64;
-    spec.activation = model::Activation::improved(2.0, 0.5, 1.0);
-    spec.ridge = 1e-6;
-    spec.seed = 13;
-    return model::train_elm(data, layout, spec);
+    return train_improved_elm(data, kTaps, /*hidden=*/64, /*ridge=*/1e-6, /*seed=*/13);
   };
-  model::ModelFile file;
-  for (const auto& [name, scale, bias] : {std::tuple{"x", 0.985, 0.004}, {"y", 1.012, -0.02}}) {
-    auto elm = axis(scale, bias);
-    if (!elm) return elm.error();
-    model::AxisModel a;
-    a.axis = name;
-    a.elm = std::move(elm).value();
-    a.training.method = "gateway_bench: ELM L=64 k=16, synthetic";
-    file.axes.push_back(std::move(a));
-  }
-  std::ofstream out(path, std::ios::trunc);
-  out << model::to_json(file);
-  if (!out) return Error{path.string(), "cannot be written"};
-  return Done{};
+  return write_two_axis_model(path, axis, "gateway_bench: ELM L=64 k=16, synthetic");
 }
 
 Expected<json> run_reload(const BenchEnv& env, double seconds, double rate_hz, double reloads_hz,
@@ -791,8 +787,8 @@ Expected<json> run_reload(const BenchEnv& env, double seconds, double rate_hz, d
   json per_round = json::array();
   for (std::uint32_t round = 0; round < 2 * rounds; ++round) {
     const bool reloading = round % 2 == 1;
-    const std::string tag = std::string(reloading ? "reload" : "no_reload") + "-" +
-                            std::to_string(round / 2);
+    const std::string tag =
+        std::string(reloading ? "reload" : "no_reload") + "-" + std::to_string(round / 2);
     const fs::path link = env.work_dir / ("gyro-" + tag);
     auto pty = open_pty(link);
     if (!pty) return pty.error();

@@ -14,9 +14,9 @@
 #include <span>
 #include <vector>
 
+#include "base/expected.hpp"
 #include "gateway/latency_histogram.hpp"
 #include "posix/pty_pair.hpp"
-#include "base/expected.hpp"
 
 namespace gyrogate::bench {
 

@@ -15,8 +15,8 @@
 #include <optional>
 #include <thread>
 
-#include "gateway/latency_histogram.hpp"
 #include "base/expected.hpp"
+#include "gateway/latency_histogram.hpp"
 
 struct _modbus;
 

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "model/compensator.hpp"
-#include "model/training/dataset.hpp"
 #include "model/elm.hpp"
+#include "model/training/dataset.hpp"
 #include "model/training/elm_training.hpp"
 #include "model/training/trainer.hpp"
 

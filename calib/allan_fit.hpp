@@ -9,8 +9,8 @@
 #include <string>
 #include <string_view>
 
-#include "calib/allan_variance.hpp"
 #include "base/expected.hpp"
+#include "calib/allan_variance.hpp"
 
 namespace gyrogate::calib {
 

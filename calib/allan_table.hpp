@@ -19,9 +19,9 @@
 #include <string_view>
 #include <vector>
 
+#include "base/expected.hpp"
 #include "calib/allan_fit.hpp"
 #include "calib/allan_variance.hpp"
-#include "base/expected.hpp"
 
 namespace gyrogate::calib {
 

@@ -32,10 +32,10 @@
 #include <string_view>
 #include <vector>
 
+#include "base/expected.hpp"
 #include "calib/kalman_filter.hpp"
 #include "calib/wavelet_denoise.hpp"
 #include "model/elm.hpp"
-#include "base/expected.hpp"
 #include "model/model_file.hpp"
 #include "model/training/refine.hpp"
 #include "model/training/trainer.hpp"

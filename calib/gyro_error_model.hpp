@@ -34,8 +34,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "calib/normal_source.hpp"
 #include "base/expected.hpp"
+#include "calib/normal_source.hpp"
 
 namespace gyrogate::calib {
 

@@ -9,8 +9,8 @@
 #include <span>
 #include <string_view>
 
-#include "calib/gyro_error_model.hpp"
 #include "base/expected.hpp"
+#include "calib/gyro_error_model.hpp"
 
 namespace gyrogate::calib {
 

@@ -30,9 +30,9 @@
 #include <string_view>
 #include <vector>
 
+#include "base/expected.hpp"
 #include "calib/allan_table.hpp"
 #include "calib/experiment.hpp"
-#include "base/expected.hpp"
 #include "protocol/recording_csv.hpp"
 
 namespace gyrogate::calib {

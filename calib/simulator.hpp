@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "base/expected.hpp"
 #include "calib/gyro_error_model.hpp"
 #include "calib/turntable_profile.hpp"
-#include "base/expected.hpp"
 #include "protocol/recording_csv.hpp"
 
 namespace gyrogate::calib {

@@ -29,9 +29,9 @@
 #include <optional>
 #include <span>
 
+#include "base/expected.hpp"
 #include "calib/frame_stream.hpp"
 #include "calib/recording_frames.hpp"
-#include "base/expected.hpp"
 
 namespace gyrogate::calib {
 

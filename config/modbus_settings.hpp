@@ -21,9 +21,9 @@
 
 #include <vector>
 
+#include "base/expected.hpp"
 #include "config/ipv4_network.hpp"
 #include "config/settings.hpp"
-#include "base/expected.hpp"
 #include "protocol/modbus_register_map.hpp"
 
 namespace gyrogate::config {

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
@@ -16,10 +16,10 @@
 
 #include <toml++/toml.h>
 
+#include "base/hex_text.hpp"
 #include "config/ipv4_network.hpp"
 #include "protocol/checksum.hpp"
 #include "protocol/frame_presets.hpp"
-#include "base/hex_text.hpp"
 
 namespace gyrogate::config {
 namespace {
@@ -720,8 +720,8 @@ constexpr toml::format_flags kTomlFlags =
 // toml++ 3.3 writes every double with 17 significant digits (a bias trim of -0.0005 becomes
 // -0.00050000000000000001: the same double, but not what the user wrote). This rewrites each float
 // outside strings and comments as the shortest text that reads back as the same double
-// (std::to_chars; in fixed notation from 1e-6 to 1e15), keeping a '.' or an exponent so that TOML still reads a float. Integers (also
-// 0x.. ones), strings, keys and comments pass unchanged.
+// (std::to_chars; in fixed notation from 1e-6 to 1e15), keeping a '.' or an exponent so that TOML
+// still reads a float. Integers (also 0x.. ones), strings, keys and comments pass unchanged.
 std::string shortest_floats(std::string_view text) {
   const auto is_word = [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_';
@@ -774,13 +774,12 @@ std::string shortest_floats(std::string_view text) {
     const double magnitude = std::fabs(value);
     const bool fixed = magnitude == 0.0 || (magnitude >= 1e-6 && magnitude < 1e15);
     std::array<char, 64> buffer{};
-    const auto written =
-        fixed ? std::to_chars(buffer.data(), buffer.data() + buffer.size(), value,
-                              std::chars_format::fixed)
-              : std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+    const auto written = fixed ? std::to_chars(buffer.data(), buffer.data() + buffer.size(), value,
+                                               std::chars_format::fixed)
+                               : std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
     std::string shortest(buffer.data(), written.ptr);
-    if (token.find_first_of(".eE") == std::string_view::npos || parsed.ptr != token.data() + token.size() ||
-        written.ec != std::errc{}) {
+    if (token.find_first_of(".eE") == std::string_view::npos ||
+        parsed.ptr != token.data() + token.size() || written.ec != std::errc{}) {
       out.append(token);  // an integer, or nothing this function understands: unchanged
     } else {
       if (shortest.find_first_of(".e") == std::string::npos) shortest += ".0";

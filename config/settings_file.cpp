@@ -14,29 +14,19 @@
 #include <string_view>
 #include <system_error>
 
+#include "posix/errno_text.hpp"
+
 namespace gyrogate::config {
 namespace {
 
 constexpr mode_t kNewFileMode = 0644;
 constexpr int kMaxSymlinkDepth = 8;
 
-// "Permission denied (EACCES)". (gateway/errno_text.hpp says the same, but config/ does not
-// include gateway/.)
-std::string errno_text(int error_number) {
-  const char* name = ::strerrorname_np(error_number);
-  const char* text = ::strerrordesc_np(error_number);
-  std::string out = text != nullptr ? text : "unknown error";
-  out += " (";
-  out += name != nullptr ? std::string(name) : "errno " + std::to_string(error_number);
-  out += ")";
-  return out;
-}
-
 std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
 
 // `call` is the call as written in a message, arguments included: "fsync('/etc')".
 Error failed(const std::filesystem::path& where, const std::string& call, int error_number) {
-  return Error{where.string(), call + " failed: " + errno_text(error_number)};
+  return Error{where.string(), call + " failed: " + posix::describe_errno(error_number)};
 }
 
 // The file a write of `path` should replace: `path`, or the end of its chain of symlinks.

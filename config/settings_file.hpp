@@ -34,8 +34,8 @@
 
 #include <filesystem>
 
-#include "config/settings.hpp"
 #include "base/expected.hpp"
+#include "config/settings.hpp"
 
 namespace gyrogate::config {
 

@@ -38,8 +38,8 @@
 #include <string_view>
 #include <vector>
 
-#include "posix/unique_fd.hpp"
 #include "base/expected.hpp"
+#include "posix/unique_fd.hpp"
 
 namespace gyrogate::gateway {
 

@@ -18,9 +18,9 @@
 #include <mutex>
 #include <optional>
 
+#include "base/expected.hpp"
 #include "config/settings.hpp"
 #include "posix/unique_fd.hpp"
-#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 

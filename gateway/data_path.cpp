@@ -217,8 +217,8 @@ void DataPath::on_sample(const protocol::GyroSample& sample, DataPathOutput& out
 }
 
 void DataPath::publish(double x_dps, double y_dps, DataPathOutput& out) {
-  publish_rate(options_, x_dps, y_dps, status_bits(), frame_errors(decoder_.counters()),
-               *sequence_, out);
+  publish_rate(options_, x_dps, y_dps, status_bits(), frame_errors(decoder_.counters()), *sequence_,
+               out);
 }
 
 void DataPath::publish_aux(double raw_x_dps, double raw_y_dps, double temp_degC,

@@ -42,9 +42,9 @@
 #include <memory>
 #include <span>
 
+#include "base/expected.hpp"
 #include "config/settings.hpp"
 #include "model/compensator.hpp"
-#include "base/expected.hpp"
 #include "protocol/can_layout.hpp"
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_layout.hpp"
@@ -90,8 +90,8 @@ struct DataPathOptions {
 // thread's DataPath and the control thread's SYNC answers may publish at the same time during a
 // change of mode; each frame still gets a number of its own).
 struct RateFrameSequence {
-  std::atomic<std::uint32_t> counter{0};     // the next frame's counter (mod 256 on the wire)
-  std::atomic<std::uint64_t> published{0};   // since start or reset_counters()
+  std::atomic<std::uint32_t> counter{0};    // the next frame's counter (mod 256 on the wire)
+  std::atomic<std::uint64_t> published{0};  // since start or reset_counters()
   std::atomic<std::uint64_t> errors_at_last_publish{0};  // lost + damaged frames then
 };
 
@@ -100,7 +100,7 @@ struct RateFrameSequence {
 struct DataPathState {
   bool has_sample = false;
   CompensatedSample latest;
-  std::uint8_t status_bits = 0;   // status_bits()
+  std::uint8_t status_bits = 0;    // status_bits()
   std::uint64_t frame_errors = 0;  // lost + damaged frames (decoder, cumulative)
   // What send_aux() would send (the block means in averaged mode).
   double aux_raw_x_dps = 0.0;

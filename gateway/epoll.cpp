@@ -17,8 +17,8 @@ Status Epoll::add(int fd, std::uint32_t events, std::uint64_t tag) {
   ev.events = events;
   ev.data.u64 = tag;
   if (::epoll_ctl(fd_.get(), EPOLL_CTL_ADD, fd, &ev) != 0) {
-    return Error{"epoll",
-                 "epoll_ctl(ADD, fd " + std::to_string(fd) + ") failed: " + posix::describe_errno(errno)};
+    return Error{"epoll", "epoll_ctl(ADD, fd " + std::to_string(fd) +
+                              ") failed: " + posix::describe_errno(errno)};
   }
   return Done{};
 }

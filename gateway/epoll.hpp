@@ -14,8 +14,8 @@
 #include <cstdint>
 #include <span>
 
-#include "posix/unique_fd.hpp"
 #include "base/expected.hpp"
+#include "posix/unique_fd.hpp"
 
 namespace gyrogate::gateway {
 

@@ -75,10 +75,9 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
   if (!backoff) return backoff.error();
   const int wake = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
   if (wake < 0) return Error{"gateway", "eventfd failed: " + posix::describe_errno(errno)};
-  std::unique_ptr<Gateway> g(new Gateway(settings, options, std::move(path).value(),
-                                         std::move(signals), std::move(epoll).value(),
-                                         std::move(timer).value(), backoff.value(),
-                                         posix::UniqueFd(wake)));
+  std::unique_ptr<Gateway> g(new Gateway(
+      settings, options, std::move(path).value(), std::move(signals), std::move(epoll).value(),
+      std::move(timer).value(), backoff.value(), posix::UniqueFd(wake)));
   if (Status s = g->epoll_.add(g->signals_.fd(), EPOLLIN, kTagSignals); !s) return s.error();
   if (Status s = g->epoll_.add(g->timer_.fd(), EPOLLIN, kTagTimer); !s) return s.error();
   if (Status s = g->epoll_.add(g->wake_.get(), EPOLLIN, kTagWake); !s) return s.error();

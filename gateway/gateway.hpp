@@ -91,6 +91,7 @@
 #include <string>
 #include <thread>
 
+#include "base/expected.hpp"
 #include "config/settings.hpp"
 #include "gateway/can_socket.hpp"
 #include "gateway/control_mailbox.hpp"
@@ -99,17 +100,16 @@
 #include "gateway/fault_monitor.hpp"
 #include "gateway/gateway_snapshot.hpp"
 #include "gateway/latency_histogram.hpp"
+#include "gateway/log_throttle.hpp"
 #include "gateway/model_store.hpp"
 #include "gateway/reconnect.hpp"
-#include "gateway/recorder.hpp"
-#include "gateway/log_throttle.hpp"
 #include "gateway/record_writer.hpp"
+#include "gateway/recorder.hpp"
 #include "gateway/seqlock.hpp"
-#include "gateway/spsc_queue.hpp"
 #include "gateway/serial_port.hpp"
 #include "gateway/signal_fd.hpp"
+#include "gateway/spsc_queue.hpp"
 #include "gateway/timer_fd.hpp"
-#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 
@@ -292,8 +292,8 @@ class Gateway final : private DataPathOutput {
   std::shared_ptr<RateFrameSequence> sequence_;  // the DataPath's, shared with SYNC answers
 
   // Shared between threads: lock-free only.
-  Seqlock<SerialState> serial_state_;    // written by the serial thread
-  Seqlock<ControlState> control_state_;  // written by the control thread
+  Seqlock<SerialState> serial_state_;                 // written by the serial thread
+  Seqlock<ControlState> control_state_;               // written by the control thread
   SpscQueue<CommandPtr> to_serial_{kCommandSlots};    // control -> serial
   SpscQueue<CommandPtr> from_serial_{kCommandSlots};  // serial -> control (to destroy)
   std::unique_ptr<RecordWriter> recorder_;  // set by create() only; push() by the serial thread
@@ -338,8 +338,8 @@ class Gateway final : private DataPathOutput {
   FaultMonitor faults_;
   std::shared_ptr<CanSocket> can_;
   ControlFrames control_frames_{*this};
-  CommandPtr pending_;            // not pushed yet (the queue had kCommandSlots in flight)
-  std::size_t in_flight_ = 0;     // pushed, not returned yet
+  CommandPtr pending_;         // not pushed yet (the queue had kCommandSlots in flight)
+  std::size_t in_flight_ = 0;  // pushed, not returned yet
   SignalFd signals_;
   Epoll epoll_;
   TimerFd timer_;

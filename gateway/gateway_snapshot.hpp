@@ -36,9 +36,9 @@ struct GatewaySnapshot {
   std::uint64_t serial_losses = 0;         // hangups / read errors that closed it
   std::uint64_t sync_frames = 0;           // SYNC frames received
   std::uint64_t recorded_rows = 0;
-  std::uint64_t recording_dropped = 0;     // samples not recorded: the writer fell behind
-  std::uint32_t model_generation = 0;  // +1 per successful model load
-  std::uint32_t model_rejections = 0;  // reloads refused
+  std::uint64_t recording_dropped = 0;  // samples not recorded: the writer fell behind
+  std::uint32_t model_generation = 0;   // +1 per successful model load
+  std::uint32_t model_rejections = 0;   // reloads refused
   std::uint32_t uptime_s = 0;
   bool serial_open = false;
   bool can_open = false;

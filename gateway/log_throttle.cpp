@@ -6,8 +6,8 @@ namespace gyrogate::gateway {
 
 LogThrottle::Decision LogThrottle::allow(Clock::time_point now) {
   if (started_ && now > last_) {
-    tokens_ = std::min(burst_, tokens_ + std::chrono::duration<double>(now - last_).count() *
-                                             per_second_);
+    tokens_ = std::min(burst_,
+                       tokens_ + std::chrono::duration<double>(now - last_).count() * per_second_);
   }
   if (!started_ || now > last_) last_ = now;
   started_ = true;

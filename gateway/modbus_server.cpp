@@ -25,15 +25,15 @@
 #include "config/modbus_settings.hpp"
 #include "config/settings_file.hpp"
 #include "gateway/epoll.hpp"
-#include "posix/errno_text.hpp"
 #include "gateway/modbus_input_values.hpp"
 #include "gateway/serial_port.hpp"
+#include "posix/errno_text.hpp"
 #include "posix/unique_fd.hpp"
 #include "protocol/modbus_adu.hpp"
 #include "protocol/modbus_register_map.hpp"
-#include "protocol/serial_line.hpp"
 #include "protocol/modbus_rtu_framer.hpp"
 #include "protocol/modbus_unlock.hpp"
+#include "protocol/serial_line.hpp"
 
 namespace gyrogate::gateway {
 namespace {
@@ -219,7 +219,8 @@ class ModbusServer::Loop {
 
   Loop(const config::Settings& settings, std::filesystem::path config_path,
        SnapshotFunction snapshot, ControlMailbox& mailbox, const ModbusServerOptions& options,
-       std::vector<config::Ipv4Network> allow, Epoll epoll, posix::UniqueFd stop, ModbusMapping mapping)
+       std::vector<config::Ipv4Network> allow, Epoll epoll, posix::UniqueFd stop,
+       ModbusMapping mapping)
       : options_(options),
         config_path_(std::move(config_path)),
         snapshot_(std::move(snapshot)),
@@ -416,13 +417,13 @@ void ModbusServer::Loop::accept_clients(Clock::time_point now) {
     sockaddr_in addr{};
     socklen_t length = sizeof addr;
     posix::UniqueFd fd(::accept4(listen_.get(), reinterpret_cast<sockaddr*>(&addr), &length,
-                          SOCK_NONBLOCK | SOCK_CLOEXEC));
+                                 SOCK_NONBLOCK | SOCK_CLOEXEC));
     if (!fd.valid()) {
       const int e = errno;
       if (e == EAGAIN || e == EWOULDBLOCK) return;
       if (e == EINTR || e == ECONNABORTED || e == EPROTO) continue;
-      spdlog::warn("Modbus TCP: accept failed: {}; not accepting for {} s", posix::describe_errno(e),
-                   kAcceptPause.count());
+      spdlog::warn("Modbus TCP: accept failed: {}; not accepting for {} s",
+                   posix::describe_errno(e), kAcceptPause.count());
       epoll_.remove(listen_.get());
       accepting_ = false;
       accept_resume_at_ = now + kAcceptPause;

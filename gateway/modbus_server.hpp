@@ -64,11 +64,11 @@
 #include <memory>
 #include <thread>
 
+#include "base/expected.hpp"
 #include "config/settings.hpp"
 #include "gateway/control_mailbox.hpp"
 #include "gateway/gateway_snapshot.hpp"
 #include "gateway/modbus_server_counters.hpp"
-#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 

@@ -11,8 +11,8 @@
 #include <optional>
 #include <string>
 
-#include "model/compensator.hpp"
 #include "base/expected.hpp"
+#include "model/compensator.hpp"
 #include "model/model_file.hpp"
 
 namespace gyrogate::gateway {

@@ -14,7 +14,8 @@ namespace gyrogate::gateway {
 Expected<Recorder> Recorder::open(const std::filesystem::path& path) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
-    return Error{"record file '" + path.string() + "'", "open failed: " + posix::describe_errno(errno)};
+    return Error{"record file '" + path.string() + "'",
+                 "open failed: " + posix::describe_errno(errno)};
   }
   Recorder r(posix::UniqueFd(fd), path.string());
   r.pending_ += protocol::kRecordingHeaderNoReference;
@@ -23,7 +24,8 @@ Expected<Recorder> Recorder::open(const std::filesystem::path& path) {
   return r;
 }
 
-Recorder::Recorder(posix::UniqueFd fd, std::string path) : fd_(std::move(fd)), path_(std::move(path)) {
+Recorder::Recorder(posix::UniqueFd fd, std::string path)
+    : fd_(std::move(fd)), path_(std::move(path)) {
   pending_.reserve(kFlushBytes + 256);
 }
 

@@ -21,8 +21,8 @@
 #include <filesystem>
 #include <string>
 
-#include "posix/unique_fd.hpp"
 #include "base/expected.hpp"
+#include "posix/unique_fd.hpp"
 
 namespace gyrogate::gateway {
 

@@ -14,8 +14,8 @@
 #include <cstdlib>
 #include <utility>
 
-#include "posix/errno_text.hpp"
 #include "gateway/termios2.hpp"
+#include "posix/errno_text.hpp"
 #include "posix/unique_fd.hpp"
 
 namespace gyrogate::gateway {

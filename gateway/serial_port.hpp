@@ -46,10 +46,10 @@
 #include <span>
 #include <string>
 
+#include "base/expected.hpp"
 #include "posix/read_result.hpp"
 #include "posix/unique_fd.hpp"
 #include "protocol/serial_line.hpp"
-#include "base/expected.hpp"
 
 namespace gyrogate::gateway {
 

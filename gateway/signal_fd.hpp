@@ -9,8 +9,8 @@
 #include <initializer_list>
 #include <optional>
 
-#include "posix/unique_fd.hpp"
 #include "base/expected.hpp"
+#include "posix/unique_fd.hpp"
 
 namespace gyrogate::gateway {
 

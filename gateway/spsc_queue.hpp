@@ -73,9 +73,9 @@ class SpscQueue {
   static constexpr std::size_t kLine = 64;
   std::vector<T> slots_;
   alignas(kLine) std::atomic<std::size_t> head_{0};  // written by the consumer
-  std::size_t tail_cache_ = 0;                        // consumer's copy of tail_
+  std::size_t tail_cache_ = 0;                       // consumer's copy of tail_
   alignas(kLine) std::atomic<std::size_t> tail_{0};  // written by the producer
-  std::size_t head_cache_ = 0;                        // producer's copy of head_
+  std::size_t head_cache_ = 0;                       // producer's copy of head_
 };
 
 }  // namespace gyrogate::gateway

@@ -15,8 +15,8 @@
 
 #include <chrono>
 
-#include "posix/unique_fd.hpp"
 #include "base/expected.hpp"
+#include "posix/unique_fd.hpp"
 
 namespace gyrogate::gateway {
 

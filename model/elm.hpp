@@ -9,9 +9,9 @@
 //
 // Inputs and targets are mapped to [-1, 1] by the training set's range (MATLAB's mapminmax, as
 // ELM users do); the mapping is stored in the model. The output layer has a bias term
-// (bias_out) unless ElmSpec::output_bias (model/training/elm_training.hpp) is false: without it a one-neuron network cannot map
-// three turntable rates onto themselves (a sigmoid is one-signed), and the paper's L = 1 result
-// is only reachable with it.
+// (bias_out) unless ElmSpec::output_bias (model/training/elm_training.hpp) is false: without it a
+// one-neuron network cannot map three turntable rates onto themselves (a sigmoid is one-signed),
+// and the paper's L = 1 result is only reachable with it.
 //
 // Output weights: the least-squares problem min ||A s - T|| with A = [H 1] is solved through its
 // normal equations A'A s = A'T (A'A is (L+1) x (L+1), formed in one blocked pass over the data).
@@ -31,8 +31,8 @@
 
 #include <Eigen/Core>
 
-#include "model/activation.hpp"
 #include "base/expected.hpp"
+#include "model/activation.hpp"
 #include "model/input_layout.hpp"
 
 namespace gyrogate::model {
@@ -40,7 +40,6 @@ namespace gyrogate::model {
 // Hidden-layer outputs, one row per sample, one column per neuron (column-major: the normal
 // equations take dot products of columns).
 using HiddenMatrix = Eigen::MatrixXd;
-
 
 // Affine map of each input column and of the target onto [-1, 1]. A constant column keeps
 // scale 1 (it is only centred), so no division by zero can occur.
@@ -64,7 +63,8 @@ struct ElmModel {
   Eigen::VectorXd output_weights;  // L, in normalised target units
   double output_bias = 0.0;        // normalised target units; 0 when !has_output_bias
   bool has_output_bias = true;
-  bool residual = false;  // output = first input + network (see ElmSpec::residual, model/training/elm_training.hpp)
+  bool residual = false;  // output = first input + network (see ElmSpec::residual,
+                          // model/training/elm_training.hpp)
   std::uint64_t seed = 0;
   double ridge = 0.0;
 

@@ -31,8 +31,8 @@
 #include <string_view>
 #include <vector>
 
-#include "model/elm.hpp"
 #include "base/expected.hpp"
+#include "model/elm.hpp"
 
 namespace gyrogate::model {
 

@@ -16,7 +16,8 @@ namespace gyrogate::posix {
 Expected<LoggedChild> LoggedChild::start(const std::vector<std::string>& argv,
                                          const std::filesystem::path& log, ChildOptions options,
                                          LogMode mode) {
-  const int flags = O_WRONLY | O_CREAT | O_CLOEXEC | (mode == LogMode::kAppend ? O_APPEND : O_TRUNC);
+  const int flags =
+      O_WRONLY | O_CREAT | O_CLOEXEC | (mode == LogMode::kAppend ? O_APPEND : O_TRUNC);
   UniqueFd fd(::open(log.c_str(), flags, 0644));
   if (!fd.valid()) return Error{log.string(), "cannot open the log: " + describe_errno(errno)};
   options.stdin_fd = -1;

@@ -28,8 +28,8 @@
 #include <span>
 #include <string>
 
-#include "posix/read_result.hpp"
 #include "base/expected.hpp"
+#include "posix/read_result.hpp"
 
 namespace gyrogate::posix {
 

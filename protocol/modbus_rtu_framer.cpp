@@ -11,7 +11,9 @@ namespace {
 
 constexpr std::uint16_t kCrcInit = kCrc16ModbusInit;
 
-std::uint16_t crc_step(std::uint16_t crc, std::uint8_t byte) { return crc16_modbus_step(crc, byte); }
+std::uint16_t crc_step(std::uint16_t crc, std::uint8_t byte) {
+  return crc16_modbus_step(crc, byte);
+}
 
 // The CRC as the wire carries it: low byte, then high byte.
 bool crc_is(std::uint16_t crc, std::uint8_t low, std::uint8_t high) {

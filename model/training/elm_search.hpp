@@ -19,11 +19,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "model/activation.hpp"
-#include "model/training/dataset.hpp"
-#include "model/elm.hpp"
-#include "model/training/elm_training.hpp"
 #include "base/expected.hpp"
+#include "model/activation.hpp"
+#include "model/elm.hpp"
+#include "model/training/dataset.hpp"
+#include "model/training/elm_training.hpp"
 #include "model/training/pso.hpp"
 
 namespace gyrogate::model {

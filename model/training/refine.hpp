@@ -17,10 +17,10 @@
 
 #include <string>
 
-#include "model/training/dataset.hpp"
-#include "model/elm.hpp"
-#include "model/training/elm_training.hpp"
 #include "base/expected.hpp"
+#include "model/elm.hpp"
+#include "model/training/dataset.hpp"
+#include "model/training/elm_training.hpp"
 
 namespace gyrogate::model {
 

@@ -5,11 +5,11 @@
 #include <optional>
 #include <string>
 
-#include "model/training/dataset.hpp"
 #include "model/elm.hpp"
-#include "model/training/elm_training.hpp"
-#include "model/training/elm_search.hpp"
 #include "model/model_file.hpp"
+#include "model/training/dataset.hpp"
+#include "model/training/elm_search.hpp"
+#include "model/training/elm_training.hpp"
 #include "model/training/refine.hpp"
 
 namespace gyrogate::model {

@@ -14,7 +14,7 @@ allowed() {  # the folders (prefixes) a source folder may include, besides itsel
     model) echo "base/ model/" ;;  # and not model/training/: checked below
     model/training) echo "base/ model/" ;;
     protocol) echo "base/ protocol/" ;;
-    config) echo "base/ protocol/ config/" ;;
+    config) echo "base/ posix/ protocol/ config/" ;;
     calib) echo "base/ posix/ protocol/ model/ calib/" ;;
     gateway) echo "base/ posix/ protocol/ model/ config/ gateway/" ;;
     *) return 1 ;;

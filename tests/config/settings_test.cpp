@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "base/hex_text.hpp"
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "protocol/frame_presets.hpp"
-#include "base/hex_text.hpp"
 
 namespace gyrogate::config {
 namespace {

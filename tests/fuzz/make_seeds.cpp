@@ -19,10 +19,10 @@
 #include <vector>
 
 #include "config/settings.hpp"
-#include "model/training/dataset.hpp"
 #include "model/elm.hpp"
-#include "model/training/elm_training.hpp"
 #include "model/model_file.hpp"
+#include "model/training/dataset.hpp"
+#include "model/training/elm_training.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "protocol/frame_presets.hpp"
 #include "protocol/modbus_adu.hpp"

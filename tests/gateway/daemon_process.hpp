@@ -27,9 +27,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "model/model_file.hpp"
 #include "posix/logged_child.hpp"
 #include "posix/pty_pair.hpp"
-#include "model/model_file.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "tests/gateway/test_model.hpp"
 

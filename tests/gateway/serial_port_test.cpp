@@ -20,8 +20,8 @@
 #include <utility>
 #include <vector>
 
-#include "posix/pty_pair.hpp"
 #include "gateway/termios2.hpp"
+#include "posix/pty_pair.hpp"
 
 namespace gyrogate::gateway {
 namespace {
@@ -36,8 +36,8 @@ constexpr int kPollTimeoutMs = 20000;
 bool fd_is_open(int fd) { return ::fcntl(fd, F_GETFD) != -1; }
 
 // A pty whose line is cooked again, the way a fresh pty (or a tty someone used from a shell)
-// starts: canonical, echo, signals, CR -> NL, XON/XOFF, NL -> CR NL on output. posix::PtyPair made it
-// raw; undoing that makes every test here depend on SerialPort::open() alone for raw mode.
+// starts: canonical, echo, signals, CR -> NL, XON/XOFF, NL -> CR NL on output. posix::PtyPair made
+// it raw; undoing that makes every test here depend on SerialPort::open() alone for raw mode.
 posix::PtyPair make_pty() {
   auto opened = posix::PtyPair::open();
   EXPECT_TRUE(opened.ok()) << opened.error().message();

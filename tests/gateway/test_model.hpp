@@ -8,10 +8,10 @@
 #include <cmath>
 #include <string>
 
-#include "model/training/dataset.hpp"
 #include "model/elm.hpp"
-#include "model/training/elm_training.hpp"
 #include "model/model_file.hpp"
+#include "model/training/dataset.hpp"
+#include "model/training/elm_training.hpp"
 
 namespace gyrogate::testing {
 

@@ -1,5 +1,5 @@
-#include "model/training/elm_training.hpp"
 #include "model/compensator.hpp"
+#include "model/training/elm_training.hpp"
 
 #include <atomic>
 #include <cstdlib>

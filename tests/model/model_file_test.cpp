@@ -1,5 +1,5 @@
-#include "model/training/elm_training.hpp"
 #include "model/model_file.hpp"
+#include "model/training/elm_training.hpp"
 
 #include <cmath>
 #include <cstring>

@@ -68,8 +68,7 @@ TEST(ChildProcess, StandardStreamsGoWhereTheOptionsSay) {
   in_read.reset();
   out_write.reset();
   const std::string line = "gyro\n";
-  ASSERT_EQ(::write(in_write.get(), line.data(), line.size()),
-            static_cast<ssize_t>(line.size()));
+  ASSERT_EQ(::write(in_write.get(), line.data(), line.size()), static_cast<ssize_t>(line.size()));
   in_write.reset();
   std::string got;
   char buffer[64];

@@ -1,5 +1,5 @@
-// posix::PtyPair: a raw line from the start, data both ways, what each side sees when the other closes,
-// the stable symlink, ownership.
+// posix::PtyPair: a raw line from the start, data both ways, what each side sees when the other
+// closes, the stable symlink, ownership.
 #include "posix/pty_pair.hpp"
 
 #include <fcntl.h>
