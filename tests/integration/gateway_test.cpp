@@ -52,6 +52,10 @@ class CanReader {
     for (canid_t id : ids) filters.push_back({id, CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG});
     o.filters = filters;
     o.report_drops = true;
+    // Room for every frame of a test (the default holds about 280): after a re-plug the gateway
+    // sends the frames the pty kept meanwhile in one burst, while this thread may be descheduled
+    // on the guest's one CPU; a reader that dropped them would fail the test, not the gateway.
+    o.receive_buffer_bytes = 32 << 20;
     auto s = gateway::CanSocket::open(ifname, o);
     if (!s.ok()) throw std::runtime_error(s.error().message() + " (run inside run-in-uml.sh)");
     socket_.emplace(std::move(s).value());
@@ -199,7 +203,8 @@ TEST_F(GatewayOnVcan, TenThousandFramesAt2kHzGiveTenThousandExactRateFrames) {
   auto d = start();
   const auto stream = encode(0, 10'000);
   stream_paced(stream, 18);
-  ASSERT_TRUE(reader.wait_for(kCan.rate.id, 10'000)) << reader.count(kCan.rate.id);
+  ASSERT_TRUE(reader.wait_for(kCan.rate.id, 10'000))
+      << reader.count(kCan.rate.id) << " rate frames, reader drops " << reader.reader_drops();
   EXPECT_EQ(d->stop(), 0) << d->log();
   const auto got = of_id(reader.frames(), kCan.rate.id);
   const auto want = expected_rate_frames(stream);
@@ -280,7 +285,10 @@ TEST_F(GatewayOnVcan, UnpluggedDeviceResumesOutputWithinOneSecond) {
   ASSERT_NE(first_after, frames.end());
   const auto delay = first_after->at - plugged;
   EXPECT_LT(delay, 1s) << std::chrono::duration<double>(delay).count() << " s";
-  ASSERT_TRUE(reader.wait_for(kCan.rate.id, 3000));
+  ASSERT_TRUE(reader.wait_for(kCan.rate.id, 3000))
+      << reader.count(kCan.rate.id) << " rate frames, reader drops " << reader.reader_drops()
+      << "\n"
+      << d->log();
   EXPECT_EQ(d->stop(), 0) << d->log();
   const auto got = of_id(reader.frames(), kCan.rate.id);
   // The CAN counter runs on across the unplug; the first frame after it says "after gap".
