@@ -792,8 +792,9 @@ Expected<json> run_reload(const BenchEnv& env, double seconds, double rate_hz, d
     const fs::path link = env.work_dir / ("gyro-" + tag);
     auto pty = open_pty(link);
     if (!pty) return pty.error();
+    // As deployed (config/gyrogate.service): the serial thread under SCHED_FIFO, in both runs.
     auto g = start_gateway(large, link, tag, free_tcp_port(), /*measure_processing_time=*/true,
-                           {"--no-modbus"});
+                           {"--no-modbus", "--realtime-priority", "50"});
     if (!g) return g.error();
     std::atomic<bool> stop{false}, done{false};
     PacedFeed feed;
