@@ -245,13 +245,6 @@ struct Settings {
 // The CAN output layout of these settings (ids, kind, aux and heartbeat periods).
 [[nodiscard]] protocol::CanLayout can_layout(const CanSettings& can);
 
-// a == b (protocol::FrameLayout's operator==). Kept for gateway/data_path.cpp, which is being
-// rewritten; new code compares with ==.
-[[nodiscard]] inline bool same_frame_layout(const protocol::FrameLayout& a,
-                                            const protocol::FrameLayout& b) {
-  return a == b;
-}
-
 // Names as the TOML file spells them (Parity: protocol::to_string).
 [[nodiscard]] std::string_view to_string(CanTxMode mode);
 [[nodiscard]] std::string_view to_string(LogLevel level);

@@ -62,7 +62,7 @@ Expected<DataPath> DataPath::create(const DataPathOptions& options) {
 }
 
 Status DataPath::reconfigure(const DataPathOptions& options) {
-  if (!config::same_frame_layout(options.frame, options_.frame)) {
+  if (options.frame != options_.frame) {
     return Error{"frame layout", "cannot change while running (restart the gateway)"};
   }
   DataPathOptions copy = options;
@@ -70,7 +70,7 @@ Status DataPath::reconfigure(const DataPathOptions& options) {
 }
 
 Status DataPath::reconfigure_swap(DataPathOptions& options) {
-  if (!config::same_frame_layout(options.frame, options_.frame)) {
+  if (options.frame != options_.frame) {
     return Error{"frame layout", "cannot change while running (restart the gateway)"};
   }
   if (Status s = check_output_options(options); !s) return s;

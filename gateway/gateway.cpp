@@ -448,7 +448,7 @@ void Gateway::apply_settings(const config::Settings& next, Clock::time_point now
   applied.log = next.log;
   DataPathOptions options = data_path_options(applied);
   Status ok = DataPath::check_options(options);
-  if (ok && !config::same_frame_layout(options.frame, path_options_.frame)) {
+  if (ok && options.frame != path_options_.frame) {
     ok = Error{"frame layout", "cannot change while running (restart the gateway)"};
   }
   if (!ok) {

@@ -31,6 +31,7 @@
 #include "posix/logged_child.hpp"
 #include "posix/pty_pair.hpp"
 #include "protocol/frame_encoder.hpp"
+#include "tests/gateway/scratch_dir.hpp"
 #include "tests/gateway/test_model.hpp"
 
 namespace gyrogate::testing {
@@ -47,30 +48,6 @@ inline void write_text(const std::filesystem::path& p, const std::string& text) 
   out << text;
   ASSERT_TRUE(out.good()) << "cannot write " << p;
 }
-
-// A fresh directory under $TMPDIR (or /tmp), removed with its contents at destruction.
-class ScratchDir {
- public:
-  ScratchDir() {
-    const char* base = std::getenv("TMPDIR");
-    std::string templ = std::string(base && *base ? base : "/tmp") + "/gyrogate-test.XXXXXX";
-    if (::mkdtemp(templ.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = templ;
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
-  [[nodiscard]] std::filesystem::path operator/(const std::string& name) const {
-    return path_ / name;
-  }
-
- private:
-  std::filesystem::path path_;
-};
 
 inline std::filesystem::path gyrogate_binary() {
   return std::filesystem::path(GYROGATE_BINARY_DIR) / "gateway" / "gyrogate";

@@ -172,7 +172,14 @@ TEST_F(GyrogateModbus, AConfigurationWrittenOverModbusRunsAndIsSaved) {
     std::this_thread::sleep_for(10ms);
   }
   EXPECT_EQ(read_u32(c.get(), "good_frames"), 0U);
-  const auto status = read_input(c.get(), input_address("status"), 1)[0];
+  // The refusal reaches the published status through the serial thread, which takes the
+  // control thread's hand-over between two reads (within its 100-ms read timeout while no frame
+  // comes): wait for it.
+  auto status = read_input(c.get(), input_address("status"), 1)[0];
+  for (int i = 0; i < kPollAttempts && (status & protocol::kCanStatusModelRejected) == 0; ++i) {
+    std::this_thread::sleep_for(10ms);
+    status = read_input(c.get(), input_address("status"), 1)[0];
+  }
   EXPECT_NE(status & protocol::kCanStatusModelRejected, 0);
   EXPECT_EQ(daemon_->stop(), 0) << daemon_->log();
 }

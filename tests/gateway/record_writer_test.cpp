@@ -15,34 +15,17 @@
 #include <thread>
 
 #include "protocol/recording_csv.hpp"
+#include "tests/gateway/scratch_dir.hpp"
 
 namespace gyrogate::gateway {
 namespace {
-
-class TempDir {
- public:
-  TempDir() {
-    const char* base = std::getenv("TMPDIR");
-    std::string t = std::string(base && *base ? base : "/tmp") + "/gyrogate-rec.XXXXXX";
-    if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = t;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::filesystem::path operator/(const std::string& n) const { return path_ / n; }
-
- private:
-  std::filesystem::path path_;
-};
 
 RecordRow row(std::uint64_t i) {
   return {1000.0 + 1e-3 * static_cast<double>(i), 0.5 * static_cast<double>(i), -1.0, 25.0};
 }
 
 TEST(RecordWriter, EveryRowPushedIsInTheFileInOrderAfterStop) {
-  TempDir dir;
+  testing::ScratchDir dir;
   auto rec = Recorder::open(dir / "rec.csv");
   ASSERT_TRUE(rec.ok()) << rec.error().message();
   constexpr std::uint64_t kRows = 20'000;
@@ -65,7 +48,7 @@ TEST(RecordWriter, EveryRowPushedIsInTheFileInOrderAfterStop) {
 // pipe is full. push() goes on returning at once: what does not fit is dropped and counted.
 // When the reader reads, stop() writes every row that was accepted.
 TEST(RecordWriterUnderConcurrency, AWriterHeldUpByItsFileDropsAndCountsInsteadOfWaiting) {
-  TempDir dir;
+  testing::ScratchDir dir;
   const auto path = dir / "rec.fifo";
   ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
   const int reader = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
