@@ -64,10 +64,18 @@ BENCHMARK(BM_Inference)->Args({20, 1})->Args({64, 16})->ArgNames({"L", "k"});
 
 // A three-axis GyroModel as issue 15 sizes it: a linear stage (bias linear in temperature, full
 // 3x3 matrix, quadratic) and on every axis a residual ELM of L neurons on the three raw rates and
-// the temperature (hidden = 0: no residuals). The samples stay inside the envelope, so all three
+// the temperature (hidden = 0: no residuals), behind a lead filter of lead_taps taps (1: none;
+// `gyrocal train` fits 32 by default). The samples stay inside the envelope, so all three
 // networks run.
-std::shared_ptr<const gm::GyroModel> three_axis_model(int hidden) {
+std::shared_ptr<const gm::GyroModel> three_axis_model(int hidden, int lead_taps) {
   gm::GyroModel m;
+  m.lead = gm::LeadFilter::identity(3);
+  m.lead.taps = lead_taps;
+  for (int a = 0; a < 3 && lead_taps > 1; ++a) {
+    auto& c = m.lead.coefficients[static_cast<std::size_t>(a)];
+    c[0] = 1.5;  // a lead shape: +0.5 now, -0.5 spread over the other taps
+    for (int k = 1; k < lead_taps; ++k) c[static_cast<std::size_t>(k)] = -0.5 / (lead_taps - 1);
+  }
   m.linear = gm::LinearStage::identity(3);
   m.linear.bias_degree = 1;
   m.linear.bias_dps[0] = {0.1, 0.002, 0.0, 0.0};
@@ -102,9 +110,10 @@ std::shared_ptr<const gm::GyroModel> three_axis_model(int hidden) {
 }
 
 // ns per three-axis sample (all three axes corrected): issue 15's goal is <= 150 ns at L = 20.
-// L = 0: the linear stage and the envelope alone (no residuals).
+// L = 0: the linear stage and the envelope alone (no residuals); lead: the lead filter's taps.
 void BM_GyroModelInference(benchmark::State& state) {
-  gm::GyroCompensator c(three_axis_model(static_cast<int>(state.range(0))));
+  gm::GyroCompensator c(
+      three_axis_model(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))));
   double raw[3] = {-20.0, 5.0, 12.0};
   for (auto _ : state) {
     raw[0] += 1e-6;
@@ -114,7 +123,12 @@ void BM_GyroModelInference(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_GyroModelInference)->Arg(0)->Arg(20)->ArgNames({"L"});
+BENCHMARK(BM_GyroModelInference)
+    ->Args({0, 1})
+    ->Args({20, 1})
+    ->Args({0, 32})
+    ->Args({20, 32})
+    ->ArgNames({"L", "lead"});
 
 void BM_TrainPaperPreset(benchmark::State& state) {
   const gm::Dataset d = paper_like(static_cast<int>(state.range(0)) / 3, 1, 2);

@@ -35,6 +35,8 @@ Expected<model::GyroTrainReport> train_gyro_model_file(
   model::GyroTrainOptions o;
   o.axes = static_cast<int>(axes);
   o.rate_taps = options.rate_taps;
+  o.lead_taps = options.lead_taps;
+  o.lead_max_noise_gain = options.lead_max_noise_gain;
   for (model::ElmSearchOptions* s : {&o.search, &o.selection_search}) {
     s->pso.seed = options.seed;
     s->elm_seed = options.seed;

@@ -18,7 +18,9 @@ struct GyroModelTrainingOptions {
   std::optional<int> iterations;  // PSO iterations of the final search (default: the trainer's)
   std::optional<int> swarm;       // its swarm size
   int rate_taps = 1;              // delay taps of each axis' raw rate offered to the residuals
-  int threads = 0;                // PSO evaluation threads; 0: all cores
+  int lead_taps = model::GyroTrainOptions{}.lead_taps;  // taps of the lead filter (1: none)
+  double lead_max_noise_gain = model::GyroTrainOptions{}.lead_max_noise_gain;
+  int threads = 0;  // PSO evaluation threads; 0: all cores
 };
 
 // Errors: no condition with training rows, recordings with different axes, a failing training.

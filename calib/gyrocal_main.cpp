@@ -416,13 +416,11 @@ int run_simulate(const SimulateRequest& request, const std::string& out,
 // ---- train ------------------------------------------------------------------------------------
 
 // Ours v2 (the default): one schema-2 model for the gyro (calib/gyro_model_training.hpp).
-int run_train_gyro_model(const LoadedData& data, const TrainingOptions& t, int residual_taps,
-                         const std::string& out) {
-  GyroModelTrainingOptions o;
+int run_train_gyro_model(const LoadedData& data, const TrainingOptions& t,
+                         GyroModelTrainingOptions o, const std::string& out) {
   o.seed = t.seed;
   o.iterations = t.iterations;
   o.swarm = t.swarm;
-  o.rate_taps = residual_taps;
   o.threads = t.threads;
   auto trained = train_gyro_model_file(data.conditions, o);
   if (!trained) return fail(trained.error());
@@ -457,7 +455,7 @@ int run_train_gyro_model(const LoadedData& data, const TrainingOptions& t, int r
 }
 
 int run_train(const DataOptions& data_options, const TrainingOptions& t, const std::string& method,
-              int residual_taps, const std::string& out) {
+              const GyroModelTrainingOptions& ours, const std::string& out) {
   // "ours" is v2; the schema-1 methods keep their experiment keys, ours v1 as "ours_v1".
   std::optional<Method> per_axis;
   if (method == "ours_v1") {
@@ -472,7 +470,7 @@ int run_train(const DataOptions& data_options, const TrainingOptions& t, const s
   }
   auto data = load_data(data_options);
   if (!data) return fail(data.error());
-  if (!per_axis) return run_train_gyro_model(data.value(), t, residual_taps, out);
+  if (!per_axis) return run_train_gyro_model(data.value(), t, ours, out);
   const auto print_axis = [](std::size_t axis, const model::TrainReport& report) {
     const model::ElmModel& e = report.model;
     std::printf(
@@ -924,7 +922,7 @@ int main(int argc, char** argv) {
   DataOptions train_data;
   TrainingOptions train_options;
   std::string train_method_name = "ours", train_out;
-  int residual_taps = 1;
+  GyroModelTrainingOptions ours_options;  // ours' own options (seed and search: train_options)
   train_data.add_to(*train);
   train_options.add_to(*train);
   train
@@ -933,9 +931,19 @@ int main(int argc, char** argv) {
                    "delay-line ELM), improved_elm (the paper), elm")
       ->capture_default_str();
   train
-      ->add_option("--residual-taps", residual_taps,
+      ->add_option("--residual-taps", ours_options.rate_taps,
                    "ours: delay taps of each axis' raw rate offered to the residual networks")
       ->check(CLI::Range(1, 16))
+      ->capture_default_str();
+  train
+      ->add_option("--lead-taps", ours_options.lead_taps,
+                   "ours: taps of the lead filter that undoes the sensor's lag (1: none)")
+      ->check(CLI::Range(1, model::LeadFilter::kMaxTaps))
+      ->capture_default_str();
+  train
+      ->add_option("--lead-noise-gain", ours_options.lead_max_noise_gain,
+                   "ours: bound on the lead filter's white-noise gain (variance out / in)")
+      ->check(CLI::Range(1.0, 100.0))
       ->capture_default_str();
   train->add_option("--out,-o", train_out, "model file (JSON)")->required();
 
@@ -1040,7 +1048,7 @@ int main(int argc, char** argv) {
     return run_simulate(sim_request, sim_out, stream);
   }
   if (*train) {
-    return run_train(train_data, train_options, train_method_name, residual_taps, train_out);
+    return run_train(train_data, train_options, train_method_name, ours_options, train_out);
   }
   if (*eval && !eval_model.empty())
     return run_evaluate_model(eval_data, eval_model, format, eval_out);

@@ -13,21 +13,23 @@ GyroOutput GyroCompensator::correct(std::span<const double, GyroModel::kMaxAxes>
   if (!model_) return {now, false};
   const int rows = rows_;
   if (!filled_) {
-    for (int t = 0; t < rows; ++t) history_[static_cast<std::size_t>(t)] = now;
+    for (int t = 0; t < 2 * rows; ++t) ring_[static_cast<std::size_t>(t)] = now;
+    p_ = 0;
     filled_ = true;
   } else {
-    for (int t = rows - 1; t > 0; --t) {
-      history_[static_cast<std::size_t>(t)] = history_[static_cast<std::size_t>(t - 1)];
-    }
-    history_[0] = now;
+    p_ = p_ == 0 ? rows - 1 : p_ - 1;
+    ring_[static_cast<std::size_t>(p_)] = now;
+    ring_[static_cast<std::size_t>(p_ + rows)] = now;
   }
+  const std::span<const Row> history(ring_.data() + p_, static_cast<std::size_t>(rows));
   // GyroModel::evaluate() with the residuals packed (see the header).
-  const std::span<const double, GyroModel::kMaxAxes> current(history_[0]);
-  GyroOutput out{model_->linear.evaluate(current, temp_degC),
+  const std::span<const double, GyroModel::kMaxAxes> current(history[0]);
+  const LeadFilter& lead = model_->lead;
+  GyroOutput out{lead.is_identity() ? model_->linear.evaluate(current, temp_degC)
+                                    : model_->linear.evaluate(lead.apply(history), temp_degC),
                  model_->envelope.contains(current, temp_degC)};
   if (out.in_envelope) {
-    kernel_->add_to(std::span(history_.data(), static_cast<std::size_t>(rows)), temp_degC,
-                    out.rate_dps);
+    kernel_->add_to(history, temp_degC, out.rate_dps);
   }
   return out;
 }

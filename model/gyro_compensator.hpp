@@ -1,6 +1,7 @@
 // Applies a GyroModel (model/gyro_model.hpp) to a stream of raw samples of one gyro, one at a
 // time. The model is immutable and shared; the compensator's only state is the delay line of
-// the last history_rows() raw samples of every axis. On a fresh or reset compensator the delay
+// the last history_rows() raw samples of every axis (for the lead filter and the residuals'
+// taps). On a fresh or reset compensator the delay
 // line is filled with the first sample it sees (as model/input_layout.hpp does for a recording's
 // start). A compensator without a model passes the raw rates through (in_envelope = false).
 //
@@ -10,6 +11,7 @@
 // correct() is allocation-free and never throws. A compensator belongs to one thread at a time.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <span>
@@ -35,8 +37,15 @@ class GyroCompensator {
  private:
   std::shared_ptr<const GyroModel> model_;
   std::shared_ptr<const ResidualKernel> kernel_;  // null without a model
-  int rows_ = 1;                                  // model_->history_rows()
-  std::array<std::array<double, GyroModel::kMaxAxes>, ResidualInputs::kMaxTaps> history_{};
+  static constexpr int kMaxRows = std::max(LeadFilter::kMaxTaps, ResidualInputs::kMaxTaps);
+  using Row = std::array<double, GyroModel::kMaxAxes>;
+
+  int rows_ = 1;  // model_->history_rows()
+  // The delay line as a doubled ring: each sample is written at ring_[p] and ring_[p + rows_],
+  // p moving down, so ring_[p + t] is the sample t ago for every t < rows_ and the history is
+  // always one contiguous span, without shifting rows_ rows per sample.
+  std::array<Row, 2 * kMaxRows> ring_{};
+  int p_ = 0;
   bool filled_ = false;
 };
 

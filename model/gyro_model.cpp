@@ -6,7 +6,7 @@
 namespace gyrogate::model {
 
 int GyroModel::history_rows() const {
-  int rows = 1;
+  int rows = lead.taps;
   for (const auto& r : residual) {
     if (r) rows = std::max(rows, r->inputs.max_taps());
   }
@@ -17,7 +17,12 @@ GyroOutput GyroModel::evaluate(std::span<const std::array<double, kMaxAxes>> his
                                double temp_degC) const noexcept {
   const std::span<const double, kMaxAxes> now(history[0]);
   GyroOutput out;
-  out.rate_dps = linear.evaluate(now, temp_degC);
+  if (lead.is_identity()) {
+    out.rate_dps = linear.evaluate(now, temp_degC);
+  } else {
+    const std::array<double, kMaxAxes> deconvolved = lead.apply(history);
+    out.rate_dps = linear.evaluate(deconvolved, temp_degC);
+  }
   out.in_envelope = envelope.contains(now, temp_degC);
   if (!out.in_envelope) return out;
   double x[ResidualInputs::kMaxDimension];  // stack: no heap allocation on this path
@@ -35,6 +40,11 @@ Status GyroModel::validate() const {
   if (auto s = linear.validate(); !s) return Error{"linear." + s.error().where, s.error().what};
   if (auto s = envelope.validate(); !s) {
     return Error{"envelope." + s.error().where, s.error().what};
+  }
+  if (auto s = lead.validate(); !s) return Error{"lead." + s.error().where, s.error().what};
+  if (!lead.is_identity() && lead.axes != linear.axes) {
+    return Error{"lead.axes", "must equal the linear stage's axes (" + std::to_string(linear.axes) +
+                                  "), got " + std::to_string(lead.axes)};
   }
   if (envelope.axes != linear.axes) {
     return Error{"envelope.axes", "must equal the linear stage's axes (" +

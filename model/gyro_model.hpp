@@ -1,6 +1,7 @@
 // One compensation model per gyro, over all of its axes (1 to 3):
 //
-//   linear = LinearStage(raw[n], T)                         (model/linear_stage.hpp)
+//   lead   = LeadFilter(raw history)                        (model/lead_filter.hpp)
+//   linear = LinearStage(lead, T)                           (model/linear_stage.hpp)
 //   out_i  = linear_i + residual_i(inputs_i)   when the sample lies inside the trained envelope
 //   out_i  = linear_i                          outside it, or for an axis without a residual
 //
@@ -20,6 +21,7 @@
 
 #include "base/expected.hpp"
 #include "model/elm.hpp"
+#include "model/lead_filter.hpp"
 #include "model/linear_stage.hpp"
 #include "model/residual_inputs.hpp"
 #include "model/trained_envelope.hpp"
@@ -39,12 +41,14 @@ struct GyroOutput {
 struct GyroModel {
   static constexpr int kMaxAxes = LinearStage::kMaxAxes;
 
+  LeadFilter lead;  // the identity (one tap) unless the sensor's lag was fitted
   LinearStage linear;
   std::array<std::optional<ResidualElm>, kMaxAxes> residual;  // per axis; nullopt: linear only
   TrainedEnvelope envelope;
 
   [[nodiscard]] int axes() const { return linear.axes; }
-  // Rows of history evaluate() reads (1 when no residual has delay taps).
+  // Rows of history evaluate() reads (1 when neither the lead filter nor a residual has delay
+  // taps).
   [[nodiscard]] int history_rows() const;
 
   // history[t][a]: axis a's raw rate t samples ago [deg/s], at least history_rows() rows.

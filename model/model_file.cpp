@@ -96,6 +96,9 @@ class Reader {
     return &*it;
   }
 
+  // Whether the object has `key` (an optional field; reading it marks it seen).
+  [[nodiscard]] bool has(std::string_view key) const { return object_->contains(key); }
+
   Expected<double> number(std::string_view key) {
     auto f = field(key, Json::value_t::number_float, "a number");
     if (!f) return f.error();
@@ -307,6 +310,21 @@ Json linear_json(const LinearStage& s) {
   return j;
 }
 
+Json lead_json(const LeadFilter& f) {
+  Json coefficients = Json::array();
+  for (int a = 0; a < f.axes; ++a) {
+    Json row = Json::array();
+    for (int k = 0; k < f.taps; ++k) {
+      row.push_back(f.coefficients[static_cast<std::size_t>(a)][static_cast<std::size_t>(k)]);
+    }
+    coefficients.push_back(std::move(row));
+  }
+  Json j;
+  j["taps"] = f.taps;
+  j["coefficients"] = std::move(coefficients);
+  return j;
+}
+
 Json envelope_json(const TrainedEnvelope& e) {
   Json rates = Json::array();
   for (int i = 0; i < e.axes; ++i) rates.push_back(pair_json(e.rate_range_dps[i]));
@@ -364,6 +382,30 @@ Expected<LinearStage> read_linear(Reader& r, int axes) {
   if (auto st = r.no_unknown_keys(); !st) return st.error();
   if (auto st = s.validate(); !st) return Error{r.at(st.error().where), st.error().what};
   return s;
+}
+
+Expected<LeadFilter> read_lead(Reader& r, int axes) {
+  LeadFilter f = LeadFilter::identity(axes);
+  std::uint64_t taps = 0;
+  GYROGATE_READ(taps, r.unsigned_integer("taps"));
+  if (taps < 1 || taps > static_cast<std::uint64_t>(LeadFilter::kMaxTaps)) {
+    return Error{r.at("taps"), "must be in [1, " + std::to_string(LeadFilter::kMaxTaps) +
+                                   "], got " + std::to_string(taps)};
+  }
+  f.taps = static_cast<int>(taps);
+  const Json* rows = nullptr;
+  GYROGATE_READ(rows, rows_field(r, "coefficients", static_cast<std::size_t>(axes)));
+  for (int a = 0; a < axes; ++a) {
+    Eigen::VectorXd c;
+    GYROGATE_READ(c, vector_at((*rows)[static_cast<std::size_t>(a)],
+                               r.at("coefficients") + "[" + std::to_string(a) + "]", f.taps));
+    for (int k = 0; k < f.taps; ++k) {
+      f.coefficients[static_cast<std::size_t>(a)][static_cast<std::size_t>(k)] = c(k);
+    }
+  }
+  if (auto st = r.no_unknown_keys(); !st) return st.error();
+  if (auto st = f.validate(); !st) return Error{r.at(st.error().where), st.error().what};
+  return f;
 }
 
 Expected<SeenRange> read_pair(const Json& a, const std::string& path) {
@@ -442,6 +484,11 @@ Expected<GyroModelFile> read_gyro(Reader& r) {
   {
     GYROGATE_OBJECT(linear, r, "linear");
     GYROGATE_READ(file.model.linear, read_linear(linear, axes));
+  }
+  file.model.lead = LeadFilter::identity(axes);
+  if (r.has("lead")) {  // optional: absent in files without a fitted lag (the identity)
+    GYROGATE_OBJECT(lead, r, "lead");
+    GYROGATE_READ(file.model.lead, read_lead(lead, axes));
   }
   const Json* residuals = nullptr;
   GYROGATE_READ(residuals, r.field("residuals", Json::value_t::array, "an array of residuals"));
@@ -552,6 +599,7 @@ std::string to_json(const GyroModelFile& file) {
   const GyroModel& m = file.model;
   Json g;
   g["axes"] = file.axis_names;
+  if (!m.lead.is_identity()) g["lead"] = lead_json(m.lead);
   g["linear"] = linear_json(m.linear);
   Json residuals = Json::array();
   for (int i = 0; i < m.axes(); ++i) {

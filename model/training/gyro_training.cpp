@@ -215,6 +215,9 @@ Status GyroTrainOptions::validate() const {
   if (!(max_linear_reference_step_dps >= 0.0) || !std::isfinite(max_linear_reference_step_dps)) {
     return Error{"max_linear_reference_step_dps", "must be finite and >= 0"};
   }
+  if (lead_taps < 1 || lead_taps > LeadFilter::kMaxTaps) {
+    return Error{"lead_taps", "must be in [1, 32], got " + std::to_string(lead_taps)};
+  }
   if (rate_taps < 1 || rate_taps > ResidualInputs::kMaxTaps) {
     return Error{"rate_taps", "must be in [1, 16], got " + std::to_string(rate_taps)};
   }
@@ -277,11 +280,11 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
   // 1. The linear stage on evenly subsampled rows.
   GyroTrainReport report;
   std::string structure;
+  // Steady rows: the reference has changed by at most max_linear_reference_step_dps per sample
+  // on every axis over the last kSteadySamples samples (the sensor's lag has settled).
+  std::vector<std::vector<bool>> steady(cs.size());
+  std::size_t steady_rows = 0;
   {
-    // Steady rows: the reference has changed by at most max_linear_reference_step_dps per sample
-    // on every axis over the last kSteadySamples samples (the sensor's lag has settled).
-    std::vector<std::vector<bool>> steady(cs.size());
-    std::size_t steady_rows = 0;
     for (std::size_t si = 0; si < cs.size(); ++si) {
       const Checked& c = cs[si];
       steady[si].assign(c.end, false);
@@ -403,6 +406,56 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
   file.model.envelope = envelope;
   file.trained_only_on_constant_rates = constant_rates;
 
+  // 1b. The lead filter, on every training row (not on constant rates: nothing to learn there).
+  file.model.lead = LeadFilter::identity(n);
+  if (o.lead_taps > 1 && !constant_rates && rows >= kMinResidualRows) {
+    // desired = u with K (u - b(T)) + q u^2 = reference, by the fixed point
+    // u <- K^-1 (reference - q u^2) + b from q = 0: each step shrinks the error by about
+    // 2 |q u| (0.04 at q = 2e-4 per deg/s and 100 deg/s), so eight steps are exact to far below
+    // any gyro's noise; a stage whose quadratic folds over (2 |q u| >= 1) stops at the eighth.
+    const LinearStage& st = file.model.linear;
+    Eigen::MatrixXd k(n, n);
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) k(i, j) = st.scale_matrix[i][j];
+    }
+    const Eigen::MatrixXd k_inverse = k.inverse();
+    std::vector<std::array<std::vector<double>, LinearStage::kMaxAxes>> desired(cs.size());
+    std::vector<LeadFitSeries> lead_series;
+    for (std::size_t si = 0; si < cs.size(); ++si) {
+      const Checked& c = cs[si];
+      for (int a = 0; a < n; ++a) desired[si][a].resize(c.end);
+      Eigen::VectorXd ref(n), u(n), b(n);
+      for (std::size_t r = 0; r < c.end; ++r) {
+        const double temp = temp_at(*c.s, r);
+        for (int a = 0; a < n; ++a) {
+          ref(a) = c.s->reference_dps[a][r];
+          b(a) = st.bias_at(a, temp);
+        }
+        u = k_inverse * ref + b;
+        for (int step = 0; step < 8; ++step) {
+          Eigen::VectorXd bent = ref;
+          for (int a = 0; a < n; ++a) bent(a) -= st.quadratic_per_dps[a] * u(a) * u(a);
+          u = k_inverse * bent + b;
+        }
+        for (int a = 0; a < n; ++a) desired[si][a][r] = u(a);
+      }
+      LeadFitSeries ls;
+      for (int a = 0; a < n; ++a) {
+        ls.raw_dps[a] = c.s->raw_dps[a].first(c.end);
+        ls.desired_dps[a] = desired[si][a];
+      }
+      ls.begin = c.begin;
+      ls.end = c.end;
+      lead_series.push_back(ls);
+    }
+    LeadFitOptions lo{n, o.lead_taps, o.validation_blocks, o.min_residual_gain,
+                      o.lead_max_noise_gain};
+    auto lead = fit_lead_filter(lead_series, lo);
+    if (!lead) return Error{"lead filter: " + lead.error().where, lead.error().what};
+    file.model.lead = lead.value().filter;
+    report.lead = std::move(lead).value();
+  }
+
   // 3. The residual networks, on evenly subsampled rows.
   Candidates cand{n, o.rate_taps, temperature_varies};
   std::vector<bool> all_groups(static_cast<std::size_t>(n + 1), true);
@@ -410,17 +463,25 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
   // A hold-out split and a blocked validation need rows to spare.
   const bool enough_rows = rows >= kMinResidualRows;
   if (o.residuals && enough_rows && !constant_rates) {
-    const std::size_t stride = (rows + o.max_residual_samples - 1) / o.max_residual_samples;
-    const auto count = static_cast<Eigen::Index>((rows + stride - 1) / stride);
+    // A memoryless residual (one tap) on the steady rows: it is to learn static effects, and
+    // what the lead filter leaves of the lag through chirps is no function of the current rates
+    // (a network fitted to it there made held-out steps worse).
+    const bool steady_residual = o.rate_taps == 1 && steady_rows >= kMinSteadyRows;
+    const std::size_t used = steady_residual ? steady_rows : rows;
+    const std::size_t stride = (used + o.max_residual_samples - 1) / o.max_residual_samples;
+    const auto count = static_cast<Eigen::Index>((used + stride - 1) / stride);
     Eigen::MatrixXd x(count, full.dimension());
     Eigen::MatrixXd target(count, n);
-    std::vector<Row> history(static_cast<std::size_t>(full.max_taps()));
+    std::vector<Row> history(
+        static_cast<std::size_t>(std::max(full.max_taps(), file.model.lead.taps)));
     double buffer[ResidualInputs::kMaxDimension];
     Eigen::Index k = 0;
     std::size_t g = 0;
-    for (const Checked& c : cs) {
-      for (std::size_t r = c.begin; r < c.end; ++r, ++g) {
-        if (g % stride != 0) continue;
+    for (std::size_t si = 0; si < cs.size(); ++si) {
+      const Checked& c = cs[si];
+      for (std::size_t r = c.begin; r < c.end; ++r) {
+        if (steady_residual && !steady[si][r]) continue;
+        if (g++ % stride != 0) continue;
         for (std::size_t t = 0; t < history.size(); ++t) {
           history[t] = raw_row(*c.s, r >= t ? r - t : 0, n);
         }
@@ -428,7 +489,8 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
         full.gather(history, temp,
                     std::span<double>(buffer, static_cast<std::size_t>(full.dimension())));
         for (int j = 0; j < full.dimension(); ++j) x(k, j) = buffer[j];
-        const Row lin = file.model.linear.evaluate(history[0], temp);
+        const Row lin = file.model.linear.evaluate(
+            file.model.lead.is_identity() ? history[0] : file.model.lead.apply(history), temp);
         for (int a = 0; a < n; ++a) target(k, a) = c.s->reference_dps[a][r] - lin[a];
         ++k;
       }
@@ -515,17 +577,21 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
     return Error{"trained model: " + s.error().where, s.error().what};
   }
 
-  // Training error of the whole model and of the linear stage, through the compensator.
+  // Training error of the whole model and of the lead filter and linear stage alone, through the
+  // compensator.
   const auto shared = std::make_shared<const GyroModel>(file.model);
+  GyroModel stage_only = file.model;
+  stage_only.residual = {};
+  const auto shared_stage = std::make_shared<const GyroModel>(std::move(stage_only));
   std::array<double, LinearStage::kMaxAxes> sq{}, ab{}, lsq{}, lab{};
   for (const Checked& c : cs) {
-    GyroCompensator comp(shared);
+    GyroCompensator comp(shared), stage_comp(shared_stage);
     for (std::size_t r = 0; r < c.end; ++r) {
       const Row raw = raw_row(*c.s, r, n);
       const double temp = temp_at(*c.s, r);
       const GyroOutput out = comp.correct(raw, temp);
+      const Row lin = stage_comp.correct(raw, temp).rate_dps;
       if (r < c.begin) continue;
-      const Row lin = file.model.linear.evaluate(raw, temp);
       for (int a = 0; a < n; ++a) {
         const double e = out.rate_dps[a] - c.s->reference_dps[a][r];
         const double le = lin[a] - c.s->reference_dps[a][r];
@@ -541,8 +607,23 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
   s.samples = rows;
   std::ostringstream notes;
   notes << "linear stage: " << structure << ", bias degree " << file.model.linear.bias_degree
-        << ", " << to_string(o.linear.loss) << " loss; residual inputs from " << o.rate_taps
-        << " tap(s) per axis" << (cand.temperature ? " and the temperature" : "")
+        << ", " << to_string(o.linear.loss) << " loss; lead filter: ";
+  if (!report.lead) {
+    notes << "none";
+  } else {
+    notes << o.lead_taps << " taps, white-noise gain at most " << o.lead_max_noise_gain
+          << " (blocked validation MSE without -> with:";
+    for (int a = 0; a < n; ++a) {
+      notes << " "
+            << "xyz"[a] << " " << report.lead->blocked_mse_identity_dps2[a] << " -> "
+            << report.lead->blocked_mse_filter_dps2[a]
+            << (report.lead->kept[a] ? ", kept, gain " : ", dropped")
+            << (report.lead->kept[a] ? std::to_string(report.lead->noise_gain[a]) : "");
+    }
+    notes << ")";
+  }
+  notes << "; residual inputs from " << o.rate_taps << " tap(s) per axis"
+        << (cand.temperature ? " and the temperature" : "")
         << (o.select_inputs ? ", forward selection" : ", all") << "; pso swarm "
         << o.search.pso.swarm_size << ", iterations " << o.search.pso.iterations << ", seed "
         << o.search.pso.seed << ", hold-out 1 in " << o.search.holdout_every;

@@ -20,18 +20,25 @@
 //     validation_blocks contiguous blocks of the rows (each from the others) within 0.5 % of the
 //     best is fitted: a run whose axes barely move apart must not buy a coupling matrix that
 //     only fits that run. The notes of the file say which, with the validation MSEs.
+//  1b. Lead filter (model/training/lead_filter_fit.hpp), with lead_taps taps: per axis an FIR
+//     filter on the raw rate, fitted on every training row against the raw rate the linear
+//     stage's inverse gives for the reference (u with K (u - b(T)) + q u^2 = reference): what
+//     the sensor would have output without its low-pass lag. It undoes most of that lag (the
+//     stage is memoryless and cannot) and is kept per axis only when it lowers a blocked
+//     validation's MSE by min_residual_gain; its white-noise gain is at most
+//     lead_max_noise_gain. lead_taps 1: none.
 //  2. Trained envelope (model/trained_envelope.hpp): every axis' raw rate and the temperature,
 //     over every training row.
-//  3. Per axis, a residual ELM on what the linear stage leaves (reference - linear). Its inputs
-//     are chosen from the candidates "axis a's raw rate with rate_taps delay taps" (a in [0, n))
-//     and "the temperature" (when the training temperatures span min_temp_span_degC) by forward
-//     selection: starting from none, add the candidate whose short search (selection_search)
-//     gives the lowest hold-out MSE, while it lowers the best so far by min_residual_gain (at
-//     least one rate first; with select_inputs false every candidate is taken). A network on
-//     inputs that do not matter must spend neurons cancelling them: a random hidden layer mixes
-//     every input into every neuron. Then the paper's improved activation, L, a, b, c by particle
-//     swarm on a hold-out split (model/training/elm_search.hpp), output weights by least squares,
-//     then Ceres under a robust loss (model/training/refine.hpp). Trained on at most
+//  3. Per axis, a residual ELM on what the lead filter and linear stage leave (reference -
+//     linear). Its inputs are chosen from the candidates "axis a's raw rate with rate_taps delay
+//     taps" (a in [0, n)) and "the temperature" (when the training temperatures span
+//     min_temp_span_degC) by forward selection: starting from none, add the candidate whose short
+//     search (selection_search) gives the lowest hold-out MSE, while it lowers the best so far by
+//     min_residual_gain (at least one rate first; with select_inputs false every candidate is
+//     taken). A network on inputs that do not matter must spend neurons cancelling them: a random
+//     hidden layer mixes every input into every neuron. Then the paper's improved activation, L, a,
+//     b, c by particle swarm on a hold-out split (model/training/elm_search.hpp), output weights by
+//     least squares, then Ceres under a robust loss (model/training/refine.hpp). Trained on at most
 //     max_residual_samples rows (subsampled evenly). The network is kept only when its hold-out
 //     MSE is below (1 - min_residual_gain) times the linear stage's alone on the same held-out
 //     rows, and so is its MSE in a blocked cross-validation (validation_blocks folds of
@@ -59,6 +66,7 @@
 #include "base/expected.hpp"
 #include "model/model_file.hpp"
 #include "model/training/elm_search.hpp"
+#include "model/training/lead_filter_fit.hpp"
 #include "model/training/linear_stage_fit.hpp"
 #include "model/training/refine.hpp"
 
@@ -81,6 +89,8 @@ struct GyroTrainOptions {
   LinearFitOptions linear;                       // its bias_degree is replaced as above
   double max_linear_reference_step_dps = 0.005;  // a steady row's reference change per sample
   std::size_t max_linear_samples = 20'000;       // >= 10
+  int lead_taps = 32;                            // in [1, 32]; 1: no lead filter
+  double lead_max_noise_gain = 1.0;              // LeadFitOptions::max_noise_gain, >= 1
   bool residuals = true;                         // false: the linear stage alone
   int rate_taps = 1;                             // taps of every axis' raw rate, in [1, 16]
   ElmSearchOptions search = default_search();    // fitness must be kHoldout
@@ -114,10 +124,12 @@ struct AxisResidualReport {
 struct GyroTrainReport {
   GyroModelFile file;  // axis_names "x", "y", "z" (the first n)
   LinearFitResult linear;
+  std::optional<LeadFitResult> lead;  // when lead_taps > 1
   std::array<std::optional<AxisResidualReport>, LinearStage::kMaxAxes> residual;
   // Of the whole model (through GyroCompensator) on every training row, per axis.
   std::array<ErrorStats, LinearStage::kMaxAxes> training_error{};
-  std::array<ErrorStats, LinearStage::kMaxAxes> linear_training_error{};  // the linear stage alone
+  // The lead filter and linear stage alone (no residual).
+  std::array<ErrorStats, LinearStage::kMaxAxes> linear_training_error{};
 };
 
 // Errors name the series and what is wrong (lengths, missing temperature in one series but not

@@ -89,6 +89,46 @@ TEST(GyroModelFile, RoundTripIsBitExactAndDeterministic) {
   EXPECT_EQ(j["gyro"]["residuals"][0]["axis"], "y");
 }
 
+TEST(GyroModelFile, ALeadFilterRoundTripsAndAFileWithoutOneHasTheIdentity) {
+  GyroModelFile f = sample_file();
+  f.model.lead = LeadFilter::identity(3);
+  f.model.lead.taps = 3;
+  f.model.lead.coefficients[0] = {1.75, -0.5, -0.25};
+  f.model.lead.coefficients[1] = {1.5, -0.5, 0.0};
+  f.model.lead.coefficients[2] = {1.0, 0.0, 0.0};
+  ASSERT_TRUE(f.model.validate().ok()) << f.model.validate().error().message();
+  EXPECT_EQ(f.model.history_rows(), 3);
+  const std::string text = to_json(f);
+  const Json j = Json::parse(text);
+  EXPECT_EQ(j["gyro"]["lead"]["taps"], 3);
+  EXPECT_EQ(j["gyro"]["lead"]["coefficients"][0], (std::vector<double>{1.75, -0.5, -0.25}));
+  const auto back = parse_gyro_model_file(text);
+  ASSERT_TRUE(back.ok()) << back.error().message();
+  EXPECT_EQ(back.value().model.lead, f.model.lead);
+  EXPECT_EQ(to_json(back.value()), text);
+  // The lead runs before the linear stage: x's input is 1.75 * 5 - 0.5 * 4.5 - 0.25 * 4.
+  const std::vector<Row> history = {{5.0, -7.0, 0.5}, {4.5, -6.5, 0.4}, {4.0, -6.0, 0.3}};
+  const Row deconvolved{5.5, -7.25, 0.5};
+  const GyroOutput out = back.value().model.evaluate(history, 20.0);
+  const Row lin = f.model.linear.evaluate(deconvolved, 20.0);
+  EXPECT_NEAR(out.rate_dps[0], lin[0], 1e-12);  // no residual on x
+  EXPECT_NEAR(out.rate_dps[2], lin[2], 1e-12);
+  // Without the key (every file before the lead filter): the identity.
+  const auto plain = parse_gyro_model_file(to_json(sample_file()));
+  ASSERT_TRUE(plain.ok());
+  EXPECT_TRUE(plain.value().model.lead.is_identity());
+  EXPECT_EQ(Json::parse(to_json(sample_file()))["gyro"].count("lead"), 0U);
+  // A lead whose coefficients do not sum to 1 is refused, by path.
+  Json bad = j;
+  bad["gyro"]["lead"]["coefficients"][1] = {1.5, -0.5, 0.5};
+  const auto refused = parse_gyro_model_file(bad.dump());
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().where, "gyro.lead.coefficients[1]");
+  bad = j;
+  bad["gyro"]["lead"]["taps"] = 33;
+  EXPECT_EQ(parse_gyro_model_file(bad.dump()).error().where, "gyro.lead.taps");
+}
+
 Error rejection(const std::function<void(Json&)>& edit) {
   Json j = Json::parse(to_json(sample_file()));
   edit(j);

@@ -165,6 +165,40 @@ TEST(GyroCompensator, PackedResidualsMatchEvaluate) {
   EXPECT_LT(inside, 400);
 }
 
+// A lead filter longer than the residuals' taps: the compensator's doubled ring gives evaluate()'s
+// history on every sample, over many turns of the ring.
+TEST(GyroCompensator, TheLeadFilterSeesTheSameHistoryAsEvaluate) {
+  GyroModel m = model();
+  m.lead = LeadFilter::identity(3);
+  m.lead.taps = 20;
+  testing::Gaussian g(21);
+  for (int a = 0; a < 3; ++a) {
+    double sum = 0.0;
+    for (int k = 1; k < 20; ++k) {
+      m.lead.coefficients[a][k] = g.uniform(-0.2, 0.2);
+      sum += m.lead.coefficients[a][k];
+    }
+    m.lead.coefficients[a][0] = 1.0 - sum;
+  }
+  ASSERT_TRUE(m.validate().ok()) << m.validate().error().message();
+  EXPECT_EQ(m.history_rows(), 20);
+  GyroCompensator c(std::make_shared<const GyroModel>(m));
+  std::vector<Row> history(20);
+  for (int n = 0; n < 500; ++n) {
+    const Row now{g.uniform(-40, 40), g.uniform(-40, 40), g.uniform(-40, 40)};
+    if (n == 0) {
+      std::fill(history.begin(), history.end(), now);
+    } else {
+      std::rotate(history.rbegin(), history.rbegin() + 1, history.rend());
+      history[0] = now;
+    }
+    const GyroOutput reference = m.evaluate(history, 25.0);
+    // Once the history moves, the lead's output differs from the raw rates: not vacuous.
+    if (n > 0) EXPECT_NE(reference.rate_dps[1], m.linear.evaluate(now, 25.0)[1]);
+    expect_same_rates(c.correct(now, 25.0), reference);
+  }
+}
+
 TEST(GyroCompensator, WithoutAModelPassesTheRawRates) {
   GyroCompensator c;
   const GyroOutput out = c.correct(Row{1.5, -2.5, 3.5}, 25.0);
@@ -182,6 +216,15 @@ TEST(GyroModel, ValidationNamesTheField) {
   m = model();
   m.linear.scale_matrix[0][1] = std::nan("");
   EXPECT_EQ(m.validate().error().where, "linear.scale_matrix[0][1]");
+  m = model();
+  m.lead = LeadFilter::identity(2);
+  m.lead.taps = 2;
+  m.lead.coefficients[0] = {2.0, -1.0};
+  m.lead.coefficients[1] = {1.0, 0.0};
+  EXPECT_EQ(m.validate().error().where, "lead.axes");
+  m.lead.axes = 3;
+  m.lead.coefficients[2] = {0.5, 0.0};
+  EXPECT_EQ(m.validate().error().where, "lead.coefficients[2]");
   m = model();
   m.residual[0]->inputs.rate_taps = {2, 1, 17};
   EXPECT_EQ(m.validate().error().where, "residual[0].inputs.rate_taps[2]");
