@@ -426,12 +426,20 @@ int run_train_gyro_model(const LoadedData& data, const TrainingOptions& t,
   if (!trained) return fail(trained.error());
   const model::GyroTrainReport& r = trained.value();
   const model::GyroModelFile& file = r.file;
-  std::printf("ours v2, %zu axes, %llu training samples; linear stage: bias degree %d\n",
-              file.axis_names.size(), static_cast<unsigned long long>(file.training.samples),
-              file.model.linear.bias_degree);
+  std::string lead = "none";
+  if (!file.model.lead.is_identity()) {
+    lead = std::to_string(file.model.lead.taps) + " taps on";
+    for (std::size_t a = 0; a < file.axis_names.size(); ++a) {
+      if (r.lead && r.lead->kept[a]) lead += " " + file.axis_names[a];
+    }
+  }
+  std::printf(
+      "ours v2, %zu axes, %llu training samples; lead filter: %s; linear stage: bias degree %d\n",
+      file.axis_names.size(), static_cast<unsigned long long>(file.training.samples), lead.c_str(),
+      file.model.linear.bias_degree);
   for (std::size_t a = 0; a < file.axis_names.size(); ++a) {
     const auto& residual = file.model.residual[a];
-    std::string what = "linear stage only";
+    std::string what = "no residual network";
     if (residual) {
       const model::ElmModel& e = residual->elm;
       what = "residual ELM L = " + std::to_string(e.hidden_neurons()) +
@@ -440,9 +448,10 @@ int run_train_gyro_model(const LoadedData& data, const TrainingOptions& t,
              ", c = " + format_number("%.4g", e.activation.c) + ", " +
              std::to_string(residual->inputs.dimension()) + " inputs";
     }
-    std::printf("axis %s: %s; training MSE %.3g (deg/s)^2 (linear stage alone %.3g)\n",
-                file.axis_names[a].c_str(), what.c_str(), r.training_error[a].mse,
-                r.linear_training_error[a].mse);
+    std::printf(
+        "axis %s: %s; training MSE %.3g (deg/s)^2 (lead filter and linear stage alone %.3g)\n",
+        file.axis_names[a].c_str(), what.c_str(), r.training_error[a].mse,
+        r.linear_training_error[a].mse);
   }
   if (file.trained_only_on_constant_rates) {
     std::fprintf(stderr,

@@ -44,9 +44,10 @@
 //   bias at T_ref and no sample leaves the envelope for want of a temperature. (Schema-1 models
 //   get the frame's 0 as before.)
 // - Trained envelope (schema 2, compensation on): a sample outside the model's trained envelope
-//   is published from the model's linear stage alone (GyroModel's fallback), counted
-//   (out_of_envelope_samples), and its rate frame and z frame carry kCanStatusOutOfEnvelope; in
-//   averaged mode a frame carries it when a sample of its block was outside.
+//   is published from the model's lead filter and linear stage alone (GyroModel's fallback),
+//   counted (out_of_envelope_samples), and its rate frame and z frame carry
+//   kCanStatusOutOfEnvelope; in averaged mode a frame carries it when a sample of its block was
+//   outside.
 // - The delay lines of the compensators restart (Compensator::reset) on reset_stream() (the
 //   serial device was reopened) and when models are set. A lost frame inside a stream does not
 //   restart them: the next good sample is fed as the next input.

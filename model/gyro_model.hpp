@@ -8,8 +8,8 @@
 // residual_i is an optional ELM (model/elm.hpp, trained with residual = false: its output is the
 // correction itself, in deg/s) on the inputs of model/residual_inputs.hpp. The envelope
 // (model/trained_envelope.hpp) is checked on the current raw rates and temperature: outside the
-// ranges seen in training the network is never evaluated, so the output is the linear stage's,
-// which extrapolates sanely, and the result says so.
+// ranges seen in training the network is never evaluated, so the output is the lead filter's and
+// linear stage's, which extrapolate sanely (both linear), and the result says so.
 //
 // GyroModel is immutable once built; evaluate() is pure, allocation-free and never throws. The
 // state of a stream (the delay lines) lives in GyroCompensator (model/gyro_compensator.hpp).
@@ -35,7 +35,7 @@ struct ResidualElm {
 
 struct GyroOutput {
   std::array<double, LinearStage::kMaxAxes> rate_dps{};  // entries >= axes are 0
-  bool in_envelope = true;  // false: the residuals were skipped (linear stage alone)
+  bool in_envelope = true;  // false: the residuals were skipped (lead and linear stage alone)
 };
 
 struct GyroModel {

@@ -51,8 +51,8 @@ constexpr std::string_view kStatusComment =
     "bit 2: gyro frames were lost before this sample; bit 3: a rate was out of range and "
     "clamped; bit 4: a fault is active (see gyro_error); bit 5: the gyro's own status reports "
     "a problem; bit 6: the last model reload was refused, the previous model is in use; "
-    "bit 7: the sample was outside the model's trained envelope (the rates are its linear "
-    "stage alone)";
+    "bit 7: the sample was outside the model's trained envelope (the rates are its lead filter "
+    "and linear stage alone)";
 
 CanFrameLayout rate_frame(std::uint32_t id, bool extended) {
   CanFrameLayout f;

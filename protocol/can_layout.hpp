@@ -84,8 +84,8 @@ inline constexpr std::uint8_t kCanStatusGyroStatus = 1U << 5;
 // The last model reload was refused (invalid file); the previous model stays in use.
 inline constexpr std::uint8_t kCanStatusModelRejected = 1U << 6;
 // The sample lay outside the model's trained envelope (a schema-2 model, model/gyro_model.hpp):
-// the rates are the model's linear stage alone, the network was not evaluated. With averaging:
-// a sample of the block did. Never set by a schema-1 model (it records no envelope).
+// the rates are the model's lead filter and linear stage alone, the network was not evaluated. With
+// averaging: a sample of the block did. Never set by a schema-1 model (it records no envelope).
 inline constexpr std::uint8_t kCanStatusOutOfEnvelope = 1U << 7;
 
 // CANopen NMT states as the heartbeat carries them (CiA 301).

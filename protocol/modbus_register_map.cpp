@@ -93,7 +93,7 @@ constexpr std::array kInputTable = {
         "writes are unlocked; 9: a bias capture is running; 10: the CAN "
         "interface is missing or down; 11: the gyro sends z but no model compensates it (z is "
         "published raw); 12: the latest sample was outside the model's trained envelope (its "
-        "rates are the model's linear stage alone); others 0"),
+        "rates are the model's lead filter and linear stage alone); others 0"),
     u16(
         "fault_code", 2, [](V v, O) -> std::uint64_t { return v.fault_code; },
         "Active fault, the code of the CAN error frame (CiA 301 classes; 0 = none)"),
@@ -219,8 +219,8 @@ constexpr std::array kInputTable = {
         "Seconds the last capture averaged (the gateway's clock, from start to stop)"),
     u32(
         "out_of_envelope_samples", 80, "", [](V v, O) { return v.out_of_envelope_samples; },
-        "Gyro samples outside the model's trained envelope (their rates are the model's linear "
-        "stage alone) since start or the last counter reset"),
+        "Gyro samples outside the model's trained envelope (their rates are the model's lead "
+        "filter and linear stage alone) since start or the last counter reset"),
 };
 
 // ---- the holding table ----------------------------------------------------------------------

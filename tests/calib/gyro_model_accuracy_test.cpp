@@ -3,6 +3,7 @@
 // scenario, judged on the held-out set of another seed through gyrocal's evaluation
 // (calib/model_evaluation.hpp), against the recordings' floor columns. The figures of every
 // recording are printed (docs/model.md quotes them).
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -11,6 +12,7 @@
 #include "calib/gyro_model_training.hpp"
 #include "calib/model_evaluation.hpp"
 #include "calib/simulate_command.hpp"
+#include "calib/sine_delay.hpp"
 
 namespace gyrogate::calib {
 namespace {
@@ -92,15 +94,45 @@ TEST_P(OursV2Accuracy, OnHeldOutRecordings) {
     const AxisEvaluation& e = axis_of(results, "heldout-one-axis", a);
     EXPECT_LT(e.all.model_mse_dps2 / *e.floor_mse_dps2, 1.5) << a;
   }
-  if (preset == "mpu6000") {
-    // Its scale, bias and coupling errors are large: ours is below raw on every recording and
-    // axis, inside the envelope and outside it (the linear stage alone there). On the 10 Hz
-    // sine and the chirp the sensor's lag (256 Hz low-pass), which a memoryless stage keeps,
-    // dominates: there ours is only somewhat below raw.
-    for (const RecordingEvaluation& r : results) {
-      for (const AxisEvaluation& a : r.axes) {
+  // Never worse than raw, on any recording and axis. On the STIM300, whose static errors are
+  // tiny, the recordings at rest leave raw at the floor, and ours with them: 1.00 against 1.01
+  // to 1.03 (the lead filter's white-noise gain is bounded at 1).
+  // On motion the sensor's lag (second-order low-pass at 256 / 262 Hz) dominated raw; the lead
+  // filter removes most of it (measured: mpu6000 0.93 to 1.34 floors, stim300 0.99 to 2.86;
+  // docs/model.md). The margins: below 1.6 and 3.5 floors everywhere, and at least 8 times
+  // below raw on the fast motion.
+  const double max_over_floor = preset == "mpu6000" ? 1.6 : 3.5;
+  for (const RecordingEvaluation& r : results) {
+    for (const AxisEvaluation& a : r.axes) {
+      EXPECT_LE(a.all.model_mse_dps2, a.all.raw_mse_dps2) << r.name << " " << a.axis;
+      EXPECT_LT(a.all.model_mse_dps2 / *a.floor_mse_dps2, max_over_floor)
+          << r.name << " " << a.axis;
+      if (preset == "mpu6000") {  // large scale, bias and coupling errors: below raw everywhere
         EXPECT_LT(a.all.model_mse_dps2, a.all.raw_mse_dps2) << r.name << " " << a.axis;
       }
+    }
+  }
+  for (const char* fast : {"heldout-sine-10hz", "heldout-steps", "heldout-chirp"}) {
+    const AxisEvaluation& e = axis_of(results, fast, 0);
+    EXPECT_LT(8.0 * e.all.model_mse_dps2, e.all.raw_mse_dps2) << fast;
+  }
+  // The lag at 10 Hz: raw 1.1 to 2.3 sample periods (the low-pass and, on mpu6000, the coupling
+  // with the phase-shifted other axes); ours 0.2 to 0.3 (the issue asks for at most 1).
+  for (const ScenarioRecording& r : held) {
+    if (r.name != "heldout-sine-10hz") continue;
+    AnyModelFile m;
+    m.gyro = file;
+    std::vector<std::vector<double>> raw;
+    for (std::size_t a = 0; a < 3; ++a) raw.push_back(r.recording.raw_dps(a));
+    const double sample_rate_hz = 1.0 / (r.recording.time_s[1] - r.recording.time_s[0]);
+    auto out = compensate_axes(m, raw, r.recording.temp_degC);
+    ASSERT_TRUE(out.ok()) << out.error().message();
+    for (std::size_t a = 0; a < 3; ++a) {
+      const auto lag = sine_delay(r.recording.ref_dps(a), out.value()[a], 10.0, sample_rate_hz);
+      ASSERT_TRUE(lag.has_value());
+      std::printf("%s lag at 10 Hz, axis %zu: %.2f samples\n", preset.c_str(), a,
+                  lag->delay_samples);
+      EXPECT_LT(std::abs(lag->delay_samples), 0.6) << a;
     }
   }
 }
