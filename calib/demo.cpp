@@ -194,8 +194,9 @@ Expected<DemoSummary> run_demo(const DemoOptions& o, std::ostream& out) {
       << allan_table_markdown(allan_paper) << "\nAfter = our variant:\n\n"
       << allan_table_markdown(allan_ours) << '\n';
 
-  out << "== 5. A three-axis gyro for the live gateway (gyro preset 'stim300', seed " << o.seed
-      << ")\n";
+  out << "== 5. A three-axis gyro, our variant per axis on the paper's runs (gyro preset "
+         "'stim300', seed "
+      << o.seed << ")\n";
   auto xyz = three_axis_model(o, out);
   if (!xyz) return xyz.error();
 
@@ -206,15 +207,18 @@ Expected<DemoSummary> run_demo(const DemoOptions& o, std::ostream& out) {
   auto held_mpu = held_out_step(o, "mpu6000", out);
   if (!held_mpu) return held_mpu.error();
   out << "MSE / floor: 1 is what the best memoryless calibration reaches (the floor is the\n"
-         "sample's noise terms). Ours is the linear stage with residual networks where they\n"
-         "help; what it leaves on motion is mostly the sensor's lag (the 262 / 256 Hz\n"
-         "low-pass, about 1.6 samples at 2 kHz), which no memoryless map removes. The filters\n"
-         "(Kalman, wavelet) trade lag and smoothing for noise; the one-input ELMs cannot see\n"
-         "the other axes' rates, so misalignment stays.\n\n";
+         "sample's noise terms). Ours (v2, its STIM300 model runs the live gateway below) is a\n"
+         "lead filter that undoes most of the sensor's lag (the 262 / 256 Hz low-pass, about\n"
+         "1.6 samples at 2 kHz), the linear stage, and residual networks where they help; what\n"
+         "it leaves on fast motion is mostly the part of a sudden change of motion that no\n"
+         "causal compensator sees in time. The filters (Kalman, wavelet) trade lag and\n"
+         "smoothing for noise; the one-input ELMs cannot see the other axes' rates, so\n"
+         "misalignment stays.\n\n";
 
   out << "== 7. Files\n";
   DemoSummary summary;
   summary.three_axis_model = o.out_dir / "model-stim300-ours.json";
+  summary.live_model = o.out_dir / "model-stim300-ours-v2.json";
   summary.improved_model = o.out_dir / "model-improved-elm.json";
   summary.ours_model = o.out_dir / "model-ours.json";
   summary.results_markdown = o.out_dir / "results.md";
@@ -227,7 +231,7 @@ Expected<DemoSummary> run_demo(const DemoOptions& o, std::ostream& out) {
       {o.out_dir / "results.csv", format_results(r, TableFormat::kCsv)},
       {o.out_dir / "results.json", format_results(r, TableFormat::kJson)},
       {summary.three_axis_model, model::to_json(xyz.value())},
-      {o.out_dir / "model-stim300-ours-v2.json", model::to_json(held.value().ours_model)},
+      {summary.live_model, model::to_json(held.value().ours_model)},
       {o.out_dir / "heldout-stim300.md", held_out_markdown(held.value().rows)},
       {o.out_dir / "heldout-mpu6000.md", held_out_markdown(held_mpu.value().rows)},
   };
@@ -261,11 +265,11 @@ Expected<DemoSummary> run_demo(const DemoOptions& o, std::ostream& out) {
   }
   out << "   model files: " << summary.improved_model.string() << " (the paper's model), "
       << summary.ours_model.string() << " (ours), " << summary.three_axis_model.string()
-      << " (ours, x, y and z of the STIM300 preset: the live gateway's)\n"
+      << " (ours v1, x, y and z of the STIM300 preset), " << summary.live_model.string()
+      << " (ours v2 of the STIM300 preset: the live gateway's)\n"
       << "   tables: " << summary.results_markdown.string() << " (also .csv, .json), "
       << (o.out_dir / "heldout-stim300.md").string()
-      << " and heldout-mpu6000.md (held-out dynamics; the STIM300's model: "
-      << (o.out_dir / "model-stim300-ours-v2.json").string() << ")\n";
+      << " and heldout-mpu6000.md (held-out dynamics)\n";
   if (!summary.report_html.empty()) out << "   report: " << summary.report_html.string() << '\n';
   out << "   done in " << seconds_since(t0) << " s\n";
   return summary;

@@ -29,7 +29,10 @@ struct DemoOptions {
 
 struct DemoSummary {
   std::filesystem::path improved_model, ours_model, results_markdown, report_html;
-  std::filesystem::path three_axis_model;  // our variant for the STIM300 preset: x, y and z
+  std::filesystem::path three_axis_model;  // ours v1 for the STIM300 preset: x, y and z
+  // Ours v2 for the STIM300 preset (schema 2, trained on its calibration run): the live
+  // gateway's model.
+  std::filesystem::path live_model;
 };
 
 // Progress and tables go to `out`. Errors name the step that failed.

@@ -55,11 +55,14 @@ TEST(Demo, WritesTheThreeAxisModelOfTheLiveGateway) {
   EXPECT_TRUE(rec.value().has_z);
 
   const std::string text = out.str();
-  EXPECT_THAT(text, HasSubstr("== 5. A three-axis gyro for the live gateway (gyro preset "
-                              "'stim300', seed 1)"));
+  EXPECT_THAT(text, HasSubstr("== 5. A three-axis gyro, our variant per axis on the paper's runs "
+                              "(gyro preset 'stim300', seed 1)"));
   EXPECT_THAT(text, HasSubstr("| z | rate_m20 | 2201 | "));
   EXPECT_THAT(text, HasSubstr("| z | moving | 20000 | "));
-  EXPECT_THAT(text, HasSubstr("model-stim300-ours.json (ours, x, y and z"));
+  EXPECT_THAT(text, HasSubstr("model-stim300-ours.json (ours v1, x, y and z"));
+  EXPECT_THAT(text, HasSubstr("model-stim300-ours-v2.json (ours v2 of the STIM300 preset: the "
+                              "live gateway's)"));
+  EXPECT_EQ(summary.value().live_model, o.out_dir / "model-stim300-ours-v2.json");
 
   // Issue 15, held-out dynamics: every method, tuned on the calibration run, on the nine
   // held-out recordings against the floor, written beside the schema-2 model it trained.

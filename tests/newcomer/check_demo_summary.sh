@@ -13,8 +13,8 @@ fail() { echo "newcomer check: $*" >&2; exit 1; }
 [ -r "$log" ] || fail "cannot read the demo output $log"
 summary=$(sed -n '/^== Summary$/,$p' "$log")
 [ -n "$summary" ] || fail "the demo output has no '== Summary' section"
-for f in model-improved-elm.json model-ours.json model-stim300-ours.json heldout-stim300.md results.md \
-  report.html; do
+for f in model-improved-elm.json model-ours.json model-stim300-ours.json model-stim300-ours-v2.json \
+  heldout-stim300.md results.md report.html; do
   grep -q "$dir/$f" <<<"$summary" || fail "the summary does not name $dir/$f"
   [ -s "$dir/$f" ] || fail "$dir/$f named by the summary is missing or empty"
 done
