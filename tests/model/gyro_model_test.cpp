@@ -232,7 +232,16 @@ TEST(GyroModel, ValidationNamesTheField) {
 
 #if defined(GYROGATE_COUNTS_ALLOCATIONS)
 TEST(GyroCompensator, AllocatesNothingPerSample) {
-  GyroCompensator c(std::make_shared<const GyroModel>(model()));
+  GyroModel m = model();
+  m.lead = LeadFilter::identity(3);  // the longest lead filter: the whole delay line in use
+  m.lead.taps = LeadFilter::kMaxTaps;
+  for (auto& c : m.lead.coefficients) {
+    c.fill(0.0);
+    c[0] = 2.0;
+    c[LeadFilter::kMaxTaps - 1] = -1.0;
+  }
+  ASSERT_TRUE(m.validate().ok()) << m.validate().error().message();
+  GyroCompensator c(std::make_shared<const GyroModel>(m));
   testing::Gaussian g(9);
   std::vector<Row> raw(300);
   for (Row& r : raw) r = {g.uniform(-60, 60), g.uniform(-60, 60), g.uniform(-60, 60)};
