@@ -1,9 +1,9 @@
 // Applies a GyroModel (model/gyro_model.hpp) to a stream of raw samples of one gyro, one at a
 // time. The model is immutable and shared; the compensator's only state is the delay line of
 // the last history_rows() raw samples of every axis (for the lead filter and the residuals'
-// taps). On a fresh or reset compensator the delay
-// line is filled with the first sample it sees (as model/input_layout.hpp does for a recording's
-// start). A compensator without a model passes the raw rates through (in_envelope = false).
+// taps). On a fresh or reset compensator the delay line is filled with the first sample it sees
+// (as model/input_layout.hpp does for a recording's start). A compensator without a model passes
+// the raw rates through (in_envelope = false).
 //
 // The residual networks run packed (model/residual_kernel.hpp): the output equals
 // GyroModel::evaluate()'s to rounding (about 1e-15 of the residual terms), not bit for bit.

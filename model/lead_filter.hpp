@@ -43,8 +43,7 @@ struct LeadFilter {
 
   // axes and taps in range, every coefficient finite, those beyond `taps` zero, the rows of the
   // axes from `axes` on the identity's ({1, 0, ...}), each used axis' coefficients summing to 1
-  // within 1e-9.
-  // Errors name the field, e.g. "coefficients[1]".
+  // within 1e-9. Errors name the field, e.g. "coefficients[1]".
   [[nodiscard]] Status validate() const;
 
   friend bool operator==(const LeadFilter&, const LeadFilter&) = default;

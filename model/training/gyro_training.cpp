@@ -406,9 +406,12 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
   file.model.envelope = envelope;
   file.trained_only_on_constant_rates = constant_rates;
 
-  // 1b. The lead filter, on every training row (not on constant rates: nothing to learn there).
+  // 1b. The lead filter, on every training row (not on constant rates: nothing to learn there;
+  // nor on too few rows to validate it).
   file.model.lead = LeadFilter::identity(n);
-  if (o.lead_taps > 1 && !constant_rates && rows >= kMinResidualRows) {
+  const LeadFitOptions lead_options{n, o.lead_taps, o.validation_blocks, o.min_residual_gain,
+                                    o.lead_max_noise_gain};
+  if (o.lead_taps > 1 && !constant_rates && rows >= lead_fit_min_rows(lead_options)) {
     // desired = u with K (u - b(T)) + q u^2 = reference, by the fixed point
     // u <- K^-1 (reference - q u^2) + b from q = 0: each step shrinks the error by about
     // 2 |q u| (0.04 at q = 2e-4 per deg/s and 100 deg/s), so eight steps are exact to far below
@@ -448,9 +451,7 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
       ls.end = c.end;
       lead_series.push_back(ls);
     }
-    LeadFitOptions lo{n, o.lead_taps, o.validation_blocks, o.min_residual_gain,
-                      o.lead_max_noise_gain};
-    auto lead = fit_lead_filter(lead_series, lo);
+    auto lead = fit_lead_filter(lead_series, lead_options);
     if (!lead) return Error{"lead filter: " + lead.error().where, lead.error().what};
     file.model.lead = lead.value().filter;
     report.lead = std::move(lead).value();

@@ -26,7 +26,8 @@
 //     the sensor would have output without its low-pass lag. It undoes most of that lag (the
 //     stage is memoryless and cannot) and is kept per axis only when it lowers a blocked
 //     validation's MSE by min_residual_gain; its white-noise gain is at most
-//     lead_max_noise_gain. lead_taps 1: none.
+//     lead_max_noise_gain. lead_taps 1: none; none either on constant rates only or on fewer
+//     rows than lead_fit_min_rows() (640 with 32 taps and 5 folds).
 //  2. Trained envelope (model/trained_envelope.hpp): every axis' raw rate and the temperature,
 //     over every training row.
 //  3. Per axis, a residual ELM on what the lead filter and linear stage leave (reference -

@@ -1,5 +1,6 @@
 #include "model/training/lead_filter_fit.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -45,13 +46,18 @@ Status check(std::span<const LeadFitSeries> series, const LeadFitOptions& o) {
     }
     rows += s.end - s.begin;
   }
-  if (rows < static_cast<std::size_t>(o.validation_blocks * o.taps * 4)) {
+  if (rows < lead_fit_min_rows(o)) {
     return Error{"series", "too few rows (" + std::to_string(rows) + ") for the lead filter's fit"};
   }
   return Done{};
 }
 
 }  // namespace
+
+std::size_t lead_fit_min_rows(const LeadFitOptions& o) {
+  return static_cast<std::size_t>(std::max(o.validation_blocks, 2)) *
+         static_cast<std::size_t>(std::max(o.taps, 2)) * 4U;
+}
 
 Expected<LeadFitResult> fit_lead_filter(std::span<const LeadFitSeries> series,
                                         const LeadFitOptions& o) {

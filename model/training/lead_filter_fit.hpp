@@ -61,7 +61,11 @@ struct LeadFitResult {
   std::array<double, LeadFilter::kMaxAxes> noise_gain{};  // sum_k coefficients[k]^2 of each axis
 };
 
-// Errors name the option, the series ("series 2: ...") or the axis whose equations are singular.
+// The fewest fitted rows fit_lead_filter() takes: 4 per free coefficient in each validation fold.
+[[nodiscard]] std::size_t lead_fit_min_rows(const LeadFitOptions& options);
+
+// Errors name the option, the series ("series 2: ...", or "series" with fewer than
+// lead_fit_min_rows() rows in all) or the axis whose equations are singular.
 [[nodiscard]] Expected<LeadFitResult> fit_lead_filter(std::span<const LeadFitSeries> series,
                                                       const LeadFitOptions& options);
 

@@ -221,6 +221,84 @@ TEST(GyroTraining, AModelOfConstantRatesOnlySaysSo) {
   EXPECT_TRUE(back.value().trained_only_on_constant_rates);
 }
 
+// A sensor with lag: each axis a first-order low-pass (time constant 2 samples) of what it
+// senses (the truth's inverse of rates about each axis in turn: a chirp, then three constant
+// rates), plus white noise of 0.01 deg/s.
+// The lead filter undoes most of the lag; without it the stage keeps it all.
+TEST(GyroTraining, TheLeadFilterUndoesTheSensorsLag) {
+  const LinearStage t = truth();
+  testing::Gaussian g(11);
+  Columns c;
+  const int n = 27'000;
+  const double alpha = std::exp(-1.0 / 2.0);
+  Row state{};
+  for (int k = 0; k < n; ++k) {
+    const double time_s = k / 2000.0;
+    const int axis = k / 9000;  // 4.5 s about each axis
+    const double local_s = time_s - axis * 4.5;
+    Row w{0.0, 0.0, 0.0};
+    // First a chirp 0.5 -> 30 Hz of 40 deg/s over 3 s, tapered in and out over 0.1 s; then
+    // -40, 0 and +40 deg/s for 0.5 s each (the stage's steady rows), each reached from the
+    // previous level through 50 ms of raised cosine (as a table accelerates), back to rest at
+    // the end. A sensor's lag at an instantaneous step is no filter's to undo.
+    const auto taper = [](double x) { return x >= 1.0 ? 1.0 : 0.5 - 0.5 * std::cos(M_PI * x); };
+    if (local_s < 3.0) {
+      w[axis] = 40.0 * std::sin(2.0 * M_PI * (0.5 + 4.9 * local_s) * local_s) *
+                taper(local_s / 0.1) * taper((3.0 - local_s) / 0.1);
+    } else {
+      const double levels[] = {0.0, -40.0, 0.0, 40.0, 0.0};
+      const int i = std::min(static_cast<int>((local_s - 3.0) / 0.5), 2);
+      const double into_s = local_s - 3.0 - 0.5 * i;
+      const double to = levels[i + 1], from = levels[i];
+      w[axis] = from + (to - from) * taper(into_s / 0.05);
+      if (i == 2 && into_s > 0.45) w[axis] = to + (levels[4] - to) * taper((into_s - 0.45) / 0.05);
+    }
+    const double temp = 10.0 + 30.0 * k / (n - 1);
+    // The raw rate the truth maps to w (what the sensor senses), then the sensor's lag.
+    Row sensed = w;
+    for (int it = 0; it < 20; ++it) {
+      const Row out = t.evaluate(sensed, temp);
+      for (int a = 0; a < 3; ++a) sensed[a] += w[a] - out[a];
+    }
+    for (int a = 0; a < 3; ++a) {
+      state[a] = k == 0 ? sensed[a] : alpha * state[a] + (1.0 - alpha) * sensed[a];
+      c.raw[a].push_back(state[a] + 0.01 * g());
+      c.ref[a].push_back(w[a]);
+    }
+    c.temp.push_back(temp);
+  }
+  const GyroSeries s = c.series();
+  GyroTrainOptions with = quick_options(), without = quick_options();
+  with.residuals = without.residuals = false;
+  without.lead_taps = 1;
+  auto lead = train_gyro_model(std::span(&s, 1), with);
+  auto none = train_gyro_model(std::span(&s, 1), without);
+  ASSERT_TRUE(lead.ok()) << lead.error().message();
+  ASSERT_TRUE(none.ok()) << none.error().message();
+  ASSERT_TRUE(lead.value().lead.has_value());
+  EXPECT_FALSE(none.value().lead.has_value());
+  EXPECT_TRUE(none.value().file.model.lead.is_identity());
+  EXPECT_EQ(lead.value().file.model.lead.taps, 32);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_TRUE(lead.value().lead->kept[a]) << a;
+    EXPECT_LE(lead.value().lead->noise_gain[a], 1.0 + 1e-9) << a;
+    // The lag of a 40 deg/s chirp to 30 Hz through 1 ms: an MSE of 1.17 (deg/s)^2 without the
+    // filter, 0.002 to 0.009 with it (the noise is 1e-4; what is left is the filter's trade,
+    // its white-noise gain bounded at 1).
+    std::printf("axis %d: training MSE without the lead filter %.4g, with it %.4g\n", a,
+                none.value().training_error[a].mse, lead.value().training_error[a].mse);
+    EXPECT_GT(none.value().training_error[a].mse, 1.0) << a;
+    EXPECT_LT(lead.value().training_error[a].mse, 0.02) << a;
+  }
+  EXPECT_NE(lead.value().file.training.notes.find("lead filter: 32 taps"), std::string::npos);
+  // A short moving recording (too few rows to validate a lead filter) trains without one.
+  GyroSeries shortened = s;
+  shortened.end = 500;
+  auto small = train_gyro_model(std::span(&shortened, 1), with);
+  ASSERT_TRUE(small.ok()) << small.error().message();
+  EXPECT_FALSE(small.value().lead.has_value());
+}
+
 // The paper's turntable runs: every axis at the same constant rate (0, -1, -20 deg/s), 100
 // samples each. The rates cannot separate the axes, so K is diagonal; the file says the model has
 // seen constant rates only; with three rates the quadratic term stays.
