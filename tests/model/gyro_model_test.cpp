@@ -194,7 +194,9 @@ TEST(GyroCompensator, TheLeadFilterSeesTheSameHistoryAsEvaluate) {
     }
     const GyroOutput reference = m.evaluate(history, 25.0);
     // Once the history moves, the lead's output differs from the raw rates: not vacuous.
-    if (n > 0) EXPECT_NE(reference.rate_dps[1], m.linear.evaluate(now, 25.0)[1]);
+    if (n > 0) {
+      EXPECT_NE(reference.rate_dps[1], m.linear.evaluate(now, 25.0)[1]);
+    }
     expect_same_rates(c.correct(now, 25.0), reference);
   }
 }
