@@ -22,3 +22,10 @@ target_link_libraries(gyrocal_allan_process PRIVATE gyrogate_calib)
 target_compile_definitions(gyrocal_allan_process PRIVATE GYROGATE_BINARY_DIR="${PROJECT_BINARY_DIR}"
                            GYROCAL_PATH="$<TARGET_FILE:gyrocal>")
 add_dependencies(gyrocal_allan_process gyrocal)
+# data_path_cold: the data path's processing time with cold caches, two axes against three, in
+# one process (docs/performance.md). Not a Google Benchmark program.
+add_executable(data_path_cold data_path_cold.cpp gateway_scenarios.cpp bench_report.cpp
+               can_arrivals.cpp distribution.cpp gyro_feeder.cpp modbus_load.cpp proc_usage.cpp)
+target_link_libraries(data_path_cold PRIVATE gyrogate_gateway gyrogate_model_training
+                      nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::MODBUS Threads::Threads)
+target_compile_definitions(data_path_cold PRIVATE GYROGATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

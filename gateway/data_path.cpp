@@ -39,14 +39,19 @@ void publish_rate(const DataPathOptions& options, double x_dps, double y_dps, co
     status |= protocol::kCanStatusAfterGap;
     if (options.fault_bit_from_path) status |= protocol::kCanStatusFault;
   }
-  const auto counter =
-      static_cast<std::uint8_t>(sequence.counter.fetch_add(1, std::memory_order_relaxed));
+  protocol::CanRateFramesValues v;
+  v.rate_x_dps = x_dps;
+  v.rate_y_dps = y_dps;
+  v.with_z = z.present;
+  v.rate_z_dps = z.z_dps;
+  v.raw_rate_z_dps = z.raw_z_dps;
+  v.counter = static_cast<std::uint8_t>(sequence.counter.fetch_add(1, std::memory_order_relaxed));
+  v.status = status;
+  v.z_status = static_cast<std::uint8_t>(status & ~protocol::kCanStatusCompensationOn);
+  if (z.compensated) v.z_status |= protocol::kCanStatusCompensationOn;
   std::array<protocol::CanFrameBytes, 2> frames;
-  frames[0] = protocol::encode_rate_frame(options.can, x_dps, y_dps, counter, status);
-  if (z.present) {
-    auto z_status = static_cast<std::uint8_t>(status & ~protocol::kCanStatusCompensationOn);
-    if (z.compensated) z_status |= protocol::kCanStatusCompensationOn;
-    frames[1] = protocol::encode_rate_z_frame(options.can, z.z_dps, z.raw_z_dps, counter, z_status);
+  const std::size_t n = protocol::encode_rate_frames(options.can, v, frames);
+  if (n == 2) {
     out.send_frames(frames);
   } else {
     out.send_frame(frames[0]);
@@ -55,6 +60,9 @@ void publish_rate(const DataPathOptions& options, double x_dps, double y_dps, co
 }
 
 }  // namespace
+
+PathModels::PathModels(const AxisCompensators& axes, model::GyroCompensator gyro)
+    : axes(axes), gyro(std::move(gyro)) {}
 
 std::size_t rate_axes_of(const protocol::FrameLayout& frame) {
   if (frame.field_for(protocol::FrameFieldRole::kRateZ) != nullptr) return 3;
@@ -147,13 +155,14 @@ DataPath::DataPath(const DataPathOptions& options)
       rate_axes_(rate_axes_of(options_.frame)),
       has_y_(options_.frame.field_for(protocol::FrameFieldRole::kRateY) != nullptr),
       has_z_(options_.frame.field_for(protocol::FrameFieldRole::kRateZ) != nullptr) {
+  layout_axes_ = 1U | (has_y_ ? 2U : 0U) | (has_z_ ? 4U : 0U);
   if (const auto* f = options_.frame.field_for(protocol::FrameFieldRole::kStatus)) {
     status_rule_ = *f;
   }
 }
 
 void DataPath::set_models(AxisCompensators compensators, bool model_loaded) {
-  set_models(PathModels{std::move(compensators), {}}, model_loaded);
+  set_models(PathModels{compensators, {}}, model_loaded);
 }
 
 void DataPath::set_models(PathModels models, bool model_loaded) {
@@ -163,7 +172,7 @@ void DataPath::set_models(PathModels models, bool model_loaded) {
 void DataPath::swap_models(PathModels& models, bool model_loaded) {
   std::swap(comps_, models.axes);
   std::swap(gyro_, models.gyro);
-  for (model::Compensator& c : comps_) c.reset();
+  comps_.reset();
   gyro_.reset();
   gyro_axes_ = gyro_.model() ? std::min<std::size_t>(
                                    static_cast<std::size_t>(gyro_.model()->axes()), rate_axes_)
@@ -175,9 +184,10 @@ void DataPath::swap_models(PathModels& models, bool model_loaded) {
   refresh_compensated_axes();
   // One prediction on copies (no allocation: a copy shares the model) brings the new weights
   // into this thread's cache now, between two reads, rather than on the next sample's path.
-  for (const model::Compensator& c : comps_) {
-    model::Compensator warm = c;
-    (void)warm.correct(0.0, 0.0);
+  {
+    model::CompensatorPack warm = comps_;
+    model::CompensatorPack::Rates out{};
+    warm.correct({}, 0.0, layout_axes_, out);
   }
   if (gyro_axes_ != 0) {
     model::GyroCompensator warm = gyro_;
@@ -194,7 +204,7 @@ void DataPath::refresh_compensated_axes() {
   if (options_.compensation) {
     const std::array<bool, kMaxRateAxes> present = {true, has_y_, has_z_};
     for (std::size_t a = 0; a < kMaxRateAxes; ++a) {
-      if (present[a] && (a < gyro_axes_ || !comps_[a].is_bypass())) {
+      if (present[a] && (a < gyro_axes_ || !comps_.is_bypass(a))) {
         compensated_axes_ |= static_cast<std::uint8_t>(1U << a);
       }
     }
@@ -229,7 +239,7 @@ DataPathState DataPath::state() const {
 
 void DataPath::reset_stream() {
   decoder_.restart_stream();
-  for (model::Compensator& c : comps_) c.reset();
+  comps_.reset();
   gyro_.reset();
 }
 
@@ -268,10 +278,13 @@ void DataPath::compensate(const protocol::GyroSample& sample, CompensatedSample&
     s.corrected_z_dps = sample.rate_z_dps;
     return;
   }
-  if (gyro_axes_ == 0) {  // per axis
-    s.corrected_x_dps = comps_[0].correct(sample.rate_x_dps, sample.temp_degC);
-    s.corrected_y_dps = has_y_ ? comps_[1].correct(sample.rate_y_dps, sample.temp_degC) : 0.0;
-    s.corrected_z_dps = has_z_ ? comps_[2].correct(sample.rate_z_dps, sample.temp_degC) : 0.0;
+  if (gyro_axes_ == 0) {  // per axis, the layout's axes in one pass
+    model::CompensatorPack::Rates out{};
+    comps_.correct({sample.rate_x_dps, sample.rate_y_dps, sample.rate_z_dps}, sample.temp_degC,
+                   layout_axes_, out);
+    s.corrected_x_dps = out[0];
+    s.corrected_y_dps = out[1];  // 0 without y (not asked for)
+    s.corrected_z_dps = out[2];
     return;
   }
   const std::array<double, kMaxRateAxes> raw = {sample.rate_x_dps, sample.rate_y_dps,

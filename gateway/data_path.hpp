@@ -63,6 +63,7 @@
 #include "config/settings.hpp"
 #include "gateway/bias_capture.hpp"
 #include "model/compensator.hpp"
+#include "model/compensator_pack.hpp"
 #include "model/gyro_compensator.hpp"
 #include "protocol/can_layout.hpp"
 #include "protocol/frame_decoder.hpp"
@@ -85,10 +86,15 @@ struct CompensatedSample {
 inline constexpr std::size_t kMaxRateAxes = 3;
 using AxisCompensators = std::array<model::Compensator, kMaxRateAxes>;
 
-// What compensates the axes: the per-axis compensators, or (when gyro has a model) the gyro
-// model over its axes, the per-axis compensators then standing for the axes it does not have.
+// What compensates the axes: the per-axis compensators (packed: model/compensator_pack.hpp,
+// what they give bit for bit), or (when gyro has a model) the gyro model over its axes, the
+// per-axis compensators then standing for the axes it does not have.
 struct PathModels {
-  AxisCompensators axes;
+  PathModels() = default;
+  // Packs `axes` (allocates: not on the serial thread).
+  PathModels(const AxisCompensators& axes, model::GyroCompensator gyro);
+
+  model::CompensatorPack axes;
   model::GyroCompensator gyro;
 };
 
@@ -273,7 +279,8 @@ class DataPath {
   DataPathOptions options_;
   protocol::FrameDecoder decoder_;
   protocol::FrameField status_rule_;  // the layout's status field (its "all OK" rule)
-  AxisCompensators comps_;
+  model::CompensatorPack comps_;
+  unsigned layout_axes_ = 1;  // bit a: the layout has axis a (x always; y, z when present)
   model::GyroCompensator gyro_;
   std::size_t gyro_axes_ = 0;  // axes gyro_ compensates: min(its model's axes, rate_axes_)
   // The temperature gyro_ is given for a frame that carries none (has_temp false): its model's

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <span>
 
 #include "model/activation.hpp"
 
@@ -14,5 +15,20 @@ namespace gyrogate::model {
 [[nodiscard]] double elm_output(const double* weights, const double* biases,
                                 const double* output_weights, std::size_t l, const double* x,
                                 std::size_t d, const Activation& activation);
+
+// The arguments of one elm_output() call.
+struct ElmNetwork {
+  const double* weights = nullptr;
+  const double* biases = nullptr;
+  const double* output_weights = nullptr;
+  std::size_t l = 0;
+  std::size_t d = 0;
+  Activation activation;
+};
+
+// out[n] = elm_output() of *networks[n] for the inputs x[n], for every n, in one call (the axes
+// of one sample): the same code runs each network, so every result equals elm_output()'s bit for
+// bit. `x` and `out` hold networks.size() entries. No allocation.
+void elm_outputs(std::span<const ElmNetwork* const> networks, const double* const* x, double* out);
 
 }  // namespace gyrogate::model

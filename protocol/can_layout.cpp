@@ -506,18 +506,27 @@ std::optional<std::string> CanLayout::validate() const {
 
 // ---- signals --------------------------------------------------------------------------------
 
+static_assert(sizeof(CanSignalHandle) == 64, "a signal handle is one cache line");
+
 CanSignalHandle::CanSignalHandle(const CanSignal& s, std::size_t payload_bytes)
-    : length_(s.length),
+    : present_(true),
+      length_(s.length),
       is_signed_(s.is_signed),
-      present_(true),
       factor_(s.factor),
       offset_(s.offset) {
+  std::array<std::uint8_t, kMaxPieces> shifts{};
   for_each_byte(s, payload_bytes, [&](std::size_t byte, unsigned low, unsigned n, unsigned shift) {
     if (shift >= 64 || piece_count_ == kMaxPieces) return;  // only past a length of 64
-    pieces_[piece_count_++] =
-        Piece{static_cast<std::uint16_t>(byte), static_cast<std::uint8_t>(low),
-              static_cast<std::uint8_t>(((1U << n) - 1U) << low), static_cast<std::uint8_t>(shift)};
+    shifts[piece_count_] = static_cast<std::uint8_t>(shift);
+    pieces_[piece_count_++] = Piece{static_cast<std::uint8_t>(byte), static_cast<std::uint8_t>(low),
+                                    static_cast<std::uint8_t>(n)};
   });
+  // Motorola order visits the bytes from the most significant: keep them from the least.
+  if (piece_count_ > 1 && shifts[0] > shifts[1]) {
+    std::reverse(pieces_.begin(), pieces_.begin() + piece_count_);
+    std::reverse(shifts.begin(), shifts.begin() + piece_count_);
+  }
+  first_shift_ = shifts[0];
   // What the bits can hold, intersected with [min, max] in raw units.
   const RawRange bits = bits_range(s);
   raw_lo_ = bits.lo;
@@ -526,20 +535,18 @@ CanSignalHandle::CanSignalHandle(const CanSignal& s, std::size_t payload_bytes)
   const double hi = std::round((s.max - s.offset) / s.factor);
   if (lo > static_cast<double>(raw_lo_)) raw_lo_ = saturating_int64(lo);
   if (hi < static_cast<double>(raw_hi_)) raw_hi_ = saturating_int64(hi);
-  raw_lo_value_ = static_cast<double>(raw_lo_);
-  raw_hi_value_ = static_cast<double>(raw_hi_);
-  const double zero = std::round(-s.offset / s.factor);
-  nan_raw_ = saturating_int64(std::clamp(zero, raw_lo_value_, raw_hi_value_));
 }
 
 // Writes the low length bits of `raw`; the payload's other bits keep their values.
 void CanSignalHandle::put(std::uint64_t raw, std::span<std::uint8_t> data) const {
   std::uint8_t* const bytes = data.data();
+  unsigned shift = first_shift_;
   for (std::size_t i = 0; i < piece_count_; ++i) {
     const Piece& p = pieces_[i];
-    const unsigned bits = static_cast<unsigned>(raw >> p.shift) << p.low;
-    bytes[p.byte] =
-        static_cast<std::uint8_t>((bytes[p.byte] & ~unsigned{p.mask}) | (bits & p.mask));
+    const unsigned mask = p.mask();
+    const unsigned bits = static_cast<unsigned>(raw >> shift) << p.low;
+    bytes[p.byte] = static_cast<std::uint8_t>((bytes[p.byte] & ~mask) | (bits & mask));
+    shift += p.bits;
   }
 }
 
@@ -552,17 +559,21 @@ bool CanSignalHandle::write_raw(std::int64_t raw, std::span<std::uint8_t> data) 
 
 bool CanSignalHandle::write(double physical, std::span<std::uint8_t> data) const {
   if (!present_) return false;
-  if (std::isnan(physical)) {
-    put(static_cast<std::uint64_t>(nan_raw_), data);
+  const auto raw_lo_value = static_cast<double>(raw_lo_);
+  const auto raw_hi_value = static_cast<double>(raw_hi_);
+  if (std::isnan(physical)) {  // the raw value nearest to physical 0
+    const double zero = std::round(-offset_ / factor_);
+    put(static_cast<std::uint64_t>(saturating_int64(std::clamp(zero, raw_lo_value, raw_hi_value))),
+        data);
     return true;
   }
   const double rounded = std::round((physical - offset_) / factor_);  // +-inf stays inf
   std::int64_t raw = 0;
   bool clamped = false;
-  if (rounded < raw_lo_value_) {
+  if (rounded < raw_lo_value) {
     raw = raw_lo_;
     clamped = true;
-  } else if (rounded > raw_hi_value_) {
+  } else if (rounded > raw_hi_value) {
     raw = raw_hi_;
     clamped = true;
   } else {
@@ -575,9 +586,11 @@ bool CanSignalHandle::write(double physical, std::span<std::uint8_t> data) const
 std::int64_t CanSignalHandle::read_raw(std::span<const std::uint8_t> data) const {
   const std::uint8_t* const bytes = data.data();
   std::uint64_t raw = 0;
+  unsigned shift = first_shift_;
   for (std::size_t i = 0; i < piece_count_; ++i) {
     const Piece& p = pieces_[i];
-    raw |= std::uint64_t{static_cast<unsigned>(bytes[p.byte] & p.mask) >> p.low} << p.shift;
+    raw |= std::uint64_t{(bytes[p.byte] & p.mask()) >> p.low} << shift;
+    shift += p.bits;
   }
   if (is_signed_ && length_ < 64 && ((raw >> (length_ - 1)) & 1U)) {
     raw |= ~std::uint64_t{0} << length_;  // sign-extend
@@ -607,30 +620,59 @@ bool write_signal(const CanSignal& s, double physical, std::span<std::uint8_t> d
 
 // ---- frames ---------------------------------------------------------------------------------
 
+namespace {
+
+// gyro_rate and gyro_rate_z, which have the same shape (two rates, the counter, the status), by
+// one piece of code: the z frame's encoding runs the instructions the rate frame's just ran.
+[[gnu::noinline]] void encode_two_rates(const CanFrameLayout& f, const CanSignalHandle& first,
+                                        const CanSignalHandle& second,
+                                        const CanSignalHandle& counter_signal,
+                                        const CanSignalHandle& status_signal, double first_dps,
+                                        double second_dps, std::uint8_t counter,
+                                        std::uint8_t status, CanFrameBytes& b) {
+  // Field by field (not from a temporary frame, whose copy stalls on store forwarding).
+  b.id = f.id;
+  b.extended = f.extended;
+  b.dlc = f.dlc;
+  b.data.fill(0);
+  const std::span<std::uint8_t> data = payload_of(b);
+  bool saturated = first.write(first_dps, data);
+  saturated = second.write(second_dps, data) || saturated;
+  if (saturated) status = static_cast<std::uint8_t>(status | kCanStatusSaturated);
+  (void)counter_signal.write_raw(counter, data);
+  (void)status_signal.write_raw(status, data);
+}
+
+}  // namespace
+
 CanFrameBytes encode_rate_frame(const CanLayout& layout, double corrected_x_dps,
                                 double corrected_y_dps, std::uint8_t counter, std::uint8_t status) {
   const CanRateHandles& h = layout.handles().rate;
-  CanFrameBytes b = empty_frame(layout.rate);
-  const std::span<std::uint8_t> data = payload_of(b);
-  bool saturated = h.rate_x.write(corrected_x_dps, data);
-  saturated = h.rate_y.write(corrected_y_dps, data) || saturated;
-  if (saturated) status = static_cast<std::uint8_t>(status | kCanStatusSaturated);
-  (void)h.counter.write_raw(counter, data);
-  (void)h.status.write_raw(status, data);
+  CanFrameBytes b;
+  encode_two_rates(layout.rate, h.rate_x, h.rate_y, h.counter, h.status, corrected_x_dps,
+                   corrected_y_dps, counter, status, b);
   return b;
 }
 
 CanFrameBytes encode_rate_z_frame(const CanLayout& layout, double corrected_z_dps, double raw_z_dps,
                                   std::uint8_t counter, std::uint8_t status) {
   const CanRateZHandles& h = layout.handles().rate_z;
-  CanFrameBytes b = empty_frame(layout.rate_z);
-  const std::span<std::uint8_t> data = payload_of(b);
-  bool saturated = h.rate_z.write(corrected_z_dps, data);
-  saturated = h.raw_rate_z.write(raw_z_dps, data) || saturated;
-  if (saturated) status = static_cast<std::uint8_t>(status | kCanStatusSaturated);
-  (void)h.counter.write_raw(counter, data);
-  (void)h.status.write_raw(status, data);
+  CanFrameBytes b;
+  encode_two_rates(layout.rate_z, h.rate_z, h.raw_rate_z, h.counter, h.status, corrected_z_dps,
+                   raw_z_dps, counter, status, b);
   return b;
+}
+
+std::size_t encode_rate_frames(const CanLayout& layout, const CanRateFramesValues& v,
+                               std::span<CanFrameBytes, 2> frames) {
+  const CanLayoutHandles& h = layout.handles();
+  encode_two_rates(layout.rate, h.rate.rate_x, h.rate.rate_y, h.rate.counter, h.rate.status,
+                   v.rate_x_dps, v.rate_y_dps, v.counter, v.status, frames[0]);
+  if (!v.with_z) return 1;
+  encode_two_rates(layout.rate_z, h.rate_z.rate_z, h.rate_z.raw_rate_z, h.rate_z.counter,
+                   h.rate_z.status, v.rate_z_dps, v.raw_rate_z_dps, v.counter, v.z_status,
+                   frames[1]);
+  return 2;
 }
 
 CanFrameBytes encode_aux_frame(const CanLayout& layout, double temp_degC, double raw_x_dps,

@@ -171,12 +171,14 @@ struct CanFrameLayout {
 };
 
 // One signal prepared for packing into, and unpacking from, a payload of a given size: the
-// bytes it covers with their masks and shifts, and its raw range, computed once from a
-// CanSignal (the work write_signal() and read_signal() do on every call). The encoders and
-// decoders below use the handles a CanLayout resolves, so they look up no signal by name and
-// compute no range per frame. A default-constructed handle stands for a missing signal: it
-// writes nothing (write returns false) and reads 0. Plain value, callable from any thread.
-class CanSignalHandle {
+// bytes it covers with their masks, and its raw range, computed once from a CanSignal (the work
+// write_signal() and read_signal() do on every call). The encoders and decoders below use the
+// handles a CanLayout resolves, so they look up no signal by name and compute no range per
+// frame. A default-constructed handle stands for a missing signal: it writes nothing (write
+// returns false) and reads 0. Plain value, callable from any thread. One cache line (aligned):
+// encoding or decoding a signal reads one line (the data path's frames, after the serial thread
+// slept, are mostly cache misses).
+class alignas(64) CanSignalHandle {
  public:
   CanSignalHandle() = default;
   // For payloads of `payload_bytes` bytes: bits of the signal past them are left out, as
@@ -196,31 +198,31 @@ class CanSignalHandle {
   friend bool operator==(const CanSignalHandle&, const CanSignalHandle&) = default;
 
  private:
-  // The signal's bits in one payload byte.
+  // The signal's bits in one payload byte. The pieces are kept in order of significance, from
+  // the lowest: a piece's significance in the raw value is that of the one before plus the
+  // bits of the one before.
   struct Piece {
-    std::uint16_t byte = 0;  // index in the payload
-    std::uint8_t low = 0;    // lowest bit of the signal in that byte
-    std::uint8_t mask = 0;   // the signal's bits in that byte
-    std::uint8_t shift = 0;  // significance in the raw value of bit `low`
+    std::uint8_t byte = 0;  // index in the payload (at most 64 bytes)
+    std::uint8_t low = 0;   // lowest bit of the signal in that byte
+    std::uint8_t bits = 0;  // how many bits of the signal that byte holds (1 to 8)
+    [[nodiscard]] unsigned mask() const { return ((1U << bits) - 1U) << low; }
     friend bool operator==(const Piece&, const Piece&) = default;
   };
   static constexpr std::size_t kMaxPieces = 9;  // 64 bits starting mid-byte span 9 bytes
 
   void put(std::uint64_t raw, std::span<std::uint8_t> data) const;
 
-  std::array<Piece, kMaxPieces> pieces_{};
+  bool present_ = false;
   std::uint8_t piece_count_ = 0;
   std::uint8_t length_ = 0;
   bool is_signed_ = false;
-  bool present_ = false;
+  std::uint8_t first_shift_ = 0;  // significance in the raw value of pieces_[0]'s bit `low`
+  std::array<Piece, kMaxPieces> pieces_{};
   double factor_ = 1.0;
   double offset_ = 0.0;
-  // What the bits can hold intersected with [min, max], in raw units, and as doubles.
+  // What the bits can hold intersected with [min, max], in raw units.
   std::int64_t raw_lo_ = 0;
   std::int64_t raw_hi_ = 0;
-  double raw_lo_value_ = 0.0;
-  double raw_hi_value_ = 0.0;
-  std::int64_t nan_raw_ = 0;  // written for a NaN: the raw value nearest to physical 0
 };
 
 // The signals each encoder and decoder uses, by frame (kCanSignal* names below).
@@ -439,6 +441,21 @@ struct CanErrorValues {
 [[nodiscard]] CanFrameBytes encode_rate_z_frame(const CanLayout& layout, double corrected_z_dps,
                                                 double raw_z_dps, std::uint8_t counter,
                                                 std::uint8_t status);
+// A rate frame and, with_z, its z frame: what encode_rate_frame() and encode_rate_z_frame() give,
+// bit for bit, in one call (the data path's pair, encoded by the same code one after the
+// other). Writes frames[0] (and frames[1] with z); returns how many frames it wrote.
+struct CanRateFramesValues {
+  double rate_x_dps = 0.0;
+  double rate_y_dps = 0.0;
+  bool with_z = false;
+  double rate_z_dps = 0.0;
+  double raw_rate_z_dps = 0.0;
+  std::uint8_t counter = 0;
+  std::uint8_t status = 0;    // the rate frame's
+  std::uint8_t z_status = 0;  // the z frame's
+};
+std::size_t encode_rate_frames(const CanLayout& layout, const CanRateFramesValues& values,
+                               std::span<CanFrameBytes, 2> frames);
 // Temperature and raw rates are clamped to their ranges (the aux frame has no status bits).
 [[nodiscard]] CanFrameBytes encode_aux_frame(const CanLayout& layout, double temp_degC,
                                              double raw_x_dps, double raw_y_dps);
