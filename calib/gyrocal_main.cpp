@@ -416,24 +416,30 @@ int run_simulate(const SimulateRequest& request, const std::string& out,
 // ---- train ------------------------------------------------------------------------------------
 
 // Ours v2 (the default): one schema-2 model for the gyro (calib/gyro_model_training.hpp).
-int run_train_gyro_model(const LoadedData& data, const TrainingOptions& t, int residual_taps,
-                         const std::string& out) {
-  GyroModelTrainingOptions o;
+int run_train_gyro_model(const LoadedData& data, const TrainingOptions& t,
+                         GyroModelTrainingOptions o, const std::string& out) {
   o.seed = t.seed;
   o.iterations = t.iterations;
   o.swarm = t.swarm;
-  o.rate_taps = residual_taps;
   o.threads = t.threads;
   auto trained = train_gyro_model_file(data.conditions, o);
   if (!trained) return fail(trained.error());
   const model::GyroTrainReport& r = trained.value();
   const model::GyroModelFile& file = r.file;
-  std::printf("ours v2, %zu axes, %llu training samples; linear stage: bias degree %d\n",
-              file.axis_names.size(), static_cast<unsigned long long>(file.training.samples),
-              file.model.linear.bias_degree);
+  std::string lead = "none";
+  if (!file.model.lead.is_identity()) {
+    lead = std::to_string(file.model.lead.taps) + " taps on";
+    for (std::size_t a = 0; a < file.axis_names.size(); ++a) {
+      if (r.lead && r.lead->kept[a]) lead += " " + file.axis_names[a];
+    }
+  }
+  std::printf(
+      "ours v2, %zu axes, %llu training samples; lead filter: %s; linear stage: bias degree %d\n",
+      file.axis_names.size(), static_cast<unsigned long long>(file.training.samples), lead.c_str(),
+      file.model.linear.bias_degree);
   for (std::size_t a = 0; a < file.axis_names.size(); ++a) {
     const auto& residual = file.model.residual[a];
-    std::string what = "linear stage only";
+    std::string what = "no residual network";
     if (residual) {
       const model::ElmModel& e = residual->elm;
       what = "residual ELM L = " + std::to_string(e.hidden_neurons()) +
@@ -442,9 +448,10 @@ int run_train_gyro_model(const LoadedData& data, const TrainingOptions& t, int r
              ", c = " + format_number("%.4g", e.activation.c) + ", " +
              std::to_string(residual->inputs.dimension()) + " inputs";
     }
-    std::printf("axis %s: %s; training MSE %.3g (deg/s)^2 (linear stage alone %.3g)\n",
-                file.axis_names[a].c_str(), what.c_str(), r.training_error[a].mse,
-                r.linear_training_error[a].mse);
+    std::printf(
+        "axis %s: %s; training MSE %.3g (deg/s)^2 (lead filter and linear stage alone %.3g)\n",
+        file.axis_names[a].c_str(), what.c_str(), r.training_error[a].mse,
+        r.linear_training_error[a].mse);
   }
   if (file.trained_only_on_constant_rates) {
     std::fprintf(stderr,
@@ -457,7 +464,7 @@ int run_train_gyro_model(const LoadedData& data, const TrainingOptions& t, int r
 }
 
 int run_train(const DataOptions& data_options, const TrainingOptions& t, const std::string& method,
-              int residual_taps, const std::string& out) {
+              const GyroModelTrainingOptions& ours, const std::string& out) {
   // "ours" is v2; the schema-1 methods keep their experiment keys, ours v1 as "ours_v1".
   std::optional<Method> per_axis;
   if (method == "ours_v1") {
@@ -472,7 +479,7 @@ int run_train(const DataOptions& data_options, const TrainingOptions& t, const s
   }
   auto data = load_data(data_options);
   if (!data) return fail(data.error());
-  if (!per_axis) return run_train_gyro_model(data.value(), t, residual_taps, out);
+  if (!per_axis) return run_train_gyro_model(data.value(), t, ours, out);
   const auto print_axis = [](std::size_t axis, const model::TrainReport& report) {
     const model::ElmModel& e = report.model;
     std::printf(
@@ -924,7 +931,7 @@ int main(int argc, char** argv) {
   DataOptions train_data;
   TrainingOptions train_options;
   std::string train_method_name = "ours", train_out;
-  int residual_taps = 1;
+  GyroModelTrainingOptions ours_options;  // ours' own options (seed and search: train_options)
   train_data.add_to(*train);
   train_options.add_to(*train);
   train
@@ -933,9 +940,19 @@ int main(int argc, char** argv) {
                    "delay-line ELM), improved_elm (the paper), elm")
       ->capture_default_str();
   train
-      ->add_option("--residual-taps", residual_taps,
+      ->add_option("--residual-taps", ours_options.rate_taps,
                    "ours: delay taps of each axis' raw rate offered to the residual networks")
       ->check(CLI::Range(1, 16))
+      ->capture_default_str();
+  train
+      ->add_option("--lead-taps", ours_options.lead_taps,
+                   "ours: taps of the lead filter that undoes the sensor's lag (1: none)")
+      ->check(CLI::Range(1, model::LeadFilter::kMaxTaps))
+      ->capture_default_str();
+  train
+      ->add_option("--lead-noise-gain", ours_options.lead_max_noise_gain,
+                   "ours: bound on the lead filter's white-noise gain (variance out / in)")
+      ->check(CLI::Range(1.0, 100.0))
       ->capture_default_str();
   train->add_option("--out,-o", train_out, "model file (JSON)")->required();
 
@@ -1040,7 +1057,7 @@ int main(int argc, char** argv) {
     return run_simulate(sim_request, sim_out, stream);
   }
   if (*train) {
-    return run_train(train_data, train_options, train_method_name, residual_taps, train_out);
+    return run_train(train_data, train_options, train_method_name, ours_options, train_out);
   }
   if (*eval && !eval_model.empty())
     return run_evaluate_model(eval_data, eval_model, format, eval_out);
