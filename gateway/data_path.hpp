@@ -37,7 +37,8 @@
 //   a publisher on another thread (the gateway's SYNC answers, publish_sync_answer()) continues
 //   the same counter.
 // - Models: per axis (schema-1 files: one model::Compensator per axis, bypass for an axis
-//   without a model), or one model::GyroCompensator over the first axes (a schema-2 file: its
+//   without a model; the path runs them packed, model/compensator_pack.hpp, with the same
+//   output bit for bit), or one model::GyroCompensator over the first axes (a schema-2 file: its
 //   axes x[, y[, z]] are compensated together, any further axis of the layout is bypassed).
 // - A frame without temperature (STIM300 rate datagram) gives a schema-2 model its reference
 //   temperature (LinearStage::reference_temp_degC), not 0 degC: its bias polynomial is then the
