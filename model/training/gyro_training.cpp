@@ -72,6 +72,29 @@ Expected<std::vector<Checked>> check_series(std::span<const GyroSeries> series, 
   return out;
 }
 
+// One training row: index in the checked series and row in that series.
+struct RowRef {
+  std::size_t series = 0, row = 0;
+};
+
+// Every stride-th of the `used` training rows in order (all of them, or with `steady` the steady
+// ones only), stride the smallest that leaves at most max_rows: an even subsample.
+std::vector<RowRef> even_subsample(const std::vector<Checked>& cs,
+                                   const std::vector<std::vector<bool>>* steady, std::size_t used,
+                                   std::size_t max_rows) {
+  const std::size_t stride = (used + max_rows - 1) / max_rows;
+  std::vector<RowRef> out;
+  out.reserve((used + stride - 1) / stride);
+  std::size_t g = 0;
+  for (std::size_t si = 0; si < cs.size(); ++si) {
+    for (std::size_t r = cs[si].begin; r < cs[si].end; ++r) {
+      if (steady != nullptr && !(*steady)[si][r]) continue;
+      if (g++ % stride == 0) out.push_back({si, r});
+    }
+  }
+  return out;
+}
+
 Row raw_row(const GyroSeries& s, std::size_t r, int n) {
   Row v{};
   for (int a = 0; a < n; ++a) v[a] = s.raw_dps[a][r];
@@ -301,26 +324,22 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
       }
     }
     const bool steady_only = steady_rows >= kMinSteadyRows;
-    const std::size_t used = steady_only ? steady_rows : rows;
-    const std::size_t stride = (used + o.max_linear_samples - 1) / o.max_linear_samples;
-    const auto count = static_cast<Eigen::Index>((used + stride - 1) / stride);
+    const std::vector<RowRef> picked =
+        even_subsample(cs, steady_only ? &steady : nullptr, steady_only ? steady_rows : rows,
+                       o.max_linear_samples);
+    const auto count = static_cast<Eigen::Index>(picked.size());
     LinearSamples ls;
     ls.raw_dps.resize(count, n);
     ls.reference_dps.resize(count, n);
     ls.temp_degC.resize(count);
-    Eigen::Index k = 0;
-    std::size_t g = 0;
-    for (std::size_t si = 0; si < cs.size(); ++si) {
-      const Checked& c = cs[si];
-      for (std::size_t r = c.begin; r < c.end; ++r) {
-        if (steady_only && !steady[si][r]) continue;
-        if (g++ % stride != 0) continue;
-        for (int a = 0; a < n; ++a) {
-          ls.raw_dps(k, a) = c.s->raw_dps[a][r];
-          ls.reference_dps(k, a) = c.s->reference_dps[a][r];
-        }
-        ls.temp_degC(k++) = temp_at(*c.s, r);
+    for (Eigen::Index k = 0; k < count; ++k) {
+      const auto [si, r] = picked[static_cast<std::size_t>(k)];
+      const GyroSeries& s = *cs[si].s;
+      for (int a = 0; a < n; ++a) {
+        ls.raw_dps(k, a) = s.raw_dps[a][r];
+        ls.reference_dps(k, a) = s.reference_dps[a][r];
       }
+      ls.temp_degC(k) = temp_at(s, r);
     }
     LinearFitOptions lo = o.linear;
     lo.bias_degree = o.bias_degree ? *o.bias_degree : (temperature_varies ? 1 : 0);
@@ -468,33 +487,28 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
     // what the lead filter leaves of the lag through chirps is no function of the current rates
     // (a network fitted to it there made held-out steps worse).
     const bool steady_residual = o.rate_taps == 1 && steady_rows >= kMinSteadyRows;
-    const std::size_t used = steady_residual ? steady_rows : rows;
-    const std::size_t stride = (used + o.max_residual_samples - 1) / o.max_residual_samples;
-    const auto count = static_cast<Eigen::Index>((used + stride - 1) / stride);
+    const std::vector<RowRef> picked =
+        even_subsample(cs, steady_residual ? &steady : nullptr,
+                       steady_residual ? steady_rows : rows, o.max_residual_samples);
+    const auto count = static_cast<Eigen::Index>(picked.size());
     Eigen::MatrixXd x(count, full.dimension());
     Eigen::MatrixXd target(count, n);
     std::vector<Row> history(
         static_cast<std::size_t>(std::max(full.max_taps(), file.model.lead.taps)));
     double buffer[ResidualInputs::kMaxDimension];
-    Eigen::Index k = 0;
-    std::size_t g = 0;
-    for (std::size_t si = 0; si < cs.size(); ++si) {
-      const Checked& c = cs[si];
-      for (std::size_t r = c.begin; r < c.end; ++r) {
-        if (steady_residual && !steady[si][r]) continue;
-        if (g++ % stride != 0) continue;
-        for (std::size_t t = 0; t < history.size(); ++t) {
-          history[t] = raw_row(*c.s, r >= t ? r - t : 0, n);
-        }
-        const double temp = temp_at(*c.s, r);
-        full.gather(history, temp,
-                    std::span<double>(buffer, static_cast<std::size_t>(full.dimension())));
-        for (int j = 0; j < full.dimension(); ++j) x(k, j) = buffer[j];
-        const Row lin = file.model.linear.evaluate(
-            file.model.lead.is_identity() ? history[0] : file.model.lead.apply(history), temp);
-        for (int a = 0; a < n; ++a) target(k, a) = c.s->reference_dps[a][r] - lin[a];
-        ++k;
+    for (Eigen::Index k = 0; k < count; ++k) {
+      const auto [si, r] = picked[static_cast<std::size_t>(k)];
+      const GyroSeries& s = *cs[si].s;
+      for (std::size_t t = 0; t < history.size(); ++t) {
+        history[t] = raw_row(s, r >= t ? r - t : 0, n);
       }
+      const double temp = temp_at(s, r);
+      full.gather(history, temp,
+                  std::span<double>(buffer, static_cast<std::size_t>(full.dimension())));
+      for (int j = 0; j < full.dimension(); ++j) x(k, j) = buffer[j];
+      const Row lin = file.model.linear.evaluate(
+          file.model.lead.is_identity() ? history[0] : file.model.lead.apply(history), temp);
+      for (int a = 0; a < n; ++a) target(k, a) = s.reference_dps[a][r] - lin[a];
     }
     ElmSearchOptions so = o.search, sel = o.selection_search;
     so.residual = sel.residual = false;  // the targets are already the corrections

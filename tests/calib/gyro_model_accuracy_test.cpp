@@ -120,12 +120,10 @@ TEST_P(OursV2Accuracy, OnHeldOutRecordings) {
   // with the phase-shifted other axes); ours 0.2 to 0.3 (the issue asks for at most 1).
   for (const ScenarioRecording& r : held) {
     if (r.name != "heldout-sine-10hz") continue;
-    AnyModelFile m;
-    m.gyro = file;
     std::vector<std::vector<double>> raw;
     for (std::size_t a = 0; a < 3; ++a) raw.push_back(r.recording.raw_dps(a));
     const double sample_rate_hz = 1.0 / (r.recording.time_s[1] - r.recording.time_s[0]);
-    auto out = compensate_axes(m, raw, r.recording.temp_degC);
+    auto out = compensate_axes(model, raw, r.recording.temp_degC);
     ASSERT_TRUE(out.ok()) << out.error().message();
     for (std::size_t a = 0; a < 3; ++a) {
       const auto lag = sine_delay(r.recording.ref_dps(a), out.value()[a], 10.0, sample_rate_hz);

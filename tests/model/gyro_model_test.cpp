@@ -99,6 +99,16 @@ TEST(GyroModel, OutsideTheEnvelopeFallsBackToTheLinearStageAndSaysSo) {
   }
 }
 
+// history: the delay line GyroCompensator keeps, newest first; the first sample fills it.
+void push_newest(std::vector<Row>& history, const Row& now, bool first) {
+  if (first) {
+    std::fill(history.begin(), history.end(), now);
+  } else {
+    std::rotate(history.rbegin(), history.rbegin() + 1, history.rend());
+    history[0] = now;
+  }
+}
+
 // The compensator runs the residuals packed (model/residual_kernel.hpp): equal to evaluate() to
 // rounding, so compared with a bound of 1e-12 deg/s (rates of tens of deg/s, residual 0.05).
 void expect_same_rates(const GyroOutput& packed, const GyroOutput& reference) {
@@ -151,12 +161,7 @@ TEST(GyroCompensator, PackedResidualsMatchEvaluate) {
   int inside = 0;
   for (int n = 0; n < 400; ++n) {
     const Row now{g.uniform(-60, 60), g.uniform(-55, 55), g.uniform(-50, 50)};
-    if (n == 0) {
-      std::fill(history.begin(), history.end(), now);
-    } else {
-      std::rotate(history.rbegin(), history.rbegin() + 1, history.rend());
-      history[0] = now;
-    }
+    push_newest(history, now, n == 0);
     const GyroOutput reference = m.evaluate(history, 25.0);
     inside += reference.in_envelope ? 1 : 0;
     expect_same_rates(c.correct(now, 25.0), reference);
@@ -186,12 +191,7 @@ TEST(GyroCompensator, TheLeadFilterSeesTheSameHistoryAsEvaluate) {
   std::vector<Row> history(20);
   for (int n = 0; n < 500; ++n) {
     const Row now{g.uniform(-40, 40), g.uniform(-40, 40), g.uniform(-40, 40)};
-    if (n == 0) {
-      std::fill(history.begin(), history.end(), now);
-    } else {
-      std::rotate(history.rbegin(), history.rbegin() + 1, history.rend());
-      history[0] = now;
-    }
+    push_newest(history, now, n == 0);
     const GyroOutput reference = m.evaluate(history, 25.0);
     // Once the history moves, the lead's output differs from the raw rates: not vacuous.
     if (n > 0) {

@@ -71,6 +71,17 @@ Columns recording(int n, double limit, double noise, std::uint64_t seed, Extra e
   return c;
 }
 
+// The raw rates that stage t maps to w at temp_degC (what the gyro senses of w), by iterating
+// raw <- raw + (w - t(raw)).
+Row sensed_for(const LinearStage& t, const Row& w, double temp_degC) {
+  Row raw = w;
+  for (int it = 0; it < 30; ++it) {
+    const Row out = t.evaluate(raw, temp_degC);
+    for (int a = 0; a < 3; ++a) raw[a] += w[a] - out[a];
+  }
+  return raw;
+}
+
 Row no_extra(const Row&) { return {0.0, 0.0, 0.0}; }
 
 // What the linear stage cannot represent, on x: a saturating coupling with y's rate.
@@ -193,12 +204,7 @@ TEST(GyroTraining, AModelOfConstantRatesOnlySaysSo) {
       Row w{0.0, 0.0, 0.0};
       w[axis] = rate;
       for (int k = 0; k < 400; ++k) {
-        // raw such that the truth maps it near w: iterate raw <- raw + (w - truth(raw)).
-        Row raw = w;
-        for (int it = 0; it < 20; ++it) {
-          const Row out = t.evaluate(raw, 25.0);
-          for (int a = 0; a < 3; ++a) raw[a] += w[a] - out[a];
-        }
+        const Row raw = sensed_for(t, w, 25.0);
         for (int a = 0; a < 3; ++a) {
           c.raw[a].push_back(raw[a] + 0.01 * g());
           c.ref[a].push_back(w[a]);
@@ -254,12 +260,8 @@ TEST(GyroTraining, TheLeadFilterUndoesTheSensorsLag) {
       if (i == 2 && into_s > 0.45) w[axis] = to + (levels[4] - to) * taper((into_s - 0.45) / 0.05);
     }
     const double temp = 10.0 + 30.0 * k / (n - 1);
-    // The raw rate the truth maps to w (what the sensor senses), then the sensor's lag.
-    Row sensed = w;
-    for (int it = 0; it < 20; ++it) {
-      const Row out = t.evaluate(sensed, temp);
-      for (int a = 0; a < 3; ++a) sensed[a] += w[a] - out[a];
-    }
+    // What the sensor senses, then the sensor's lag.
+    const Row sensed = sensed_for(t, w, temp);
     for (int a = 0; a < 3; ++a) {
       state[a] = k == 0 ? sensed[a] : alpha * state[a] + (1.0 - alpha) * sensed[a];
       c.raw[a].push_back(state[a] + 0.01 * g());
@@ -311,11 +313,7 @@ TEST(GyroTraining, SameRatesOnEveryAxisGiveADiagonalStage) {
   for (double rate : {0.0, -1.0, -20.0}) {
     Columns c;
     for (int k = 0; k < 100; ++k) {
-      Row raw{rate, rate, rate};
-      for (int it = 0; it < 30; ++it) {  // raw such that the truth maps it onto the rate
-        const Row out = t.evaluate(raw, 25.0);
-        for (int a = 0; a < 3; ++a) raw[a] += rate - out[a];
-      }
+      const Row raw = sensed_for(t, Row{rate, rate, rate}, 25.0);
       for (int a = 0; a < 3; ++a) {
         c.raw[a].push_back(raw[a] + 0.002 * g());
         c.ref[a].push_back(rate);
