@@ -113,7 +113,7 @@ Expected<HeldOutComparison> held_out_step(const DemoOptions& o, const char* pres
   out << "   calibration run (93.3 s at 2 kHz), every method tuned on it, nine held-out "
          "recordings, "
       << took << "\n"
-      << held_out_markdown(c.value().rows) << '\n';
+      << held_out_comparison_markdown(c.value()) << '\n';
   return c;
 }
 
@@ -207,13 +207,15 @@ Expected<DemoSummary> run_demo(const DemoOptions& o, std::ostream& out) {
   auto held_mpu = held_out_step(o, "mpu6000", out);
   if (!held_mpu) return held_mpu.error();
   out << "MSE / floor: 1 is what the best memoryless calibration reaches (the floor is the\n"
-         "sample's noise terms). Ours (v2, its STIM300 model runs the live gateway below) is a\n"
-         "lead filter that undoes most of the sensor's lag (the 262 / 256 Hz low-pass, about\n"
-         "1.6 samples at 2 kHz), the linear stage, and residual networks where they help; what\n"
-         "it leaves on fast motion is mostly the part of a sudden change of motion that no\n"
-         "causal compensator sees in time. The filters (Kalman, wavelet) trade lag and\n"
-         "smoothing for noise; the one-input ELMs cannot see the other axes' rates, so\n"
-         "misalignment stays.\n\n";
+         "sample's noise terms). Ours (v2, its STIM300 model runs the live gateway below) is the\n"
+         "linear stage and residual networks where they help, behind a lead filter designed\n"
+         "against the identified sensor (the 262 / 256 Hz low-pass, about 1.6 samples at 2 kHz)\n"
+         "under contracts: never more gain than +0.5 dB, never more overshoot, never farther\n"
+         "from the truth than raw at any frequency. Under those the lead filter is the identity:\n"
+         "on motion ours keeps the sensor's lag (the causal floor, the best such filter fitted\n"
+         "on each recording itself, is the identity too), and never amplifies vibration or\n"
+         "rings on a shock. The filters (Kalman, wavelet) trade lag and smoothing for noise;\n"
+         "the one-input ELMs cannot see the other axes' rates, so misalignment stays.\n\n";
 
   out << "== 7. Files\n";
   DemoSummary summary;
@@ -232,8 +234,8 @@ Expected<DemoSummary> run_demo(const DemoOptions& o, std::ostream& out) {
       {o.out_dir / "results.json", format_results(r, TableFormat::kJson)},
       {summary.three_axis_model, model::to_json(xyz.value())},
       {summary.live_model, model::to_json(held.value().ours_model)},
-      {o.out_dir / "heldout-stim300.md", held_out_markdown(held.value().rows)},
-      {o.out_dir / "heldout-mpu6000.md", held_out_markdown(held_mpu.value().rows)},
+      {o.out_dir / "heldout-stim300.md", held_out_comparison_markdown(held.value())},
+      {o.out_dir / "heldout-mpu6000.md", held_out_comparison_markdown(held_mpu.value())},
   };
   for (const auto& [path, text] : files) {
     if (auto s = save_text(path, text); !s) return at_step("files", s.error());
@@ -248,7 +250,9 @@ Expected<DemoSummary> run_demo(const DemoOptions& o, std::ostream& out) {
       in.test_begin.push_back(s.training_samples);
     }
     in.allan = allan_paper;
-    in.held_out_markdown = held_out_markdown(held.value().rows);
+    in.held_out_markdown = held_out_comparison_markdown(held.value());
+    in.lead = &held.value().ours_model.model.lead;
+    in.lead_axis_names = held.value().ours_model.axis_names;
     in.held_out_source =
         "Gyro preset stim300: every method tuned on the lab's calibration run (seed " +
         std::to_string(derive_seed(o.seed, 300)) +

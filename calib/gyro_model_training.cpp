@@ -1,6 +1,10 @@
 #include "calib/gyro_model_training.hpp"
 
+#include <cmath>
+#include <string>
+
 #include "calib/parallel_evaluator.hpp"
+#include "calib/recording_file.hpp"
 
 namespace gyrogate::calib {
 
@@ -34,9 +38,26 @@ Expected<model::GyroTrainReport> train_gyro_model_file(
   if (series.empty()) return Error{"recordings", "none has training rows"};
   model::GyroTrainOptions o;
   o.axes = static_cast<int>(axes);
+  // The lead filter is designed in Hz (its contracts name frequencies and milliseconds): the
+  // first training recording's rate; every other one must agree.
+  double rate_hz = 0.0;
+  for (const ConditionInput& c : conditions) {
+    if (c.train_end == c.train_begin) continue;
+    auto rate = sample_rate_hz(*c.recording);
+    if (!rate) return Error{c.name, rate.error().message()};
+    if (rate_hz == 0.0) {
+      rate_hz = rate.value();
+    } else if (std::abs(rate.value() - rate_hz) > 1e-3 * rate_hz) {
+      return Error{c.name, "is sampled at " + std::to_string(rate.value()) +
+                               " Hz, the first training recording at " + std::to_string(rate_hz) +
+                               " Hz: all must agree"};
+    }
+  }
+  o.sample_rate_hz = rate_hz;
   o.rate_taps = options.rate_taps;
   o.lead_taps = options.lead_taps;
   o.lead_max_noise_gain = options.lead_max_noise_gain;
+  o.lead_contracts.max_error_over_raw = options.lead_max_error_over_raw;
   for (model::ElmSearchOptions* s : {&o.search, &o.selection_search}) {
     s->pso.seed = options.seed;
     s->elm_seed = options.seed;

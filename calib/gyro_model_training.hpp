@@ -20,6 +20,9 @@ struct GyroModelTrainingOptions {
   int rate_taps = 1;              // delay taps of each axis' raw rate offered to the residuals
   int lead_taps = model::GyroTrainOptions{}.lead_taps;  // taps of the lead filter (1: none)
   double lead_max_noise_gain = model::GyroTrainOptions{}.lead_max_noise_gain;
+  // The lead filter's error bound over raw at every frequency (model::ResponseContracts); 1 (the
+  // default) leaves the lead filter the identity.
+  double lead_max_error_over_raw = model::ResponseContracts{}.max_error_over_raw;
   int threads = 0;  // PSO evaluation threads; 0: all cores
 };
 

@@ -17,6 +17,7 @@
 #include <deque>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -31,6 +32,7 @@
 #include "calib/experiment.hpp"
 #include "calib/frame_stream.hpp"
 #include "calib/gyro_model_training.hpp"
+#include "calib/lead_response_report.hpp"
 #include "calib/model_evaluation.hpp"
 #include "calib/plateau_detection.hpp"
 #include "calib/recording_file.hpp"
@@ -453,6 +455,19 @@ int run_train_gyro_model(const LoadedData& data, const TrainingOptions& t,
         file.axis_names[a].c_str(), what.c_str(), r.training_error[a].mse,
         r.linear_training_error[a].mse);
   }
+  // What the lead filter does to a servo loop (the contracts of model/training/lead_response),
+  // and why an axis whose lag was identified keeps the identity.
+  model::ResponseContracts contracts;
+  contracts.max_error_over_raw = o.lead_max_error_over_raw;
+  std::fputs(lead_response_text(file.model.lead, file.axis_names, contracts).c_str(), stdout);
+  if (r.lead) {
+    for (std::size_t a = 0; a < file.axis_names.size(); ++a) {
+      if (!r.lead->kept[a] && !file.model.lead.sensor[a].none()) {
+        std::printf("axis %s: lead filter the identity: %s\n", file.axis_names[a].c_str(),
+                    r.lead->why[a].c_str());
+      }
+    }
+  }
   if (file.trained_only_on_constant_rates) {
     std::fprintf(stderr,
                  "gyrocal: warning: the training recordings hold only constant rates: the model "
@@ -515,10 +530,21 @@ int run_evaluate_model(const DataOptions& data_options, const std::string& model
   if (!data) return fail(data.error());
   auto results = evaluate_model_file(model.value(), data.value().conditions);
   if (!results) return fail(results.error());
-  const std::string table =
+  std::string table =
       format_name == "json"
           ? model_evaluation_json(model_path, model.value().schema_version(), results.value())
           : model_evaluation_markdown(results.value());
+  // A schema-2 model's dynamics on the sensor its training identified.
+  if (const auto& gyro = model.value().gyro) {
+    if (format_name == "json") {
+      nlohmann::json j = nlohmann::json::parse(table);
+      j["dynamics"] = lead_response_json(gyro->model.lead, gyro->axis_names);
+      table = j.dump(2) + "\n";
+    } else {
+      table += "\nDynamics of the lead filter on the identified sensor (ours / raw):\n\n" +
+               lead_response_markdown(gyro->model.lead, gyro->axis_names);
+    }
+  }
   if (out.empty()) {
     std::fputs(table.c_str(), stdout);
   } else if (auto s = save_text(out, table); !s) {
@@ -800,7 +826,21 @@ int run_plateaus(const std::string& recording, const ReadingOptions& reading, do
 // ---- report ------------------------------------------------------------------------------------
 
 int run_report(const DataOptions& data_options, const TrainingOptions& t,
-               const std::string& static_recording, const std::string& out) {
+               const std::string& static_recording, const std::string& model_path,
+               const std::string& out) {
+  // --model: a schema-2 model whose lead filter's dynamics the report draws (section 6).
+  std::optional<model::GyroModelFile> gyro_model;
+  if (!model_path.empty()) {
+    auto text = load_text(model_path);
+    if (!text) return fail(text.error());
+    auto any = parse_any_model_file(text.value());
+    if (!any) return fail(Error{model_path + ": " + any.error().where, any.error().what});
+    if (!any.value().gyro) {
+      return fail(Error{"--model", model_path + " is a schema-1 model (one per axis, no lead "
+                                                "filter): the report's dynamics need schema 2"});
+    }
+    gyro_model = std::move(any.value().gyro);
+  }
   auto data = load_data(data_options);
   if (!data) return fail(data.error());
   ExperimentOptions eo = t.experiment();
@@ -810,6 +850,10 @@ int run_report(const DataOptions& data_options, const TrainingOptions& t,
   ReportInputs in;
   in.title = "gyrogate calibration report";
   in.experiment = &result.value();
+  if (gyro_model) {
+    in.lead = &gyro_model->model.lead;
+    in.lead_axis_names = gyro_model->axis_names;
+  }
   for (const ConditionInput& c : data.value().conditions) {
     if (c.calibration_only) continue;
     in.recordings.push_back(c.recording);
@@ -954,6 +998,12 @@ int main(int argc, char** argv) {
                    "ours: bound on the lead filter's white-noise gain (variance out / in)")
       ->check(CLI::Range(1.0, 100.0))
       ->capture_default_str();
+  train
+      ->add_option("--lead-max-error-over-raw", ours_options.lead_max_error_over_raw,
+                   "ours: bound on the compensated error over the raw's at every frequency (1: "
+                   "never farther than raw, which leaves the lead filter the identity)")
+      ->check(CLI::Range(1.0, 10.0))
+      ->capture_default_str();
   train->add_option("--out,-o", train_out, "model file (JSON)")->required();
 
   auto* eval = app.add_subcommand("evaluate", "compare the methods on MAE/MSE (Table 1)");
@@ -1012,10 +1062,12 @@ int main(int argc, char** argv) {
   auto* report = app.add_subcommand("report", "evaluate and write a self-contained HTML report");
   DataOptions report_data;
   TrainingOptions report_options;
-  std::string report_static, report_out = "report.html";
+  std::string report_static, report_model, report_out = "report.html";
   report_data.add_to(*report);
   report_options.add_to(*report);
   report->add_option("--static", report_static, "static recording for the Allan figure");
+  report->add_option("--model", report_model,
+                     "schema-2 model whose lead filter's Bode plot and step response to draw");
   report->add_option("--out,-o", report_out, "HTML file");
 
   auto* demo = app.add_subcommand("demo", "the whole job on simulated data");
@@ -1045,7 +1097,8 @@ int main(int argc, char** argv) {
   }
   if (*bias) return run_bias(bias_recording, bias_reading, bias_model);
   if (*plateaus) return run_plateaus(plateaus_recording, plateaus_reading, settle_s, min_plateau_s);
-  if (*report) return run_report(report_data, report_options, report_static, report_out);
+  if (*report)
+    return run_report(report_data, report_options, report_static, report_model, report_out);
   if (*demo) {
     demo_options.out_dir = demo_out;
     demo_options.interactive = isatty(STDOUT_FILENO) == 1;

@@ -4,7 +4,8 @@
 //      (calib/heldout_baselines.hpp: the paper's improved ELM, ELM, Kalman, wavelet);
 //   3. the nine held-out recordings (scenario "heldout", heldout_seed, another seed than the
 //      calibration's), every method over each: MSE, its ratio to the floor, and the lag on the
-//      sines (calib/heldout_table.hpp), with the raw gyro beside them.
+//      sines (calib/heldout_table.hpp), with the raw gyro beside them and ours' causal floor
+//      (causal_floor_method) after ours.
 // The demo prints it; tests assert on it.
 #pragma once
 
@@ -16,6 +17,7 @@
 #include "calib/gyro_model_training.hpp"
 #include "calib/heldout_baselines.hpp"
 #include "calib/heldout_table.hpp"
+#include "model/training/lead_response.hpp"
 
 namespace gyrogate::calib {
 
@@ -34,6 +36,12 @@ struct HeldOutComparison {
 };
 
 inline constexpr const char* kOursV2MethodName = "ours";
+inline constexpr const char* kCausalFloorMethodName = "causal floor";
+
+// The comparison as Markdown: held_out_markdown's tables, then ours over its causal floor per
+// recording and axis, then ours' dynamics on the identified sensor (step response and magnitude,
+// calib/lead_response_report.hpp).
+[[nodiscard]] std::string held_out_comparison_markdown(const HeldOutComparison& comparison);
 
 // Errors name the step ("calibration run", "held-out recordings", "ours", a baseline).
 [[nodiscard]] Expected<HeldOutComparison> run_held_out_comparison(
@@ -43,5 +51,16 @@ inline constexpr const char* kOursV2MethodName = "ours";
 // model::GyroCompensator over every sample from the recording's first, as the gateway runs it;
 // the recording must have the model's axes.
 [[nodiscard]] HeldOutMethod gyro_model_method(std::string name, const model::GyroModelFile& file);
+
+// The causal floor of a schema-2 model as a method (an oracle): on each recording, the best causal
+// lead filter of the model's length under the same contracts, on the sensor the model's training
+// identified, designed on that recording itself against its reference through the model's
+// linear stage (model::design_lead_filter), then the model with that lead filter in place of its
+// own. What no causal linear filter of that length, held to the contracts, could beat on that
+// recording; ours over it says how much of what is reachable ours reaches. A model without a lead
+// filter (or without an identified sensor) is its own floor.
+// `contracts` are those ours was trained under.
+[[nodiscard]] HeldOutMethod causal_floor_method(std::string name, const model::GyroModelFile& file,
+                                                const model::ResponseContracts& contracts);
 
 }  // namespace gyrogate::calib

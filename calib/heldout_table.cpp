@@ -137,6 +137,38 @@ std::string held_out_markdown(const std::vector<HeldOutRow>& rows) {
   return out;
 }
 
+std::string held_out_ratio_markdown(const std::vector<HeldOutRow>& rows,
+                                    const std::string& numerator, const std::string& denominator) {
+  std::vector<std::string> recordings;
+  std::size_t axes = 0;
+  for (const HeldOutRow& r : rows) {
+    if (recordings.empty() || recordings.back() != r.recording) recordings.push_back(r.recording);
+    axes = std::max(axes, r.axis + 1);
+  }
+  std::string out = "| recording |";
+  for (std::size_t a = 0; a < axes; ++a) out += std::string(" ") + kAxisNames[a] + " |";
+  out += "\n|---|";
+  for (std::size_t a = 0; a < axes; ++a) out += "---|";
+  out += "\n";
+  for (const std::string& name : recordings) {
+    out += "| " + name + " |";
+    for (std::size_t a = 0; a < axes; ++a) {
+      const HeldOutRow* num = nullptr;
+      const HeldOutRow* den = nullptr;
+      for (const HeldOutRow& r : rows) {
+        if (r.recording != name || r.axis != a) continue;
+        if (r.method == numerator) num = &r;
+        if (r.method == denominator) den = &r;
+      }
+      out += num != nullptr && den != nullptr && den->mse_dps2 > 0.0
+                 ? " " + format_number("%.3g", num->mse_dps2 / den->mse_dps2) + " |"
+                 : " - |";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
 HeldOutMethod raw_method() {
   return {"raw", [](const protocol::Recording& r) -> Expected<std::vector<std::vector<double>>> {
             std::vector<std::vector<double>> out;

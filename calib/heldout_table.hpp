@@ -56,6 +56,12 @@ struct HeldOutRow {
 // recordings, the lag in sample periods; on the thermal ramp the mean error's drift.
 [[nodiscard]] std::string held_out_markdown(const std::vector<HeldOutRow>& rows);
 
+// Markdown: one table, a row per recording, per axis the MSE of `numerator` over that of
+// `denominator` (two methods of the rows), e.g. ours over its causal floor.
+[[nodiscard]] std::string held_out_ratio_markdown(const std::vector<HeldOutRow>& rows,
+                                                  const std::string& numerator,
+                                                  const std::string& denominator);
+
 // The raw gyro as a method (its outputs are its raw columns).
 [[nodiscard]] HeldOutMethod raw_method();
 

@@ -1,10 +1,10 @@
 #include "calib/low_pass_filter.hpp"
 
 #include <cmath>
-#include <numbers>
 #include <string>
 
 #include "base/number_text.hpp"
+#include "model/sensor_dynamics.hpp"
 
 namespace gyrogate::calib {
 
@@ -32,19 +32,15 @@ Expected<LowPassFilter> LowPassFilter::create(const SensorBandwidth& bandwidth,
   LowPassFilter filter;
   if (bandwidth.cutoff_hz == 0.0) return filter;
   filter.active_ = true;
-  const double k = std::tan(std::numbers::pi * bandwidth.cutoff_hz / sample_rate_hz);
-  if (bandwidth.order == 1) {
-    filter.b0_ = k / (1.0 + k);
-    filter.b1_ = filter.b0_;
-    filter.a1_ = (k - 1.0) / (k + 1.0);
-  } else {
-    const double norm = 1.0 / (1.0 + std::numbers::sqrt2 * k + k * k);
-    filter.b0_ = k * k * norm;
-    filter.b1_ = 2.0 * filter.b0_;
-    filter.b2_ = filter.b0_;
-    filter.a1_ = 2.0 * (k * k - 1.0) * norm;
-    filter.a2_ = (1.0 - std::numbers::sqrt2 * k + k * k) * norm;
-  }
+  // The coefficients are computed in one place, the model's (the lead filter is designed against
+  // the same discrete filter).
+  const model::Biquad q =
+      model::lowpass_biquad(bandwidth.order, bandwidth.cutoff_hz / sample_rate_hz);
+  filter.b0_ = q.b0;
+  filter.b1_ = q.b1;
+  filter.b2_ = q.b2;
+  filter.a1_ = q.a1;
+  filter.a2_ = q.a2;
   return filter;
 }
 

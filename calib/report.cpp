@@ -27,6 +27,7 @@
 #include <utility>
 
 #include "calib/results_table.hpp"
+#include "model/training/lead_response.hpp"
 #include "posix/child_process.hpp"
 #include "posix/errno_text.hpp"
 #include "posix/unique_fd.hpp"
@@ -626,6 +627,93 @@ class ReportBuilder {
     return render(p, caption);
   }
 
+  // Section 6: the lead filter of one axis against its identified sensor, Bode magnitude.
+  Expected<Figure> bode_figure(const model::LeadFilter& lead, std::size_t axis,
+                               const std::string& name) {
+    const model::SensorDynamics& d = lead.sensor[axis];
+    const std::span<const double> taps(lead.coefficients[axis].data(),
+                                       static_cast<std::size_t>(lead.taps));
+    Plot p;
+    p.name = "Bode magnitude, axis " + name;
+    p.title = "Bode magnitude, axis " + name + ": sensor, lead filter and compensated";
+    p.xlabel = "frequency [Hz]";
+    p.ylabel = "magnitude [dB]";
+    p.log_x = true;
+    p.width = 900;
+    p.height = 440;
+    p.key = "inside left bottom";
+    p.x_tight = true;
+    p.y_range = std::pair{-12.0, 6.0};
+    Series sensor{.title = "raw sensor (identified)", .color = "#1f77b4", .line_width = 1.5};
+    Series filter{.title = "lead filter", .color = "#7f7f7f", .line_width = 1.0, .dash = 2};
+    Series comp{.title = "compensated (lead filter after the sensor)",
+                .color = "#d62728",
+                .line_width = 2.0};
+    Series bound{.title = "+0.5 dB contract", .color = "#2ca02c", .line_width = 1.0, .dash = 3};
+    for (const model::BodePoint& b : model::bode(d, taps, 300)) {
+      sensor.x.push_back(b.frequency_hz);
+      sensor.y.push_back(b.sensor_db);
+      filter.x.push_back(b.frequency_hz);
+      filter.y.push_back(b.lead_db);
+      comp.x.push_back(b.frequency_hz);
+      comp.y.push_back(b.compensated_db);
+      bound.x.push_back(b.frequency_hz);
+      bound.y.push_back(0.5);
+    }
+    for (Series* one : {&sensor, &filter, &comp, &bound}) p.series.push_back(std::move(*one));
+    const model::LeadResponse r = model::lead_response(d, taps);
+    return render(p, "Axis " + name + ": sensor order " + std::to_string(d.order) + ", " +
+                         number(d.cutoff_hz, "%.1f") + " Hz at " +
+                         number(d.sample_rate_hz, "%.0f") +
+                         " Hz (identified from the calibration run); compensated flat within "
+                         "+-0.5 dB to " +
+                         number(r.flat_bandwidth_hz, "%.0f") + " Hz, at most " +
+                         number(r.max_gain_db, "%+.2f") + " dB; group delay " +
+                         number(r.compensated_group_delay_ms, "%.3f") + " ms (raw " +
+                         number(r.raw_group_delay_ms, "%.3f") + ").");
+  }
+
+  // Section 6: the step response of raw and ours on the identified sensor.
+  Expected<Figure> step_figure(const model::LeadFilter& lead, std::size_t axis,
+                               const std::string& name) {
+    const model::SensorDynamics& d = lead.sensor[axis];
+    const std::span<const double> taps(lead.coefficients[axis].data(),
+                                       static_cast<std::size_t>(lead.taps));
+    const int samples = static_cast<int>(std::ceil(0.01 * d.sample_rate_hz));  // 10 ms
+    const std::vector<double> raw = model::step_response(d.biquad(), samples);
+    const std::vector<double> ours = model::compensated_step(d, taps, samples);
+    Plot p;
+    p.name = "Step response, axis " + name;
+    p.title = "Step response, axis " + name + ": an instantaneous rate step through the sensor";
+    p.xlabel = "time after the step [ms]";
+    p.ylabel = "output / step";
+    p.width = 900;
+    p.height = 400;
+    p.key = "inside right bottom";
+    p.x_tight = true;
+    Series rs{.title = "raw gyro", .color = "#1f77b4", .line_width = 1.5, .style = Style::kSteps};
+    Series os{.title = "ours", .color = "#d62728", .line_width = 2.0, .style = Style::kSteps};
+    for (int n = 0; n < samples; ++n) {
+      const double t_ms = 1000.0 * n / d.sample_rate_hz;
+      rs.x.push_back(t_ms);
+      rs.y.push_back(raw[static_cast<std::size_t>(n)]);
+      os.x.push_back(t_ms);
+      os.y.push_back(ours[static_cast<std::size_t>(n)]);
+    }
+    p.series.push_back(std::move(rs));
+    p.series.push_back(std::move(os));
+    const model::LeadResponse r = model::lead_response(d, taps);
+    return render(p, "Axis " + name + ": overshoot " +
+                         number(r.compensated.overshoot_percent, "%.2f") + " % (raw " +
+                         number(r.raw.overshoot_percent, "%.2f") + " %), 10-90 % rise " +
+                         number(r.compensated.rise_10_90_ms, "%.3f") + " ms (raw " +
+                         number(r.raw.rise_10_90_ms, "%.3f") + "), delay to 50 % " +
+                         number(r.compensated.delay_ms, "%.3f") + " ms (raw " +
+                         number(r.raw.delay_ms, "%.3f") + "), 2 % settling " +
+                         number(r.compensated.settling_ms, "%.3f") + " ms (raw " +
+                         number(r.raw.settling_ms, "%.3f") + ").");
+  }
+
  private:
   const ReportInputs& in_;
   const ReportOptions& o_;
@@ -1077,6 +1165,24 @@ Expected<std::string> render_report_html(const ReportInputs& in, const ReportOpt
       html << "<p>" << html_escape(in.held_out_source) << "</p>\n";
     }
     html << markdown_to_html(in.held_out_markdown);
+  }
+
+  html << "<h2>6. What ours does to a servo loop: Bode magnitude and step response</h2>\n";
+  if (in.lead == nullptr) {
+    html << "<p>No schema-2 model was given: no dynamics.</p>\n";
+  } else {
+    bool any = false;
+    for (std::size_t a = 0; a < in.lead_axis_names.size() && a < model::LeadFilter::kMaxAxes; ++a) {
+      if (in.lead->sensor[a].none()) continue;
+      any = true;
+      auto bode = builder.bode_figure(*in.lead, a, in.lead_axis_names[a]);
+      if (!bode) return bode.error();
+      write_figure(html, bode.value());
+      auto step = builder.step_figure(*in.lead, a, in.lead_axis_names[a]);
+      if (!step) return step.error();
+      write_figure(html, step.value());
+    }
+    if (!any) html << "<p>No sensor lag was identified: the lead filter is the identity.</p>\n";
   }
 
   html << "<footer><p>Generated by gyrocal. Figures drawn by gnuplot (svg terminal). MAE in "

@@ -10,6 +10,7 @@
 //    ELM, per axis, log y axis;
 //  - Figure 6: per axis of `allan`, the Allan deviation before and after compensation, log-log,
 //    with error bars and the fitted model curve (model_allan_variance) of each;
+//  - the lead filter's Bode magnitude and step response per axis (section 6, when given);
 //  - our Table 1 (format_results, Markdown rendered as HTML), the paper's Table 1, and the Allan
 //    table (allan_table_markdown).
 // Every string put in the page is HTML-escaped; strings put in gnuplot scripts are quoted so that
@@ -33,6 +34,7 @@
 #include "base/expected.hpp"
 #include "calib/allan_table.hpp"
 #include "calib/experiment.hpp"
+#include "model/lead_filter.hpp"
 #include "protocol/recording_csv.hpp"
 
 namespace gyrogate::calib {
@@ -55,6 +57,12 @@ struct ReportInputs {
   // comes from; empty: the section says none was run.
   std::string held_out_markdown;
   std::string held_out_source;
+  // Section 6, the dynamics of a schema-2 model's lead filter (the held-out comparison's ours):
+  // per axis with an identified sensor, a Bode magnitude plot (raw sensor, lead filter,
+  // compensated) and the step response of raw and ours (model/training/lead_response.hpp).
+  // Null: the section says none. Not owned.
+  const model::LeadFilter* lead = nullptr;
+  std::vector<std::string> lead_axis_names;  // names of the lead filter's axes
 };
 
 struct ReportOptions {

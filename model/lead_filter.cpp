@@ -34,6 +34,14 @@ Status LeadFilter::validate() const {
     return Error{"taps", "must be in [1, 32], got " + std::to_string(taps)};
   }
   for (int a = 0; a < kMaxAxes; ++a) {
+    const SensorDynamics& d = sensor[static_cast<std::size_t>(a)];
+    const std::string sensor_at = "sensor[" + std::to_string(a) + "]";
+    if (auto st = d.validate(); !st)
+      return Error{sensor_at + "." + st.error().where, st.error().what};
+    if (a >= axes && !d.none())
+      return Error{sensor_at, "must be none (the filter has " + std::to_string(axes) + " axes)"};
+  }
+  for (int a = 0; a < kMaxAxes; ++a) {
     const std::string at = "coefficients[" + std::to_string(a) + "]";
     const auto& c = coefficients[static_cast<std::size_t>(a)];
     double sum = 0.0;

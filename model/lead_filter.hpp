@@ -7,11 +7,13 @@
 // and its noise is added after that (calib/gyro_error_model), so the inverse order, first undo
 // the filter on each axis' raw output, then the memoryless stage, is the model's inverse; and the
 // stage's temperature terms need no history.
+// The coefficients are designed against the identified sensor under frequency- and step-response
+// contracts (model/training/lead_response.hpp): the compensated chain never amplifies a frequency
+// by more than 0.5 dB, follows a sine of any frequency at least as closely as the raw gyro, and
+// overshoots a step by at most 2 points more than it.
 // Contract: the coefficients of every axis sum to 1 (unit gain at DC): a constant rate passes
 // unchanged, so the static calibration is the linear stage's alone. A filter of one tap is the
-// identity (deconvolved = raw). The coefficients are fitted by least squares on a turntable run
-// (model/training/lead_filter_fit): they trade the lag they remove against the white noise they
-// amplify, for the run's mix of rest and motion.
+// identity (deconvolved = raw).
 // apply() is pure, allocation-free and never throws.
 #pragma once
 
@@ -19,6 +21,7 @@
 #include <span>
 
 #include "base/expected.hpp"
+#include "model/sensor_dynamics.hpp"
 
 namespace gyrogate::model {
 
@@ -30,6 +33,10 @@ struct LeadFilter {
   int taps = 1;  // in [1, 32]; 1: the identity
   // coefficients[a][k]: the weight of axis a's raw rate k samples ago [1].
   std::array<std::array<double, kMaxTaps>, kMaxAxes> coefficients{{{1.0}, {1.0}, {1.0}}};
+  // sensor[a]: axis a's own low-pass as the training identified it, which the coefficients were
+  // designed against (model/training/lead_filter_fit); order 0 when unknown. Not used by apply():
+  // it lets a reader of the model judge the compensated response (Bode, step).
+  std::array<SensorDynamics, kMaxAxes> sensor{};
 
   // The identity filter of n axes.
   [[nodiscard]] static LeadFilter identity(int axes);
@@ -41,9 +48,10 @@ struct LeadFilter {
   [[nodiscard]] std::array<double, kMaxAxes> apply(
       std::span<const std::array<double, kMaxAxes>> history) const noexcept;
 
-  // axes and taps in range, every coefficient finite, those beyond `taps` zero, the rows of the
-  // axes from `axes` on the identity's ({1, 0, ...}), each used axis' coefficients summing to 1
-  // within 1e-9. Errors name the field, e.g. "coefficients[1]".
+  // axes and taps in range, every sensor valid (none beyond `axes`), every coefficient finite,
+  // those beyond `taps` zero, the rows of the axes from `axes` on the identity's ({1, 0, ...}),
+  // each used axis' coefficients summing to 1 within 1e-9. Errors name the field, e.g.
+  // "coefficients[1]".
   [[nodiscard]] Status validate() const;
 
   friend bool operator==(const LeadFilter&, const LeadFilter&) = default;

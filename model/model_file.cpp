@@ -322,6 +322,20 @@ Json lead_json(const LeadFilter& f) {
   Json j;
   j["taps"] = f.taps;
   j["coefficients"] = std::move(coefficients);
+  bool known = false;
+  for (int a = 0; a < f.axes; ++a) known = known || !f.sensor[static_cast<std::size_t>(a)].none();
+  if (known) {  // optional: the sensor dynamics the filter was designed against
+    Json sensors = Json::array();
+    for (int a = 0; a < f.axes; ++a) {
+      const SensorDynamics& d = f.sensor[static_cast<std::size_t>(a)];
+      Json one;
+      one["order"] = d.order;
+      one["cutoff_hz"] = d.cutoff_hz;
+      one["sample_rate_hz"] = d.sample_rate_hz;
+      sensors.push_back(std::move(one));
+    }
+    j["sensor"] = std::move(sensors);
+  }
   return j;
 }
 
@@ -401,6 +415,23 @@ Expected<LeadFilter> read_lead(Reader& r, int axes) {
                                r.at("coefficients") + "[" + std::to_string(a) + "]", f.taps));
     for (int k = 0; k < f.taps; ++k) {
       f.coefficients[static_cast<std::size_t>(a)][static_cast<std::size_t>(k)] = c(k);
+    }
+  }
+  if (r.has("sensor")) {  // optional: absent in files of before the frequency contracts
+    const Json* sensors = nullptr;
+    GYROGATE_READ(sensors, rows_field(r, "sensor", static_cast<std::size_t>(axes)));
+    for (int a = 0; a < axes; ++a) {
+      const std::string at = r.at("sensor") + "[" + std::to_string(a) + "]";
+      const Json& one = (*sensors)[static_cast<std::size_t>(a)];
+      if (!one.is_object()) return Error{at, "must be an object"};
+      Reader sr(one, at);
+      SensorDynamics& d = f.sensor[static_cast<std::size_t>(a)];
+      std::uint64_t order = 0;
+      GYROGATE_READ(order, sr.unsigned_integer("order"));
+      d.order = order > 2 ? 3 : static_cast<int>(order);  // 3: out of range, validate() says so
+      GYROGATE_READ(d.cutoff_hz, sr.number("cutoff_hz"));
+      GYROGATE_READ(d.sample_rate_hz, sr.number("sample_rate_hz"));
+      if (auto st = sr.no_unknown_keys(); !st) return st.error();
     }
   }
   if (auto st = r.no_unknown_keys(); !st) return st.error();
@@ -599,7 +630,9 @@ std::string to_json(const GyroModelFile& file) {
   const GyroModel& m = file.model;
   Json g;
   g["axes"] = file.axis_names;
-  if (!m.lead.is_identity()) g["lead"] = lead_json(m.lead);
+  bool sensor_known = false;
+  for (const SensorDynamics& d : m.lead.sensor) sensor_known = sensor_known || !d.none();
+  if (!m.lead.is_identity() || sensor_known) g["lead"] = lead_json(m.lead);
   g["linear"] = linear_json(m.linear);
   Json residuals = Json::array();
   for (int i = 0; i < m.axes(); ++i) {

@@ -10,6 +10,7 @@
 
 #include "model/gyro_compensator.hpp"
 #include "model/training/elm_training.hpp"
+#include "model/training/stage_inverse.hpp"
 
 namespace gyrogate::model {
 
@@ -241,6 +242,9 @@ Status GyroTrainOptions::validate() const {
   if (lead_taps < 1 || lead_taps > LeadFilter::kMaxTaps) {
     return Error{"lead_taps", "must be in [1, 32], got " + std::to_string(lead_taps)};
   }
+  if (!std::isfinite(sample_rate_hz) || sample_rate_hz <= 0.0) {
+    return Error{"sample_rate_hz", "must be finite and > 0"};
+  }
   if (rate_taps < 1 || rate_taps > ResidualInputs::kMaxTaps) {
     return Error{"rate_taps", "must be in [1, 16], got " + std::to_string(rate_taps)};
   }
@@ -428,38 +432,27 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
   // 1b. The lead filter, on every training row (not on constant rates: nothing to learn there;
   // nor on too few rows to validate it).
   file.model.lead = LeadFilter::identity(n);
-  const LeadFitOptions lead_options{n, o.lead_taps, o.validation_blocks, o.min_residual_gain,
-                                    o.lead_max_noise_gain};
+  LeadFitOptions lead_options;
+  lead_options.axes = n;
+  lead_options.taps = o.lead_taps;
+  lead_options.validation_blocks = o.validation_blocks;
+  lead_options.min_gain = o.min_residual_gain;
+  lead_options.sample_rate_hz = o.sample_rate_hz;
+  lead_options.max_noise_gain = o.lead_max_noise_gain;
+  lead_options.contracts = o.lead_contracts;
   if (o.lead_taps > 1 && !constant_rates && rows >= lead_fit_min_rows(lead_options)) {
-    // desired = u with K (u - b(T)) + q u^2 = reference, by the fixed point
-    // u <- K^-1 (reference - q u^2) + b from q = 0: each step shrinks the error by about
-    // 2 |q u| (0.04 at q = 2e-4 per deg/s and 100 deg/s), so eight steps are exact to far below
-    // any gyro's noise; a stage whose quadratic folds over (2 |q u| >= 1) stops at the eighth.
-    const LinearStage& st = file.model.linear;
-    Eigen::MatrixXd k(n, n);
-    for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < n; ++j) k(i, j) = st.scale_matrix[i][j];
-    }
-    const Eigen::MatrixXd k_inverse = k.inverse();
+    // desired = u with K (u - b(T)) + q u^2 = reference (model/training/stage_inverse.hpp).
+    const StageInverse inverse(file.model.linear);
     std::vector<std::array<std::vector<double>, LinearStage::kMaxAxes>> desired(cs.size());
     std::vector<LeadFitSeries> lead_series;
     for (std::size_t si = 0; si < cs.size(); ++si) {
       const Checked& c = cs[si];
       for (int a = 0; a < n; ++a) desired[si][a].resize(c.end);
-      Eigen::VectorXd ref(n), u(n), b(n);
+      std::array<double, LinearStage::kMaxAxes> ref{};
       for (std::size_t r = 0; r < c.end; ++r) {
-        const double temp = temp_at(*c.s, r);
-        for (int a = 0; a < n; ++a) {
-          ref(a) = c.s->reference_dps[a][r];
-          b(a) = st.bias_at(a, temp);
-        }
-        u = k_inverse * ref + b;
-        for (int step = 0; step < 8; ++step) {
-          Eigen::VectorXd bent = ref;
-          for (int a = 0; a < n; ++a) bent(a) -= st.quadratic_per_dps[a] * u(a) * u(a);
-          u = k_inverse * bent + b;
-        }
-        for (int a = 0; a < n; ++a) desired[si][a][r] = u(a);
+        for (int a = 0; a < n; ++a) ref[static_cast<std::size_t>(a)] = c.s->reference_dps[a][r];
+        const auto u = inverse(ref, temp_at(*c.s, r));
+        for (int a = 0; a < n; ++a) desired[si][a][r] = u[static_cast<std::size_t>(a)];
       }
       LeadFitSeries ls;
       for (int a = 0; a < n; ++a) {
@@ -627,13 +620,24 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
     notes << "none";
   } else {
     notes << o.lead_taps << " taps, white-noise gain at most " << o.lead_max_noise_gain
-          << " (blocked validation MSE without -> with:";
+          << ", gain at most " << o.lead_contracts.max_gain_db << " dB, overshoot at most raw + "
+          << o.lead_contracts.overshoot_margin_points << " points (identified sensor; blocked "
+          << "validation MSE without -> with:";
     for (int a = 0; a < n; ++a) {
+      const SensorDynamics& d = report.lead->filter.sensor[static_cast<std::size_t>(a)];
       notes << " "
-            << "xyz"[a] << " " << report.lead->blocked_mse_identity_dps2[a] << " -> "
+            << "xyz"[a] << " ";
+      if (d.none()) {
+        notes << "no lag";
+      } else {
+        notes << "order " << d.order << " " << d.cutoff_hz << " Hz, ";
+      }
+      notes << report.lead->blocked_mse_identity_dps2[a] << " -> "
             << report.lead->blocked_mse_filter_dps2[a]
-            << (report.lead->kept[a] ? ", kept, gain " : ", dropped")
-            << (report.lead->kept[a] ? std::to_string(report.lead->noise_gain[a]) : "");
+            << (report.lead->kept[a] ? ", kept, gain " : ", dropped: ")
+            << (report.lead->kept[a] ? std::to_string(report.lead->noise_gain[a])
+                                     : report.lead->why[static_cast<std::size_t>(a)]);
+      if (a + 1 < n) notes << ";";
     }
     notes << ")";
   }

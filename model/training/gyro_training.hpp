@@ -20,14 +20,15 @@
 //     validation_blocks contiguous blocks of the rows (each from the others) within 0.5 % of the
 //     best is fitted: a run whose axes barely move apart must not buy a coupling matrix that
 //     only fits that run. The notes of the file say which, with the validation MSEs.
-//  1b. Lead filter (model/training/lead_filter_fit.hpp), with lead_taps taps: per axis an FIR
-//     filter on the raw rate, fitted on every training row against the raw rate the linear
-//     stage's inverse gives for the reference (u with K (u - b(T)) + q u^2 = reference): what
-//     the sensor would have output without its low-pass lag. It undoes most of that lag (the
-//     stage is memoryless and cannot) and is kept per axis only when it lowers a blocked
-//     validation's MSE by min_residual_gain; its white-noise gain is at most
-//     lead_max_noise_gain. lead_taps 1: none; none either on constant rates only or on fewer
-//     rows than lead_fit_min_rows() (640 with 32 taps and 5 folds).
+//  1b. Lead filter (model/training/lead_filter_fit.hpp), with lead_taps taps: per axis the
+//     sensor's own low-pass is identified and an FIR filter on the raw rate designed, on every
+//     training row, against the raw rate the linear stage's inverse gives for the reference (u
+//     with K (u - b(T)) + q u^2 = reference): what the sensor would have output without its
+//     low-pass lag. It undoes part of that lag (the stage is memoryless and cannot) under the
+//     frequency- and step-response contracts lead_contracts and a white-noise gain of at most
+//     lead_max_noise_gain, and is kept per axis only when it lowers a blocked validation's MSE
+//     by min_residual_gain and meets every contract. lead_taps 1: none; none either on constant
+//     rates only or on fewer rows than lead_fit_min_rows() (640 with 32 taps and 5 folds).
 //  2. Trained envelope (model/trained_envelope.hpp): every axis' raw rate and the temperature,
 //     over every training row.
 //  3. Per axis, a residual ELM on what the lead filter and linear stage leave (reference -
@@ -92,6 +93,8 @@ struct GyroTrainOptions {
   std::size_t max_linear_samples = 20'000;       // >= 10
   int lead_taps = 32;                            // in [1, 32]; 1: no lead filter
   double lead_max_noise_gain = 1.0;              // LeadFitOptions::max_noise_gain, >= 1
+  ResponseContracts lead_contracts;              // the lead filter's (LeadFitOptions::contracts)
+  double sample_rate_hz = 2000.0;                // the series' sample rate, > 0
   bool residuals = true;                         // false: the linear stage alone
   int rate_taps = 1;                             // taps of every axis' raw rate, in [1, 16]
   ElmSearchOptions search = default_search();    // fitness must be kHoldout

@@ -39,8 +39,8 @@ class HeldOutComparisonTest : public ::testing::Test {
   static inline HeldOutComparison* comparison_ = nullptr;
 };
 
-TEST_F(HeldOutComparisonTest, NineRecordingsThreeAxesSixMethods) {
-  EXPECT_EQ(comparison_->rows.size(), 9U * 3U * 6U);
+TEST_F(HeldOutComparisonTest, NineRecordingsThreeAxesSevenMethods) {
+  EXPECT_EQ(comparison_->rows.size(), 9U * 3U * 7U);
   std::set<std::string> methods, recordings;
   for (const HeldOutRow& r : comparison_->rows) {
     methods.insert(r.method);
@@ -50,7 +50,8 @@ TEST_F(HeldOutComparisonTest, NineRecordingsThreeAxesSixMethods) {
   EXPECT_EQ(methods, (std::set<std::string>{"raw", std::string(to_string(Method::kImprovedElm)),
                                             std::string(to_string(Method::kStandardElm)),
                                             std::string(to_string(Method::kKalman)),
-                                            std::string(to_string(Method::kWavelet)), "ours"}));
+                                            std::string(to_string(Method::kWavelet)), "ours",
+                                            "causal floor"}));
   EXPECT_TRUE(row("heldout-sine-10hz", 0, "ours").lag_samples.has_value());
   EXPECT_FALSE(row("heldout-steps", 0, "ours").lag_samples.has_value());
 }
@@ -61,6 +62,20 @@ TEST_F(HeldOutComparisonTest, OursIsNeverWorseThanRaw) {
     EXPECT_LE(r.mse_dps2, 1.02 * row(r.recording, r.axis, "raw").mse_dps2)
         << r.recording << " axis " << r.axis;
   }
+}
+
+TEST_F(HeldOutComparisonTest, UnderTheDefaultContractsTheCausalFloorIsOurs) {
+  // At 500 Hz the sensor's 256 Hz low-pass is left out: no lag is identified, and ours and the
+  // best filter fitted on each recording are both the identity (so would they be at 2 kHz under
+  // the default error bound): ours over its causal floor is 1.
+  for (const HeldOutRow& r : comparison_->rows) {
+    if (r.method != "ours") continue;
+    EXPECT_NEAR(r.mse_dps2, row(r.recording, r.axis, "causal floor").mse_dps2, 1e-12 * r.mse_dps2)
+        << r.recording << " axis " << r.axis;
+  }
+  const std::string table = held_out_comparison_markdown(*comparison_);
+  EXPECT_NE(table.find("Ours over its causal floor"), std::string::npos);
+  EXPECT_NE(table.find("| heldout-steps | 1 | 1 | 1 |"), std::string::npos);
 }
 
 TEST_F(HeldOutComparisonTest, OursIsNearTheFloorInsideTheCalibratedRangeAndAtRest) {
