@@ -114,7 +114,8 @@ LeadResponse lead_response(const SensorDynamics& sensor, std::span<const double>
   // A dense grid up to Nyquist: the largest gain, the flat band, the error ratio.
   constexpr int kGrid = 4096;
   bool flat = true;
-  r.max_gain_db = -1e300;
+  r.max_gain_db = 0.0;  // at DC: the coefficients sum to 1
+  r.max_gain_at_hz = 0.0;
   for (int i = 1; i <= kGrid; ++i) {
     const double f = 0.5 * i / kGrid;  // cycles per sample
     const std::complex<double> s = frequency_response(q, f);
