@@ -6,7 +6,7 @@
 //   4. a three-axis gyro (the STIM300 preset): the same turntable runs, our variant trained on
 //      x, y and z into one model file, the model the live gateway runs (./run demo);
 //   5. held-out dynamics (issue 15): every method tuned on a lab's calibration run of the
-//      STIM300 preset, scored on nine held-out recordings against the noise floor, with lags;
+//      STIM300 preset, scored on fourteen held-out recordings against the noise floor, with lags;
 //   6. write the recordings, the model files, the tables and the HTML report.
 #pragma once
 

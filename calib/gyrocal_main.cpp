@@ -858,8 +858,9 @@ int main(int argc, char** argv) {
                   "profile, plan, calibration, heldout (all, into a directory), heldout-sine-1hz, "
                   "heldout-sine-10hz, heldout-steps, heldout-chirp, heldout-ramp, "
                   "heldout-one-axis, heldout-two-axes, heldout-outside-range, "
-                  "heldout-thermal-ramp (default: plan with --plan, profile with --profile*, "
-                  "else paper)");
+                  "heldout-thermal-ramp, heldout-shocks, heldout-vibration-60hz, "
+                  "heldout-vibration-120hz, heldout-vibration-200hz, heldout-broadband "
+                  "(default: plan with --plan, profile with --profile*, else paper)");
   sim->add_option("--preset", sim_request.preset, "gyro error preset: paper, stim300, mpu6000");
   sim->add_option("--rate", sim_request.rate_dps,
                   "turntable rate [deg/s] of the constant scenario");

@@ -2,7 +2,7 @@
 //   1. the lab's calibration run (scenario "calibration", calibration_seed);
 //   2. every method tuned on it: ours (v2, calib/gyro_model_training.hpp) and the baselines
 //      (calib/heldout_baselines.hpp: the paper's improved ELM, ELM, Kalman, wavelet);
-//   3. the nine held-out recordings (scenario "heldout", heldout_seed, another seed than the
+//   3. the fourteen held-out recordings (scenario "heldout", heldout_seed, another seed than the
 //      calibration's), every method over each: MSE, its ratio to the floor, and the lag on the
 //      sines (calib/heldout_table.hpp), with the raw gyro beside them.
 // The demo prints it; tests assert on it.

@@ -8,10 +8,13 @@
 namespace gyrogate::calib {
 namespace {
 
-constexpr std::array<std::string_view, 9> kHeldOutNames = {
-    "heldout-sine-1hz", "heldout-sine-10hz",     "heldout-steps",
-    "heldout-chirp",    "heldout-ramp",          "heldout-one-axis",
-    "heldout-two-axes", "heldout-outside-range", "heldout-thermal-ramp"};
+// New names go at the end: a recording's sub-seed is its index (held_out_index).
+constexpr std::array<std::string_view, 14> kHeldOutNames = {
+    "heldout-sine-1hz",        "heldout-sine-10hz",      "heldout-steps",
+    "heldout-chirp",           "heldout-ramp",           "heldout-one-axis",
+    "heldout-two-axes",        "heldout-outside-range",  "heldout-thermal-ramp",
+    "heldout-shocks",          "heldout-vibration-60hz", "heldout-vibration-120hz",
+    "heldout-vibration-200hz", "heldout-broadband"};
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
@@ -51,12 +54,57 @@ RateProfile table_steps(double range_dps, std::initializer_list<double> fraction
   return RateProfile::sequence(std::move(segments));
 }
 
+// The shocks' levels (deg/s), 0.4 s each: instant jumps of 2 to 48 deg/s, both signs.
+constexpr std::array<double, 25> kShockLevelsDps = {
+    0.0, 24.0, 8.0, 17.0,  -24.0, -8.0, -17.0, 0.0,  12.0,  -12.0, 20.0, 2.0, -20.0,
+    5.0, 24.0, 0.0, -17.0, 8.0,   -5.0, 17.0,  -2.0, -24.0, 12.0,  0.0,  -8.0};
+constexpr double kShockDwellS = 0.4;
+
+// The shock levels rotated by `rotation` and jumping `delay_s` after the others' jumps (the
+// first level held for kShockDwellS + delay_s).
+RateProfile shocks(std::size_t rotation, double delay_s) {
+  std::vector<RateStep> steps;
+  for (std::size_t i = 0; i < kShockLevelsDps.size(); ++i) {
+    steps.push_back({i == 0 ? kShockDwellS + delay_s : kShockDwellS,
+                     kShockLevelsDps[(i + rotation) % kShockLevelsDps.size()]});
+  }
+  return RateProfile::steps(std::move(steps));
+}
+
 SimulationPlan one_segment(double duration_s, TurntableProfile rates,
                            const TemperatureProfile& temperature) {
   return SimulationPlan{{SimulationSegment{duration_s, std::move(rates), temperature}}};
 }
 
 }  // namespace
+
+std::vector<BroadbandComponent> broadband_components(std::uint64_t seed) {
+  // splitmix64: a fixed, documented generator, so the phases never depend on a library's.
+  std::uint64_t state = seed;
+  auto next = [&state] {
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31U);
+  };
+  const std::size_t count = static_cast<std::size_t>(kBroadbandMaxHz);
+  // A sum of n sines of amplitude a has an RMS of a sqrt(n / 2).
+  const double amplitude_dps = kBroadbandRmsDps * std::sqrt(2.0 / static_cast<double>(count));
+  std::vector<BroadbandComponent> out;
+  for (std::size_t k = 1; k <= count; ++k) {
+    const double unit = static_cast<double>(next() >> 11U) * 0x1.0p-53;  // [0, 1)
+    out.push_back({static_cast<double>(k), amplitude_dps, kTwoPi * unit});
+  }
+  return out;
+}
+
+RateProfile broadband_profile(std::uint64_t seed) {
+  std::vector<RateProfile> parts;
+  for (const BroadbandComponent& c : broadband_components(seed)) {
+    parts.push_back(RateProfile::sine(c.amplitude_dps, c.frequency_hz, 0.0, c.phase_rad));
+  }
+  return RateProfile::sum(std::move(parts));
+}
 
 SimulationPlan calibration_plan(double range_dps, double reference_temp_degC) {
   const double r = range_dps;
@@ -161,6 +209,26 @@ Expected<SimulationPlan> held_out_plan(std::string_view name, double range_dps,
     return one_segment(60.0, TurntableProfile::same(still),
                        TemperatureProfile::chamber_ramp(reference_temp_degC - 20.0,
                                                         reference_temp_degC + 20.0, 40.0));
+  }
+  if (name == "heldout-shocks") {
+    return one_segment(10.0,
+                       TurntableProfile{shocks(0, 0.0), shocks(8, kShockDwellS / 3.0),
+                                        shocks(16, 2.0 * kShockDwellS / 3.0)},
+                       ambient);
+  }
+  for (const double hz : {60.0, 120.0, 200.0}) {
+    const std::string vibration =
+        "heldout-vibration-" + std::to_string(static_cast<int>(hz)) + "hz";
+    if (name == vibration) {
+      return one_segment(10.0, three_phases(kVibrationAmplitudeDps, hz), ambient);
+    }
+  }
+  if (name == "heldout-broadband") {
+    return one_segment(10.0,
+                       TurntableProfile{broadband_profile(kBroadbandSeeds[0]),
+                                        broadband_profile(kBroadbandSeeds[1]),
+                                        broadband_profile(kBroadbandSeeds[2])},
+                       ambient);
   }
   std::string known;
   for (std::string_view n : kHeldOutNames) known += (known.empty() ? "" : ", ") + std::string(n);

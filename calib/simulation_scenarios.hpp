@@ -40,8 +40,25 @@
 //                          calibrated
 //   heldout-thermal-ramp   at rest, a chamber ramp from T_ref - 20 to T_ref + 20 degC at
 //                          40 degC/min (60 s)
+// and, not scaled by R (every preset's range holds them), the dynamics outside the calibration's
+// band that a servo loop meets:
+//   heldout-shocks         instant rate steps (shocks, the one exception to the table's
+//                          acceleration): levels of 0.4 s through 0, 24, 8, 17, -24, -8, -17, 0,
+//                          12, -12, 20, 2, -20, 5, 24, 0, -17, 8, -5, 17, -2, -24, 12, 0, -8
+//                          deg/s (jumps of 2 to 48 deg/s); y the order rotated by 8 and its jumps
+//                          0.4 / 3 s after x's, z rotated by 16 and 0.8 / 3 s after x's
+//   heldout-vibration-60hz, -120hz, -200hz
+//                          sines of 3 deg/s at 60, 120, 200 Hz on every axis, phases 0, 2 pi / 3,
+//                          4 pi / 3 on x, y, z
+//   heldout-broadband      band-limited random motion to 250 Hz: per axis the sum of sines at
+//                          1, 2, ..., 250 Hz, all of one amplitude (3 deg/s RMS in all), phases
+//                          uniform in [0, 2 pi) from splitmix64 seeded by kBroadbandSeeds (fixed:
+//                          the motion is the same for every --seed, its noise is not); periodic
+//                          with period 1 s, nothing above 250 Hz
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
@@ -56,6 +73,26 @@ inline constexpr std::string_view kCalibrationScenario = "calibration";
 // The rate table's angular acceleration between constant rates, deg/s^2 (a servo rate table's
 // order; 200 deg/s is reached in 0.1 s).
 inline constexpr double kTableAccelerationDps2 = 2000.0;
+
+// The vibration sines' amplitude and the broadband motion's RMS (deg/s), its highest
+// frequency (Hz) and the seeds of its x, y and z phases.
+inline constexpr double kVibrationAmplitudeDps = 3.0;
+inline constexpr double kBroadbandRmsDps = 3.0;
+inline constexpr double kBroadbandMaxHz = 250.0;
+inline constexpr std::array<std::uint64_t, 3> kBroadbandSeeds = {0x62726F6164ULL, 0x62616E64ULL,
+                                                                 0x323530ULL};
+
+// One sine of the broadband motion: amplitude_dps sin(2 pi frequency_hz t + phase_rad).
+struct BroadbandComponent {
+  double frequency_hz = 0.0;
+  double amplitude_dps = 0.0;
+  double phase_rad = 0.0;
+};
+
+// The broadband motion's sines for one phase seed: 1, 2, ..., kBroadbandMaxHz Hz, of amplitude
+// kBroadbandRmsDps sqrt(2 / 250), phases from splitmix64(seed). broadband_profile is their sum.
+[[nodiscard]] std::vector<BroadbandComponent> broadband_components(std::uint64_t seed);
+[[nodiscard]] RateProfile broadband_profile(std::uint64_t seed);
 
 [[nodiscard]] SimulationPlan calibration_plan(double range_dps, double reference_temp_degC);
 

@@ -64,7 +64,7 @@ TEST(Demo, WritesTheThreeAxisModelOfTheLiveGateway) {
                               "live gateway's)"));
   EXPECT_EQ(summary.value().live_model, o.out_dir / "model-stim300-ours-v2.json");
 
-  // Issue 15, held-out dynamics: every method, tuned on the calibration run, on the nine
+  // Issue 15, held-out dynamics: every method, tuned on the calibration run, on the
   // held-out recordings against the floor, written beside the schema-2 model it trained.
   EXPECT_THAT(text, HasSubstr("== 6. Held-out dynamics"));
   EXPECT_THAT(text, HasSubstr("gyro preset 'mpu6000'"));
@@ -72,7 +72,9 @@ TEST(Demo, WritesTheThreeAxisModelOfTheLiveGateway) {
   const std::string heldout = read(o.out_dir / "heldout-stim300.md");
   for (const char* name :
        {"heldout-sine-1hz", "heldout-sine-10hz", "heldout-steps", "heldout-chirp", "heldout-ramp",
-        "heldout-one-axis", "heldout-two-axes", "heldout-outside-range", "heldout-thermal-ramp"}) {
+        "heldout-one-axis", "heldout-two-axes", "heldout-outside-range", "heldout-thermal-ramp",
+        "heldout-shocks", "heldout-vibration-60hz", "heldout-vibration-120hz",
+        "heldout-vibration-200hz", "heldout-broadband"}) {
     EXPECT_THAT(heldout, HasSubstr(std::string(name) + " (floor MSE x ")) << name;
   }
   for (const char* method : {"| raw |", "| improved ELM (paper) |", "| ELM (sigmoid) |",

@@ -145,7 +145,9 @@ TEST_F(GyrocalCli, SimulatePlanProfilesCalibrationAndHeldOut) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* name :
        {"heldout-sine-1hz", "heldout-sine-10hz", "heldout-steps", "heldout-chirp", "heldout-ramp",
-        "heldout-one-axis", "heldout-two-axes", "heldout-outside-range", "heldout-thermal-ramp"}) {
+        "heldout-one-axis", "heldout-two-axes", "heldout-outside-range", "heldout-thermal-ramp",
+        "heldout-shocks", "heldout-vibration-60hz", "heldout-vibration-120hz",
+        "heldout-vibration-200hz", "heldout-broadband"}) {
     EXPECT_TRUE(fs::exists(dir_ / "heldout" / (std::string(name) + ".csv"))) << name;
   }
   r = gyrocal("simulate --scenario heldout-sine-10hz --preset mpu6000 --seed 7 --out one.csv");

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "calib/gyro_presets.hpp"
@@ -40,6 +41,38 @@ TEST(SimulationPlan, ParsesSegmentsProfilesAndTemperatures) {
   EXPECT_DOUBLE_EQ(b.rates.rate_z_dps(0.125), 5.0);  // half-way up the ramp
   EXPECT_EQ(b.rates.rate_z_dps(0.3), 3.0);
   EXPECT_DOUBLE_EQ(b.temperature.at(0.5), 25.0);  // 40 degC/s: half of 5 -> 45 after 0.5 s
+}
+
+// Issue 23's held-out dynamics in a user's plan: instant rate steps (shocks) and a 200 Hz
+// vibration sine, through the documented kinds (docs/formats.md).
+TEST(SimulationPlan, ExpressesShocksAndVibrationAt200Hz) {
+  constexpr const char* kShocks = R"([[segment]]
+duration_s = 1.2
+x = { kind = "steps", steps = [ { duration_s = 0.3, rate_dps = 0.0 },
+      { duration_s = 0.3, rate_dps = 24.0 }, { duration_s = 0.3, rate_dps = -8.0 },
+      { duration_s = 0.3, rate_dps = 17.0 } ] }
+y = { kind = "sine", amplitude_dps = 3.0, frequency_hz = 200.0 }
+z = { kind = "sum", parts = [ { kind = "sine", amplitude_dps = 1.0, frequency_hz = 120.0 },
+      { kind = "sine", amplitude_dps = 1.0, frequency_hz = 250.0, phase_rad = 1.5707963267948966 } ] }
+)";
+  Expected<SimulationPlan> plan = parse_simulation_plan(kShocks, "shocks.toml", 25.0);
+  ASSERT_TRUE(plan.ok()) << plan.error().message();
+  Expected<protocol::Recording> run =
+      simulate_plan(plan.value(), gyro_preset("stim300").value(), 2000.0, 5);
+  ASSERT_TRUE(run.ok()) << run.error().message();
+  const protocol::Recording& r = run.value();
+  ASSERT_EQ(r.size(), 2400u);
+  // The reference jumps from one sample to the next: no ramp at the table's acceleration.
+  EXPECT_EQ(r.ref_x_dps[599], 0.0);
+  EXPECT_EQ(r.ref_x_dps[600], 24.0);
+  EXPECT_EQ(r.ref_x_dps[1199], 24.0);
+  EXPECT_EQ(r.ref_x_dps[1200], -8.0);
+  EXPECT_EQ(r.ref_x_dps[2399], 17.0);
+  // 200 Hz at 2 kHz: ten samples a period, each the sine at its time.
+  EXPECT_NEAR(r.ref_y_dps[0], 0.0, 1e-12);
+  EXPECT_NEAR(r.ref_y_dps[1001], 3.0 * std::sin(2.0 * std::numbers::pi * 200.0 * 1001 / 2000.0),
+              1e-9);
+  EXPECT_NEAR(r.ref_z_dps[0], 1.0, 1e-12);  // the 250 Hz part's peak
 }
 
 TEST(SimulationPlan, SimulatedRunFollowsTheSegmentsInTheirOwnTime) {
