@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 #include <system_error>
+#include <utility>
 
 namespace gyrogate::calib {
 namespace {
@@ -188,10 +189,12 @@ Expected<ImportedRecording> import_gyro_csv(std::string_view text, std::string_v
   if (auto s = add(mapping.counter, "counter", &r.counter, 1.0); !s) return s.error();
   if (own_format) {
     const std::array<const char*, 3> ref = {"ref_x_dps", "ref_y_dps", "ref_z_dps"};
+    const std::array<const char*, 3> floor = {"floor_x_dps", "floor_y_dps", "floor_z_dps"};
     for (std::size_t a = 0; a < 3; ++a) {
       if (!r.has_axis[a]) continue;
       for (std::size_t i = 0; i < header.size(); ++i) {
         if (header[i] == ref[a]) targets.push_back({i, header[i], &r.ref_dps[a], 1.0});
+        if (header[i] == floor[a]) targets.push_back({i, header[i], &r.floor_dps[a], 1.0});
       }
     }
   }
@@ -245,8 +248,9 @@ Expected<ImportedRecording> import_gyro_csv(std::string_view text, std::string_v
       while (!f.empty() && (f.front() == ' ' || f.front() == '\t')) f.remove_prefix(1);
       while (!f.empty() && (f.back() == ' ' || f.back() == '\t')) f.remove_suffix(1);
       if (!f.empty() && f.front() == '+') f.remove_prefix(1);
-      if (f.empty() && own_format && t.name.rfind("ref_", 0) == 0) {
-        t.out->push_back(std::nan(""));  // an empty reference: checked below
+      if (f.empty() && own_format &&
+          (t.name.rfind("ref_", 0) == 0 || t.name.rfind("floor_", 0) == 0)) {
+        t.out->push_back(std::nan(""));  // an empty reference or floor: checked below
         continue;
       }
       if (t.out == &r.time_s) {
@@ -286,16 +290,18 @@ Expected<ImportedRecording> import_gyro_csv(std::string_view text, std::string_v
                    "time does not increase (the row before is at the same or a later time)"};
     }
   }
-  // An own-format reference is all or nothing (docs/formats.md).
+  // An own-format reference, and floor, is all or nothing (docs/formats.md).
   for (std::size_t a = 0; a < 3; ++a) {
-    std::vector<double>& ref = r.ref_dps[a];
-    std::size_t empty = 0;
-    for (double v : ref) empty += std::isnan(v) ? 1 : 0;
-    if (empty == ref.size()) {
-      ref.clear();
-    } else if (empty > 0) {
-      return Error{std::string(source), "ref_" + std::string(axis_name(a)) +
-                                            "_dps is filled on some rows and empty on others"};
+    for (const auto& [prefix, column] :
+         {std::pair{"ref_", &r.ref_dps[a]}, std::pair{"floor_", &r.floor_dps[a]}}) {
+      std::size_t empty = 0;
+      for (double v : *column) empty += std::isnan(v) ? 1 : 0;
+      if (empty == column->size()) {
+        column->clear();
+      } else if (empty > 0) {
+        return Error{std::string(source), prefix + std::string(axis_name(a)) +
+                                              "_dps is filled on some rows and empty on others"};
+      }
     }
   }
   // The window.
@@ -322,6 +328,7 @@ Expected<ImportedRecording> import_gyro_csv(std::string_view text, std::string_v
       cut(r.time_s);
       for (auto& v : r.rate_dps) cut(v);
       for (auto& v : r.ref_dps) cut(v);
+      for (auto& v : r.floor_dps) cut(v);
       cut(r.temp_degC);
       cut(r.counter);
       r.first_line = 2 + first;
@@ -365,6 +372,15 @@ Expected<protocol::Recording> to_recording(const ImportedRecording& r, std::stri
     out.ref_x_dps = r.ref_dps[0];
     out.ref_y_dps = r.ref_dps[1];
     if (out.has_z) out.ref_z_dps = r.ref_dps[2];
+    // The simulator's floor columns (they need the reference), on every axis read or none.
+    const bool floor = !r.floor_dps[0].empty() && !r.floor_dps[1].empty() &&
+                       (!out.has_z || !r.floor_dps[2].empty());
+    if (floor) {
+      out.has_floor = true;
+      out.floor_x_dps = r.floor_dps[0];
+      out.floor_y_dps = r.floor_dps[1];
+      if (out.has_z) out.floor_z_dps = r.floor_dps[2];
+    }
   }
   return out;
 }

@@ -8,7 +8,8 @@
 // written in the file's first line (spaces inside kept, spaces around trimmed, surrounding
 // double quotes removed) or a 1-based column index written '#N'. Without a mapping, the
 // project's own recording header is used (docs/formats.md): time_s, raw_x_dps, raw_y_dps,
-// raw_z_dps and temp_degc where present, and the ref_*_dps columns as the turntable reference.
+// raw_z_dps and temp_degc where present, the ref_*_dps columns as the turntable reference and the
+// simulator's floor_*_dps columns (docs/formats.md) as the floor.
 #pragma once
 
 #include <array>
@@ -52,11 +53,12 @@ struct ImportedRecording {
   std::string source;
   std::vector<double> time_s;
   std::array<bool, 3> has_axis{};
-  std::array<std::vector<double>, 3> rate_dps;  // empty where !has_axis
-  std::vector<double> temp_degC;                // empty: no temperature column
-  std::vector<double> counter;                  // empty: no frame counter column
-  std::array<std::vector<double>, 3> ref_dps;   // empty: no reference (own format only)
-  std::size_t first_line = 2;                   // file line of time_s[0] (after the window)
+  std::array<std::vector<double>, 3> rate_dps;   // empty where !has_axis
+  std::vector<double> temp_degC;                 // empty: no temperature column
+  std::vector<double> counter;                   // empty: no frame counter column
+  std::array<std::vector<double>, 3> ref_dps;    // empty: no reference (own format only)
+  std::array<std::vector<double>, 3> floor_dps;  // empty: no floor column (own format only)
+  std::size_t first_line = 2;                    // file line of time_s[0] (after the window)
 
   [[nodiscard]] std::size_t size() const { return time_s.size(); }
   [[nodiscard]] bool has_reference() const { return !ref_dps[0].empty() || !ref_dps[1].empty(); }
@@ -72,7 +74,8 @@ struct ImportedRecording {
                                                           const ImportOptions& options);
 
 // The project's Recording (x and y required, z where read; temperature required, the reference
-// where read). `need` names the subcommand in the error ("train needs ...").
+// where read, and with it the floor where read on every axis read). `need` names the subcommand in
+// the error ("train needs ...").
 [[nodiscard]] Expected<protocol::Recording> to_recording(const ImportedRecording& r,
                                                          std::string_view need);
 

@@ -140,6 +140,39 @@ TEST(GyroCsvImport, TimeWindowIsSecondsFromTheFirstSample) {
               HasSubstr("--from/--to"));
 }
 
+// The simulator's own format through a window (evaluate --from/--to): the reference and floor
+// columns are kept, cut to the same rows.
+TEST(GyroCsvImport, OwnFormatWindowKeepsTheReferenceAndTheFloor) {
+  std::string text(protocol::kRecordingHeaderXyzFloor);
+  text += "\n";
+  char line[256];
+  for (int i = 0; i < 10; ++i) {
+    std::snprintf(line, sizeof line, "%g,%d,%d,%d,25,%d,%d,%d,%g,%g,%g\n", 0.5 * i, i, 10 + i,
+                  20 + i, 100 + i, 110 + i, 120 + i, 0.01 * i, 0.02 * i, 0.03 * i);
+    text += line;
+  }
+  ImportOptions o;
+  o.from_s = 1.0;
+  o.to_s = 2.5;
+  auto r = import_gyro_csv(text, "sim.csv", o);
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  ASSERT_EQ(r.value().size(), 4u);  // t = 1, 1.5, 2, 2.5 s: rows 2 to 5
+  EXPECT_EQ(r.value().ref_dps[2], (std::vector<double>{122, 123, 124, 125}));
+  EXPECT_EQ(r.value().floor_dps[0], (std::vector<double>{0.02, 0.03, 0.04, 0.05}));
+  auto rec = to_recording(r.value(), "evaluate");
+  ASSERT_TRUE(rec.ok()) << rec.error().message();
+  EXPECT_TRUE(rec.value().has_reference);
+  ASSERT_TRUE(rec.value().has_floor);
+  EXPECT_EQ(rec.value().raw_x_dps, (std::vector<double>{2, 3, 4, 5}));
+  EXPECT_EQ(rec.value().floor_y_dps, (std::vector<double>{0.04, 0.06, 0.08, 0.1}));
+  EXPECT_EQ(rec.value().floor_z_dps, (std::vector<double>{0.06, 0.09, 0.12, 0.15}));
+  // A floor filled on some rows only is refused, as a reference is.
+  const std::string ragged =
+      std::string(protocol::kRecordingHeaderFloor) + "\n0,1,2,25,1,2,0.1,0.2\n1,1,2,25,1,2,,0.2\n";
+  EXPECT_THAT(import_gyro_csv(ragged, "r.csv", ImportOptions{}).error().message(),
+              HasSubstr("floor_x_dps is filled on some rows and empty on others"));
+}
+
 TEST(GyroCsvImport, BadInputNamesTheFileThePlaceAndTheRule) {
   const std::string good = "t,gx\n0,1\n0.01,2\n0.02,3\n";
   EXPECT_THAT(import_gyro_csv(good, "a.csv", Mapped("time=t,x=gyro")).error().message(),

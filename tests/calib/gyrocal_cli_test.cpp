@@ -299,6 +299,46 @@ TEST_F(GyrocalCli, TrainWithoutMethodTrainsOursV2) {
     EXPECT_LT(axis["model_mse_over_floor"].get<double>(), 2.5) << axis;
     EXPECT_GT(axis["raw_mse_over_floor"].get<double>(), axis["model_mse_over_floor"].get<double>());
   }
+  // A window of the holdout (--from/--to, the import path) keeps the reference and the floor:
+  // the floor is the mean square of the floor column over the rows kept (2 <= t <= 6 s).
+  r = gyrocal(
+      "evaluate --model v2.json --holdout xyz/moving.csv --from 2 --to 6 --format json "
+      "--out window.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto w = nlohmann::json::parse(read(dir_ / "window.json"));
+  ASSERT_EQ(w["recordings"].size(), 1u);
+  std::ifstream moving_in(dir_ / "xyz/moving.csv");
+  auto moving = gyrogate::protocol::read_recording(moving_in, "moving.csv");
+  ASSERT_TRUE(moving.ok());
+  ASSERT_EQ(w["recordings"][0]["axes"].size(), 3u);
+  for (std::size_t a = 0; a < 3; ++a) {
+    const auto& axis = w["recordings"][0]["axes"][a];
+    double sum = 0.0;
+    std::size_t kept = 0;
+    const std::vector<double>& floor = a == 0   ? moving.value().floor_x_dps
+                                       : a == 1 ? moving.value().floor_y_dps
+                                                : moving.value().floor_z_dps;
+    for (std::size_t i = 0; i < moving.value().size(); ++i) {
+      const double t = moving.value().time_s[i] - moving.value().time_s[0];
+      if (t < 2.0 || t > 6.0) continue;
+      sum += floor[i] * floor[i];
+      ++kept;
+    }
+    EXPECT_NEAR(static_cast<double>(kept), 8001.0, 1.0);
+    EXPECT_EQ(axis["samples"].get<std::size_t>(), kept) << axis;
+    ASSERT_TRUE(axis.contains("floor_mse_dps2")) << axis;
+    ASSERT_TRUE(axis.contains("model_mse_over_floor")) << axis;
+    ASSERT_TRUE(axis.contains("raw_mse_over_floor")) << axis;
+    const double floor_mse = axis["floor_mse_dps2"].get<double>();
+    EXPECT_NEAR(floor_mse, sum / static_cast<double>(kept), 1e-9 * floor_mse) << axis;
+    EXPECT_NEAR(axis["model_mse_over_floor"].get<double>(),
+                axis["model_mse_dps2"].get<double>() / floor_mse, 1e-9)
+        << axis;
+    EXPECT_NEAR(axis["raw_mse_over_floor"].get<double>(),
+                axis["raw_mse_dps2"].get<double>() / floor_mse, 1e-9)
+        << axis;
+    EXPECT_GT(axis["raw_mse_dps2"].get<double>(), axis["model_mse_dps2"].get<double>()) << axis;
+  }
   // +40 deg/s on every axis is beyond every rate trained: each sample is outside the envelope,
   // counted apart, and corrected by the linear stage alone, better than raw.
   r = gyrocal(
