@@ -81,6 +81,7 @@ std::shared_ptr<const gm::GyroModel> three_axis_model(int hidden, int lead_taps)
   m.linear.bias_dps[0] = {0.1, 0.002, 0.0, 0.0};
   m.linear.scale_matrix = {{{1.01, 0.01, 0.0}, {-0.01, 0.99, 0.005}, {0.002, 0.0, 1.02}}};
   m.linear.quadratic_per_dps = {1e-4, -1e-4, 5e-5};
+  m.linear.scale_temp_per_degC = {-1e-4, 6e-5, 8e-5};  // K(T), as a model fitted over temperature
   std::mt19937_64 g(4);
   std::uniform_real_distribution<double> rate(-50.0, 50.0), temp(10.0, 40.0);
   for (int axis = 0; axis < 3 && hidden > 0; ++axis) {

@@ -37,6 +37,7 @@ Expected<model::GyroTrainReport> train_gyro_model_file(
   o.rate_taps = options.rate_taps;
   o.lead_taps = options.lead_taps;
   o.lead_max_noise_gain = options.lead_max_noise_gain;
+  o.scale_temperature = options.scale_temperature;
   for (model::ElmSearchOptions* s : {&o.search, &o.selection_search}) {
     s->pso.seed = options.seed;
     s->elm_seed = options.seed;

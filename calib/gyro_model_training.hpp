@@ -20,6 +20,9 @@ struct GyroModelTrainingOptions {
   int rate_taps = 1;              // delay taps of each axis' raw rate offered to the residuals
   int lead_taps = model::GyroTrainOptions{}.lead_taps;  // taps of the lead filter (1: none)
   double lead_max_noise_gain = model::GyroTrainOptions{}.lead_max_noise_gain;
+  // K(T), the scale's temperature slope: nullopt as model::GyroTrainOptions (tried when the
+  // temperatures vary, kept when it validates); true / false: fitted or not.
+  std::optional<bool> scale_temperature;
   int threads = 0;  // PSO evaluation threads; 0: all cores
 };
 

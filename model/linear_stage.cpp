@@ -25,9 +25,13 @@ std::array<double, LinearStage::kMaxAxes> LinearStage::evaluate(
   std::array<double, kMaxAxes> centred{};
   for (int j = 0; j < axes; ++j) centred[j] = raw_dps[j] - bias_at(j, temp_degC);
   std::array<double, kMaxAxes> out{};
+  const double dt = temp_degC - reference_temp_degC;
   for (int i = 0; i < axes; ++i) {
     double y = quadratic_per_dps[i] * raw_dps[i] * raw_dps[i];
     for (int j = 0; j < axes; ++j) y += scale_matrix[i][j] * centred[j];
+    // Skipped at g = 0, so a stage without K(T) gives what it gave before, bit for bit (and
+    // a temperature it does not use may be anything).
+    if (scale_temp_per_degC[i] != 0.0) y += scale_temp_per_degC[i] * dt * raw_dps[i];
     out[i] = y;
   }
   return out;
@@ -74,6 +78,11 @@ Status LinearStage::validate() const {
     }
     if (auto s = check_entry(quadratic_per_dps[i], i < axes,
                              "quadratic_per_dps[" + std::to_string(i) + "]");
+        !s) {
+      return s;
+    }
+    if (auto s = check_entry(scale_temp_per_degC[i], i < axes,
+                             "scale_temp_per_degC[" + std::to_string(i) + "]");
         !s) {
       return s;
     }

@@ -1,7 +1,7 @@
 // The linear calibration stage of one gyro with 1 to 3 axes (n = axes):
 //
-//   corrected_i = sum_j K_ij (raw_j - b_j(T)) + q_i raw_i^2,       i, j in [0, n)
-//   b_j(T)      = sum_p bias_j[p] (T - T_ref)^p,                   p in [0, bias_degree]
+//   corrected_i = sum_j K_ij (raw_j - b_j(T)) + q_i raw_i^2 + g_i (T - T_ref) raw_i,
+//   b_j(T)      = sum_p bias_j[p] (T - T_ref)^p,         i, j in [0, n), p in [0, bias_degree]
 //
 // raw [deg/s], T the sensor temperature [degC], T_ref = reference_temp_degC.
 //  - b(T): the raw output at rest, per axis, a polynomial of degree 0 to 3 in the temperature
@@ -10,9 +10,18 @@
 //    off-diagonal: cross-axis coupling), applied to the bias-free raw rates. It is the inverse
 //    map, so a fit estimates it directly from (raw, reference) pairs without inverting anything.
 //  - q: a per-axis quadratic term on the axis' own raw rate (scale-factor non-linearity).
-// Why this form: with c(T) = K b(T) the output is linear in (K, c, q), so a closed-form linear
-// least-squares solution exists (the robust fit starts from it, model/training/linear_stage_fit)
-// and every parameter is identifiable from rates about each axis at a few temperatures.
+//  - g: the temperature slope of K_ii [1/degC], the scale factor's temperature coefficient
+//    (K(T)): K_ii(T) = K_ii + g_i (T - T_ref) on the raw rate. A sensor whose scale grows by
+//    d_i per degC (calib/gyro_error_model.hpp: (1 + s_i + d_i (T - T_ref)) w_i) is undone by
+//    g_i = -d_i / (1 + s_i)^2 to first order; what is left, of order (d_i (T - T_ref))^2 w_i, is
+//    6e-4 deg/s at 100 ppm/degC, 20 degC and 160 deg/s. It multiplies the raw rate, not the
+//    bias-free one, so that the output stays linear in the unknowns (g_i (T - T_ref) b_i is a
+//    temperature polynomial, which c(T) takes up). 0 on a stage fitted at one temperature
+//    (model files without the key, docs/formats.md).
+// Why this form: with c(T) = K b(T) the output is linear in (K, c, q, g), so a closed-form
+// linear least-squares solution exists (the robust fit starts from it,
+// model/training/linear_stage_fit) and every parameter is identifiable from rates about each axis
+// at a few temperatures.
 //
 // Entries of the fixed 3 x 3 / 3 x 4 arrays beyond `axes` or `bias_degree` are not used by
 // evaluate(); validate() requires them to be zero, so that two equal stages compare equal.
@@ -40,6 +49,8 @@ struct LinearStage {
       {{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}}};
   // quadratic_per_dps[i] = q_i [1 / (deg/s)].
   std::array<double, kMaxAxes> quadratic_per_dps{};
+  // scale_temp_per_degC[i] = g_i [1/degC].
+  std::array<double, kMaxAxes> scale_temp_per_degC{};
 
   // The identity stage of n axes (corrected = raw).
   [[nodiscard]] static LinearStage identity(int axes);

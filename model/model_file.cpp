@@ -307,6 +307,14 @@ Json linear_json(const LinearStage& s) {
   j["bias_dps"] = std::move(bias);
   j["scale_matrix"] = std::move(matrix);
   j["quadratic_per_dps"] = std::move(quadratic);
+  // K(T): written only when fitted, so that a stage without it writes what it wrote before.
+  bool scale_temperature = false;
+  for (int i = 0; i < s.axes; ++i) scale_temperature |= s.scale_temp_per_degC[i] != 0.0;
+  if (scale_temperature) {
+    Json g = Json::array();
+    for (int i = 0; i < s.axes; ++i) g.push_back(s.scale_temp_per_degC[i]);
+    j["scale_temp_per_degC"] = std::move(g);
+  }
   return j;
 }
 
@@ -370,6 +378,10 @@ Expected<LinearStage> read_linear(Reader& r, int axes) {
   GYROGATE_READ(matrix, rows_field(r, "scale_matrix", n));
   Eigen::VectorXd quadratic;
   GYROGATE_READ(quadratic, r.vector("quadratic_per_dps", axes));
+  Eigen::VectorXd scale_temperature = Eigen::VectorXd::Zero(axes);  // optional: 0 without it
+  if (r.has("scale_temp_per_degC")) {
+    GYROGATE_READ(scale_temperature, r.vector("scale_temp_per_degC", axes));
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const std::string row = "[" + std::to_string(i) + "]";
     Eigen::VectorXd b, k;
@@ -378,6 +390,7 @@ Expected<LinearStage> read_linear(Reader& r, int axes) {
     for (int p = 0; p <= s.bias_degree; ++p) s.bias_dps[i][p] = b(p);
     for (int j = 0; j < axes; ++j) s.scale_matrix[i][j] = k(j);
     s.quadratic_per_dps[i] = quadratic(static_cast<Eigen::Index>(i));
+    s.scale_temp_per_degC[i] = scale_temperature(static_cast<Eigen::Index>(i));
   }
   if (auto st = r.no_unknown_keys(); !st) return st.error();
   if (auto st = s.validate(); !st) return Error{r.at(st.error().where), st.error().what};

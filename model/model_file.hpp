@@ -78,7 +78,8 @@ struct ModelFile {
 //       "axes": ["x", "y", "z"],
 //       "linear": {"bias_degree": p, "reference_temp_degC": t,
 //                  "bias_dps": [[..p+1], ..n], "scale_matrix": [[..n], ..n],
-//                  "quadratic_per_dps": [..n]},
+//                  "quadratic_per_dps": [..n],
+//                  "scale_temp_per_degC": [..n]},   (optional, K(T); absent: 0)
 //       "residuals": [ {"axis": "x", "inputs": {"rate_taps": [..n], "temperature": true},
 //                       "activation": .., "normalisation": .., "input_weights": ..,
 //                       "hidden_biases": .., "output_weights": .., "has_output_bias": ..,

@@ -343,6 +343,7 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
     }
     LinearFitOptions lo = o.linear;
     lo.bias_degree = o.bias_degree ? *o.bias_degree : (temperature_varies ? 1 : 0);
+    lo.scale_temperature = false;  // the structure is chosen without K(T), then K(T) is tried
     // As much structure as the reference rates determine (see the header).
     const int levels = fewest_reference_levels(cs, n);
     lo.scale = lo.scale && levels >= 2;
@@ -401,6 +402,29 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
       lo.cross_axis = chosen->cross_axis;
       lo.quadratic = chosen->quadratic;
     }
+    // K(T): tried on the chosen structure when the temperatures vary (or asked for): kept when
+    // the data determine it where the stage will be used (the leverage over the same grid at
+    // the lowest and the highest training temperature at most max_leverage) and it lowers the
+    // blocked validation MSE by more than 0.5 %.
+    std::ostringstream scale_temperature_note;
+    if (lo.scale && o.scale_temperature.value_or(temperature_varies)) {
+      LinearFitOptions with = lo;
+      with.scale_temperature = true;
+      const double mse_without = stage_validation_mse(ls, lo, o.validation_blocks);
+      const double mse_with = stage_validation_mse(ls, with, o.validation_blocks);
+      Eigen::MatrixXd hot_and_cold(2 * corners.rows(), n);
+      hot_and_cold << corners, corners;
+      Eigen::VectorXd temps(2 * corners.rows());
+      temps << Eigen::VectorXd::Constant(corners.rows(), t_lo),
+          Eigen::VectorXd::Constant(corners.rows(), t_hi);
+      auto leverage = linear_stage_leverage(ls, with, hot_and_cold, &temps);
+      const double lev = leverage ? leverage.value() : std::numeric_limits<double>::infinity();
+      lo.scale_temperature = o.scale_temperature.has_value() ||
+                             (lev <= o.max_leverage && mse_with * 1.005 < mse_without);
+      scale_temperature_note << "; K(T) " << (lo.scale_temperature ? "fitted" : "left out")
+                             << " (blocked validation MSE " << mse_with << " with it, "
+                             << mse_without << " without; leverage " << lev << ")";
+    }
     std::ostringstream st;
     st << (!lo.scale ? "bias only (one reference rate per axis)"
            : !lo.cross_axis
@@ -412,7 +436,7 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
       st << (&c == candidates.data() ? " " : ", ") << (c.cross_axis ? "full" : "diagonal")
          << (c.quadratic ? "+q " : " ") << c.mse << " (leverage " << c.leverage << ")";
     }
-    st << ")";
+    st << ")" << scale_temperature_note.str();
     structure = st.str();
     auto fit = fit_linear_stage(ls, lo);
     if (!fit) return Error{"linear stage: " + fit.error().where, fit.error().what};

@@ -7,7 +7,12 @@
 //     through chirps and ramps absorbs the lag into its scale), or on every row when fewer than
 //     1 000 are steady; subsampled evenly to at most max_linear_samples. The bias polynomial's
 //     degree is bias_degree, or when unset 1 if the training temperatures span at least
-//     min_temp_span_degC, else 0. Its structure is what the reference rates determine: the
+//     min_temp_span_degC, else 0; with that span the scale's temperature slope K(T) is tried
+//     too (scale_temperature), after the structure below is chosen without it, and kept when
+//     the data determine it (its leverage below over the grid at the lowest and the highest
+//     training temperature at most max_leverage) and the blocked validation below with it is
+//     more than 0.5 % lower. Its structure is what the
+//     reference rates determine: the
 //     full matrix K when they separate the axes (the references of the n axes and a constant
 //     are linearly independent), else K diagonal (the paper's runs turn every axis at the same
 //     rate); the quadratic term when every axis shows 3 or more reference rates, scale when 2 or
@@ -84,10 +89,15 @@ struct GyroSeries {
 };
 
 struct GyroTrainOptions {
-  int axes = 3;                                  // n in [1, 3]
-  std::optional<int> bias_degree;                // nullopt: from the temperature span (above)
-  double min_temp_span_degC = 2.0;               // for the automatic degree
-  LinearFitOptions linear;                       // its bias_degree is replaced as above
+  int axes = 3;                     // n in [1, 3]
+  std::optional<int> bias_degree;   // nullopt: from the temperature span (above)
+  double min_temp_span_degC = 2.0;  // for the automatic degree and K(T)
+  // The scale's temperature slope K(T) (model/linear_stage.hpp g): nullopt: tried when the
+  // temperatures span min_temp_span_degC and the stage has a scale, kept when determined and
+  // it lowers the blocked validation MSE by more than 0.5 % (above); true / false: fitted or
+  // not.
+  std::optional<bool> scale_temperature;
+  LinearFitOptions linear;  // its bias_degree and scale_temperature are replaced as above
   double max_linear_reference_step_dps = 0.005;  // a steady row's reference change per sample
   std::size_t max_linear_samples = 20'000;       // >= 10
   int lead_taps = 32;                            // in [1, 32]; 1: no lead filter

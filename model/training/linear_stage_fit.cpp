@@ -16,7 +16,8 @@ namespace gyrogate::model {
 namespace {
 
 // Residual of axis `axis` of one sample. Parameter blocks: [0] K (n*n, row-major),
-// [1] bias coefficients (n*(degree+1), axis-major), [2] q (n; only when fitted).
+// [1] bias coefficients (n*(degree+1), axis-major), then q (n; only when fitted), then g (n;
+// only when fitted).
 struct AxisResidual {
   const double* raw;  // n raw rates of this sample
   double dt;          // T - T_ref
@@ -25,6 +26,7 @@ struct AxisResidual {
   int degree;
   int axis;
   bool quadratic;
+  bool scale_temperature;
 
   template <typename T>
   bool operator()(T const* const* params, T* residual) const {
@@ -36,6 +38,7 @@ struct AxisResidual {
       for (int p = degree; p >= 0; --p) b = b * dt + bias[j * (degree + 1) + p];
       y += k[axis * axes + j] * (T(raw[j]) - b);
     }
+    if (scale_temperature) y += params[quadratic ? 3 : 2][axis] * T(dt * raw[axis]);
     residual[0] = T(reference) - y;
     return true;
   }
@@ -65,8 +68,12 @@ Status check(const LinearSamples& s, const LinearFitOptions& o) {
     return Error{"loss_scale_dps", "must be finite and >= 0"};
   }
   if (o.max_iterations < 1) return Error{"max_iterations", "must be >= 1"};
-  const Eigen::Index unknowns =
-      (o.scale ? (o.cross_axis ? n : 1) : 0) + o.bias_degree + 1 + (o.quadratic ? 1 : 0);
+  if (o.scale_temperature && !o.scale) {
+    return Error{"scale_temperature", "needs scale (a temperature slope of a fixed K = I)"};
+  }
+  const Eigen::Index unknowns = (o.scale ? (o.cross_axis ? n : 1) : 0) +
+                                (o.scale_temperature ? 1 : 0) + o.bias_degree + 1 +
+                                (o.quadratic ? 1 : 0);
   if (s.raw_dps.rows() < unknowns) {
     return Error{"samples", "need at least " + std::to_string(unknowns) + " samples, have " +
                                 std::to_string(s.raw_dps.rows())};
@@ -82,7 +89,9 @@ void fill_design(const Eigen::MatrixXd& raw, const Eigen::VectorXd& dt, const Li
   const int k_cols = o.scale ? (o.cross_axis ? n : 1) : 0;
   if (k_cols == n) x.leftCols(n) = raw;
   if (k_cols == 1) x.col(0) = raw.col(axis);
-  for (int p = 0; p <= o.bias_degree; ++p) x.col(k_cols + p) = dt.array().pow(p);
+  const int g_cols = o.scale_temperature ? 1 : 0;
+  if (g_cols == 1) x.col(k_cols) = dt.array() * raw.col(axis).array();
+  for (int p = 0; p <= o.bias_degree; ++p) x.col(k_cols + g_cols + p) = dt.array().pow(p);
   if (o.quadratic) x.col(x.cols() - 1) = raw.col(axis).array().square();
 }
 
@@ -99,7 +108,8 @@ Expected<ClosedForm> closed_form(const LinearSamples& s, const LinearFitOptions&
   const double t_ref = o.reference_temp_degC ? *o.reference_temp_degC : s.temp_degC.mean();
 
   // 1. Closed form, axis by axis: columns of K's row (raw_0..raw_{n-1}; raw_i alone without
-  //    cross_axis; none without scale), (T - T_ref)^0..deg, raw_i^2.
+  //    cross_axis; none without scale), (T - T_ref) raw_i with scale_temperature,
+  //    (T - T_ref)^0..deg, raw_i^2.
   LinearStage stage;
   stage.axes = n;
   stage.bias_degree = deg;
@@ -107,7 +117,8 @@ Expected<ClosedForm> closed_form(const LinearSamples& s, const LinearFitOptions&
   for (auto& row : stage.scale_matrix) row.fill(0.0);
   Eigen::MatrixXd c(n, deg + 1);  // c_ip
   const int k_cols = o.scale ? (o.cross_axis ? n : 1) : 0;
-  const int cols = k_cols + deg + 1 + (o.quadratic ? 1 : 0);
+  const int g_cols = o.scale_temperature ? 1 : 0;
+  const int cols = k_cols + g_cols + deg + 1 + (o.quadratic ? 1 : 0);
   Eigen::MatrixXd x(rows, cols);
   const Eigen::VectorXd dt = s.temp_degC.array() - t_ref;
   std::array<Eigen::VectorXd, LinearStage::kMaxAxes> residuals;
@@ -124,7 +135,8 @@ Expected<ClosedForm> closed_form(const LinearSamples& s, const LinearFitOptions&
                                   std::to_string(cols) +
                                   "): every axis needs rates of its own, and a bias_degree of " +
                                   std::to_string(deg) + " needs " + std::to_string(deg + 1) +
-                                  " or more temperatures"};
+                                  " or more temperatures" +
+                                  (g_cols ? ", scale_temperature rates at two or more" : "")};
     }
     const Eigen::VectorXd coef = qr.solve(target);
     if (k_cols == n) {
@@ -132,7 +144,8 @@ Expected<ClosedForm> closed_form(const LinearSamples& s, const LinearFitOptions&
     } else {
       stage.scale_matrix[i][i] = k_cols == 1 ? coef(0) : 1.0;
     }
-    for (int p = 0; p <= deg; ++p) c(i, p) = -coef(k_cols + p);
+    if (g_cols == 1) stage.scale_temp_per_degC[i] = coef(k_cols);
+    for (int p = 0; p <= deg; ++p) c(i, p) = -coef(k_cols + g_cols + p);
     if (o.quadratic) stage.quadratic_per_dps[i] = coef(cols - 1);
     residuals[i] = target - x * coef;
   }
@@ -160,16 +173,22 @@ Expected<LinearStage> fit_linear_stage_closed_form(const LinearSamples& s,
 }
 
 Expected<double> linear_stage_leverage(const LinearSamples& s, const LinearFitOptions& o,
-                                       const Eigen::MatrixXd& points_dps) {
+                                       const Eigen::MatrixXd& points_dps,
+                                       const Eigen::VectorXd* points_temp_degC) {
   if (auto st = check(s, o); !st) return st.error();
   const int n = static_cast<int>(s.raw_dps.cols());
   if (points_dps.cols() != n) return Error{"points_dps", "needs one column per axis"};
+  if (points_temp_degC != nullptr && points_temp_degC->size() != points_dps.rows()) {
+    return Error{"points_temp_degC", "needs one temperature per point"};
+  }
   const double t_ref = o.reference_temp_degC ? *o.reference_temp_degC : s.temp_degC.mean();
-  const int cols =
-      (o.scale ? (o.cross_axis ? n : 1) : 0) + o.bias_degree + 1 + (o.quadratic ? 1 : 0);
+  const int cols = (o.scale ? (o.cross_axis ? n : 1) : 0) + (o.scale_temperature ? 1 : 0) +
+                   o.bias_degree + 1 + (o.quadratic ? 1 : 0);
   Eigen::MatrixXd x(s.raw_dps.rows(), cols), p(points_dps.rows(), cols);
   const Eigen::VectorXd dt = s.temp_degC.array() - t_ref;
-  const Eigen::VectorXd at_ref = Eigen::VectorXd::Zero(points_dps.rows());
+  const Eigen::VectorXd at_ref = points_temp_degC != nullptr
+                                     ? Eigen::VectorXd(points_temp_degC->array() - t_ref)
+                                     : Eigen::VectorXd::Zero(points_dps.rows());
   double worst = 0.0;
   for (int i = 0; i < n; ++i) {
     fill_design(s.raw_dps, dt, o, i, x);
@@ -204,11 +223,13 @@ Expected<LinearFitResult> fit_linear_stage(const LinearSamples& s, const LinearF
 
   // 2. Ceres from the closed form.
   std::vector<double> kp(static_cast<std::size_t>(n * n)),
-      bp(static_cast<std::size_t>(n * (deg + 1))), qp(static_cast<std::size_t>(n));
+      bp(static_cast<std::size_t>(n * (deg + 1))), qp(static_cast<std::size_t>(n)),
+      gp(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) kp[i * n + j] = stage.scale_matrix[i][j];
     for (int p = 0; p <= deg; ++p) bp[i * (deg + 1) + p] = stage.bias_dps[i][p];
     qp[i] = stage.quadratic_per_dps[i];
+    gp[i] = stage.scale_temp_per_degC[i];
   }
   for (int i = 0; i < n; ++i) {
     result.loss_scale_dps[i] = o.loss == RobustLoss::kSquared ? 0.0
@@ -222,14 +243,19 @@ Expected<LinearFitResult> fit_linear_stage(const LinearSamples& s, const LinearF
   ceres::Problem problem(problem_options);
   for (Eigen::Index r = 0; r < rows; ++r) {
     for (int i = 0; i < n; ++i) {
-      auto* cost = new ceres::DynamicAutoDiffCostFunction<AxisResidual, 8>(new AxisResidual{
-          raw.row(r).data(), dt(r), s.reference_dps(r, i), n, deg, i, o.quadratic});
+      auto* cost = new ceres::DynamicAutoDiffCostFunction<AxisResidual, 8>(
+          new AxisResidual{raw.row(r).data(), dt(r), s.reference_dps(r, i), n, deg, i, o.quadratic,
+                           o.scale_temperature});
       cost->AddParameterBlock(n * n);
       cost->AddParameterBlock(n * (deg + 1));
       std::vector<double*> blocks = {kp.data(), bp.data()};
       if (o.quadratic) {
         cost->AddParameterBlock(n);
         blocks.push_back(qp.data());
+      }
+      if (o.scale_temperature) {
+        cost->AddParameterBlock(n);
+        blocks.push_back(gp.data());
       }
       cost->SetNumResiduals(1);
       problem.AddResidualBlock(cost, make_ceres_loss(o.loss, result.loss_scale_dps[i]), blocks);
@@ -258,6 +284,7 @@ Expected<LinearFitResult> fit_linear_stage(const LinearSamples& s, const LinearF
     for (int j = 0; j < n; ++j) stage.scale_matrix[i][j] = kp[i * n + j];
     for (int p = 0; p <= deg; ++p) stage.bias_dps[i][p] = bp[i * (deg + 1) + p];
     stage.quadratic_per_dps[i] = qp[i];
+    stage.scale_temp_per_degC[i] = gp[i];
   }
   if (auto st = stage.validate(); !st) {
     return Error{"ceres", "the fit produced an invalid stage (" + st.error().message() + ")"};

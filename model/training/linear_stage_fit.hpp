@@ -3,7 +3,8 @@
 //
 // 1. Closed form: with c(T) = K b(T) the stage is linear in its parameters (with cross_axis
 //    false only K's diagonal is a parameter, with scale false none of K),
-//      reference_i = sum_j K_ij raw_j - sum_p c_ip (T - T_ref)^p + q_i raw_i^2,
+//      reference_i = sum_j K_ij raw_j + g_i (T - T_ref) raw_i - sum_p c_ip (T - T_ref)^p
+//                    + q_i raw_i^2,
 //    solved per axis by a column-pivoting QR of the design matrix; then b_p = K^-1 c_p.
 //    Fails, naming the option or the data, when the design is rank-deficient (an axis never
 //    turned, a temperature polynomial over one temperature, ...).
@@ -37,6 +38,9 @@ struct LinearFitOptions {
   int bias_degree = 0;                        // in [0, 3]
   std::optional<double> reference_temp_degC;  // nullopt: the mean training temperature
   bool quadratic = true;                      // false: q stays 0
+  // true: the scale's temperature slope g (K(T), model/linear_stage.hpp) is fitted; it needs
+  // rates about each axis at two or more temperatures, and scale.
+  bool scale_temperature = false;
   // Less structure, for data that cannot determine the whole stage (the paper's turntable runs
   // turn every axis at the same rate; a single constant rate shows no scale):
   bool cross_axis = true;  // false: K diagonal (no misalignment or coupling)
@@ -64,10 +68,11 @@ struct LinearFitResult {
 // points of x_p' (X'X)^-1 x_p, X the design matrix and x_p the point's row of it. It is the
 // variance of the fitted output there in units of the noise variance: about (parameters / N)
 // where the data are, large at rates the data reach in no direction (axes that always moved
-// together, a rate range never turned). Infinity for a singular design.
-[[nodiscard]] Expected<double> linear_stage_leverage(const LinearSamples& samples,
-                                                     const LinearFitOptions& options,
-                                                     const Eigen::MatrixXd& points_dps);
+// together, a rate range never turned). Infinity for a singular design. points_temp_degC: the
+// points' temperatures (one per row; nullptr: T_ref), for the temperature terms' extrapolation.
+[[nodiscard]] Expected<double> linear_stage_leverage(
+    const LinearSamples& samples, const LinearFitOptions& options,
+    const Eigen::MatrixXd& points_dps, const Eigen::VectorXd* points_temp_degC = nullptr);
 
 // Step 1 alone (least squares, no Ceres): cheap enough to compare structures by validation.
 [[nodiscard]] Expected<LinearStage> fit_linear_stage_closed_form(const LinearSamples& samples,

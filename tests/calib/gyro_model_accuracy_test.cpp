@@ -3,6 +3,7 @@
 // scenario, judged on the held-out set of another seed through gyrocal's evaluation
 // (calib/model_evaluation.hpp), against the recordings' floor columns. The figures of every
 // recording are printed (docs/model.md quotes them).
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -138,6 +139,63 @@ TEST_P(OursV2Accuracy, OnHeldOutRecordings) {
                   lag->delay_samples);
       EXPECT_LT(std::abs(lag->delay_samples), 0.6) << a;
     }
+  }
+}
+
+// K(T) (the linear stage's scale temperature slope): trained on the calibration run with and
+// without it (the default, which fits it when it validates, against it forced off), scored on a
+// thermal ramp with motion (sines of 0.5 R at 1 Hz, phases 0, 2 pi / 3,
+// 4 pi / 3, while the chamber ramps T_ref - 20 -> T_ref + 20 degC at 40 degC/min, 60 s): with it
+// ours is no worse on any axis (the figures are printed; docs/model.md quotes them).
+TEST_P(OursV2Accuracy, ScaleTemperatureSlopeOnAThermalRampWithMotion) {
+  const std::string preset = GetParam();
+  const std::vector<ScenarioRecording> calibration = simulated("calibration", 3);
+  ASSERT_EQ(calibration.size(), 1u);
+  const protocol::Recording& cal = calibration[0].recording;
+  const std::vector<ConditionInput> train = {{"calibration", &cal, 0, cal.size(), 0, 0, true}};
+  SimulateRequest request;
+  request.scenario = "profile";
+  request.preset = preset;
+  request.seed = 7;
+  request.seconds = 60.0;
+  const double r = preset == "mpu6000" ? 160.0 : 200.0;
+  const auto sine = [r](double phase_rad) {
+    return "{kind = \"sine\", amplitude_dps = " + std::to_string(0.5 * r) +
+           ", frequency_hz = 1.0, phase_rad = " + std::to_string(phase_rad) + "}";
+  };
+  request.profile_x = sine(0.0);
+  request.profile_y = sine(2.0943951023931957);
+  request.profile_z = sine(4.1887902047863905);
+  request.temperature = "{kind = \"ramp\", from_degC = 5.0, to_degC = 45.0, degC_per_min = 40.0}";
+  auto held = simulate_request(request);
+  ASSERT_TRUE(held.ok()) << held.error().message();
+  const protocol::Recording& h = held.value().recordings.at(0).recording;
+  const std::vector<ConditionInput> test = {{"thermal-motion", &h, 0, 0, 0, h.size()}};
+  std::array<std::vector<RecordingEvaluation>, 2> results;
+  for (const bool with : {false, true}) {
+    GyroModelTrainingOptions options;
+    if (!with) options.scale_temperature = false;  // with: the default
+    auto trained = train_gyro_model_file(train, options);
+    ASSERT_TRUE(trained.ok()) << trained.error().message();
+    const model::LinearStage& st = trained.value().file.model.linear;
+    std::printf("%s K(T) %s: g = %.3e, %.3e, %.3e /degC\n", preset.c_str(),
+                with ? "default" : "off", st.scale_temp_per_degC[0], st.scale_temp_per_degC[1],
+                st.scale_temp_per_degC[2]);
+    AnyModelFile model;
+    model.gyro = trained.value().file;
+    auto evaluated = evaluate_model_file(model, test);
+    ASSERT_TRUE(evaluated.ok()) << evaluated.error().message();
+    results[with ? 1 : 0] = evaluated.value();
+  }
+  for (std::size_t a = 0; a < 3; ++a) {
+    const AxisEvaluation& off = results[0].at(0).axes.at(a);
+    const AxisEvaluation& on = results[1].at(0).axes.at(a);
+    std::printf(
+        "%s thermal ramp with motion, axis %zu: ours %.4g default, %.4g without K(T), raw %.4g "
+        "(deg/s)^2, floor %.4g; with / without %.3f\n",
+        preset.c_str(), a, on.all.model_mse_dps2, off.all.model_mse_dps2, on.all.raw_mse_dps2,
+        *on.floor_mse_dps2, on.all.model_mse_dps2 / off.all.model_mse_dps2);
+    EXPECT_LE(on.all.model_mse_dps2, 1.01 * off.all.model_mse_dps2) << a;
   }
 }
 

@@ -89,6 +89,46 @@ TEST(GyroModelFile, RoundTripIsBitExactAndDeterministic) {
   EXPECT_EQ(j["gyro"]["residuals"][0]["axis"], "y");
 }
 
+// K(T): the optional linear.scale_temp_per_degC round-trips; a file without it (every file
+// before it) loads with g = 0 and is written as it was.
+TEST(GyroModelFile, TheScaleTemperatureSlopeRoundTripsAndIsOptional) {
+  GyroModelFile f = sample_file();
+  const std::string before = to_json(f);
+  EXPECT_EQ(before.find("scale_temp_per_degC"), std::string::npos);
+  auto plain = parse_gyro_model_file(before);
+  ASSERT_TRUE(plain.ok()) << plain.error().message();
+  EXPECT_EQ(plain.value().model.linear.scale_temp_per_degC, (std::array<double, 3>{0, 0, 0}));
+  f.model.linear.scale_temp_per_degC = {-9.8e-5, 6.1e-5, 0.0};
+  ASSERT_TRUE(f.model.validate().ok());
+  const std::string text = to_json(f);
+  const auto back = parse_gyro_model_file(text);
+  ASSERT_TRUE(back.ok()) << back.error().message();
+  EXPECT_EQ(back.value().model.linear, f.model.linear);
+  EXPECT_EQ(to_json(back.value()), text);
+  const Json j = Json::parse(text);
+  EXPECT_EQ(j["gyro"]["linear"]["scale_temp_per_degC"][0], -9.8e-5);
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : j["gyro"]["linear"].items()) keys.push_back(k);
+  EXPECT_EQ(keys.back(), "scale_temp_per_degC");
+  // The loaded model computes the same bits, away from T_ref.
+  const std::vector<Row> history = {{5.0, -7.0, 0.5}, {4.5, -6.5, 0.4}};
+  EXPECT_EQ(f.model.evaluate(history, 31.0).rate_dps,
+            back.value().model.evaluate(history, 31.0).rate_dps);
+  EXPECT_NE(f.model.evaluate(history, 31.0).rate_dps,
+            plain.value().model.evaluate(history, 31.0).rate_dps);
+  // Errors name the path.
+  Json bad = j;
+  bad["gyro"]["linear"]["scale_temp_per_degC"] = {1e-5, 2e-5};
+  auto short_one = parse_gyro_model_file(bad.dump());
+  ASSERT_FALSE(short_one.ok());
+  EXPECT_EQ(short_one.error().where, "gyro.linear.scale_temp_per_degC");
+  bad["gyro"]["linear"]["scale_temp_per_degC"] = {1e-5, "warm", 0.0};
+  auto text_one = parse_gyro_model_file(bad.dump());
+  ASSERT_FALSE(text_one.ok());
+  EXPECT_EQ(text_one.error().where.rfind("gyro.linear.scale_temp_per_degC", 0), 0u)
+      << text_one.error().message();
+}
+
 TEST(GyroModelFile, ALeadFilterRoundTripsAndAFileWithoutOneHasTheIdentity) {
   GyroModelFile f = sample_file();
   f.model.lead = LeadFilter::identity(3);

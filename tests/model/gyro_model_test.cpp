@@ -201,6 +201,40 @@ TEST(GyroCompensator, TheLeadFilterSeesTheSameHistoryAsEvaluate) {
   }
 }
 
+// K(T) (the linear stage's scale temperature slope) with a lead filter and residuals, the
+// temperature changing every sample: the compensator gives evaluate()'s bits, and evaluate()
+// is the lead filter, then LinearStage::evaluate, then the residual.
+TEST(GyroCompensator, TheScaleTemperatureSlopeIsAppliedAsTheLinearStageDoes) {
+  GyroModel m = model();
+  m.linear.scale_temp_per_degC = {-1e-4, 6e-5, -8e-5};
+  m.lead = LeadFilter::identity(3);
+  m.lead.taps = 4;
+  for (auto& c : m.lead.coefficients) {
+    c[0] = 1.6;
+    c[1] = -0.3;
+    c[2] = -0.2;
+    c[3] = -0.1;
+  }
+  ASSERT_TRUE(m.validate().ok()) << m.validate().error().message();
+  GyroModel without = m;
+  without.linear.scale_temp_per_degC = {0.0, 0.0, 0.0};
+  GyroCompensator c(std::make_shared<const GyroModel>(m));
+  testing::Gaussian g(31);
+  std::vector<Row> history(static_cast<std::size_t>(m.history_rows()));
+  int differ = 0;
+  for (int n = 0; n < 300; ++n) {
+    const Row now{g.uniform(-45, 45), g.uniform(-45, 45), g.uniform(-45, 45)};
+    const double temp = g.uniform(12.0, 38.0);
+    push_newest(history, now, n == 0);
+    const GyroOutput reference = m.evaluate(history, temp);
+    expect_same_rates(c.correct(now, temp), reference);
+    const auto linear = m.linear.evaluate(m.lead.apply(history), temp);
+    EXPECT_EQ(reference.rate_dps[2], linear[2]);  // z has no residual
+    differ += reference.rate_dps[1] != without.evaluate(history, temp).rate_dps[1] ? 1 : 0;
+  }
+  EXPECT_GT(differ, 250);  // not vacuous: the slope changes the output
+}
+
 TEST(GyroCompensator, WithoutAModelPassesTheRawRates) {
   GyroCompensator c;
   const GyroOutput out = c.correct(Row{1.5, -2.5, 3.5}, 25.0);

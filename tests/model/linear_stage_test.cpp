@@ -44,6 +44,28 @@ TEST(LinearStage, EvaluatesTheDocumentedEquation) {
   EXPECT_NEAR(out[2], 1.0 * (2.0 - b2) - 2e-4 * 4.0, 1e-12);
 }
 
+// K(T): g_i (T - T_ref) raw_i on top; at T_ref, or with g = 0, the stage without it.
+TEST(LinearStage, ScaleTemperatureSlopeAddsOnTheRawRate) {
+  LinearStage s = three_axis();
+  const double raw[3] = {10.0, -5.0, 2.0};
+  const auto without = s.evaluate(raw, 30.0);
+  s.scale_temp_per_degC = {-1e-4, 2e-4, 0.0};
+  ASSERT_TRUE(s.validate().ok());
+  const auto with = s.evaluate(raw, 30.0);  // dT = 10
+  EXPECT_EQ(with[0], without[0] + -1e-4 * 10.0 * 10.0);
+  EXPECT_EQ(with[1], without[1] + 2e-4 * 10.0 * -5.0);
+  EXPECT_EQ(with[2], without[2]);
+  EXPECT_EQ(s.evaluate(raw, 20.0)[0], three_axis().evaluate(raw, 20.0)[0]);  // at T_ref
+  s.scale_temp_per_degC = {0.0, 0.0, 0.0};
+  EXPECT_EQ(s.evaluate(raw, 30.0), without);  // bit for bit
+  LinearStage two = LinearStage::identity(2);
+  two.scale_temp_per_degC[2] = 1e-5;
+  ASSERT_FALSE(two.validate().ok());
+  EXPECT_EQ(two.validate().error().where, "scale_temp_per_degC[2]");
+  two.scale_temp_per_degC = {std::numeric_limits<double>::infinity(), 0.0, 0.0};
+  EXPECT_EQ(two.validate().error().where, "scale_temp_per_degC[0]");
+}
+
 TEST(LinearStage, UnusedAxisOutputsZero) {
   const LinearStage s = LinearStage::identity(1);
   const double raw[3] = {1.5, 7.0, 9.0};

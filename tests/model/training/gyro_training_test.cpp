@@ -293,6 +293,12 @@ TEST(GyroTraining, TheLeadFilterUndoesTheSensorsLag) {
     EXPECT_LT(lead.value().training_error[a].mse, 0.02) << a;
   }
   EXPECT_NE(lead.value().file.training.notes.find("lead filter: 32 taps"), std::string::npos);
+  // Each axis turned at one stretch of the temperature ramp: -40 and +40 deg/s at two different
+  // temperatures cannot tell K from its temperature slope, so K(T) is left out (a K(T) of the
+  // noise would also spoil the lead filter's target).
+  EXPECT_NE(lead.value().file.training.notes.find("K(T) left out"), std::string::npos)
+      << lead.value().file.training.notes;
+  EXPECT_EQ(lead.value().file.model.linear.scale_temp_per_degC, (std::array<double, 3>{0, 0, 0}));
   // A short moving recording (too few rows to validate a lead filter) trains without one.
   GyroSeries shortened = s;
   shortened.end = 500;

@@ -1,6 +1,8 @@
 #include "model/training/linear_stage_fit.hpp"
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -111,6 +113,81 @@ TEST(LinearStageFit, RecoversTheTruthWithinFiveStandardErrors) {
       EXPECT_NEAR(f.bias_at(i, 25.0), truth().bias_at(i, 25.0), 1e-3);
     }
   }
+}
+
+// K(T) on a gyro in the simulator's convention (calib/gyro_error_model.hpp): raw_a = (1 + s_a +
+// d_a (T - T_ref)) w_a + sum_j M[a][j] w_j + b_a + c_a (T - T_ref), at three temperatures
+// (T_ref - 20, T_ref, T_ref + 20 degC), rates about each axis alone and together. The fitted
+// slope is g_a = -d_a / (1 + s_a)^2 (first order) within 2e-6 / degC (2 % of mpu6000's
+// 100 ppm/degC; the standard error is about 2e-7), and the stage with it leaves the noise.
+TEST(LinearStageFit, RecoversTheScaleTemperatureCoefficientFromThreeTemperatures) {
+  testing::Gaussian g(21);
+  const double s[3] = {0.01, -0.008, 0.012}, d[3] = {1e-4, -6e-5, 8e-5};
+  const double m[3][3] = {{0.0, 0.005, -0.003}, {0.004, 0.0, 0.002}, {-0.002, 0.006, 0.0}};
+  const double b[3] = {0.8, -0.5, 0.3}, c[3] = {0.02, -0.01, 0.015};
+  LinearSamples data;
+  data.raw_dps.resize(kSamples, 3);
+  data.temp_degC.resize(kSamples);
+  data.reference_dps.resize(kSamples, 3);
+  for (int r = 0; r < kSamples; ++r) {
+    const double temp = 25.0 + 20.0 * static_cast<double>(r % 3 - 1);
+    const double dt = temp - 25.0;
+    double w[3] = {0.0, 0.0, 0.0};
+    if (r % 4 == 3) {
+      for (double& v : w) v = g.uniform(-160, 160);
+    } else {
+      w[(r / 3) % 3] = g.uniform(-160, 160);  // one axis alone
+    }
+    for (int a = 0; a < 3; ++a) {
+      double raw = (1.0 + s[a] + d[a] * dt) * w[a] + b[a] + c[a] * dt + kNoiseDps * g();
+      for (int j = 0; j < 3; ++j) raw += m[a][j] * w[j];
+      data.raw_dps(r, a) = raw;
+      data.reference_dps(r, a) = w[a];
+    }
+    data.temp_degC(r) = temp;
+  }
+  LinearFitOptions o;
+  o.bias_degree = 1;
+  o.reference_temp_degC = 25.0;
+  o.quadratic = false;
+  o.loss = RobustLoss::kSquared;
+  const auto without = fit_linear_stage(data, o);
+  o.scale_temperature = true;
+  const auto with = fit_linear_stage(data, o);
+  ASSERT_TRUE(with.ok()) << with.error().message();
+  ASSERT_TRUE(without.ok()) << without.error().message();
+  EXPECT_EQ(without.value().stage.scale_temp_per_degC, (std::array<double, 3>{0.0, 0.0, 0.0}));
+  for (int a = 0; a < 3; ++a) {
+    const double expected = -d[a] / ((1.0 + s[a]) * (1.0 + s[a]));
+    std::printf("axis %d: g %.4e /degC, expected %.4e\n", a,
+                with.value().stage.scale_temp_per_degC[a], expected);
+    EXPECT_NEAR(with.value().stage.scale_temp_per_degC[a], expected, 2e-6) << a;
+  }
+  // The error left over the data: the noise with K(T) (0.01 deg/s), several times more without
+  // (d 20 degC 160 deg/s = 0.32 deg/s at the extremes).
+  const auto rms = [&data](const LinearStage& st) {
+    double sq = 0.0;
+    for (int r = 0; r < kSamples; ++r) {
+      const double raw[3] = {data.raw_dps(r, 0), data.raw_dps(r, 1), data.raw_dps(r, 2)};
+      const auto out = st.evaluate(raw, data.temp_degC(r));
+      for (int a = 0; a < 3; ++a) sq += std::pow(out[a] - data.reference_dps(r, a), 2);
+    }
+    return std::sqrt(sq / (3.0 * kSamples));
+  };
+  const double rms_with = rms(with.value().stage), rms_without = rms(without.value().stage);
+  std::printf("rms error: %.4g deg/s with K(T), %.4g without\n", rms_with, rms_without);
+  EXPECT_LT(rms_with, 1.2 * kNoiseDps);
+  EXPECT_GT(rms_without, 5.0 * kNoiseDps);
+  // One temperature cannot determine it: refused, naming the data.
+  LinearSamples one = data;
+  one.temp_degC.setConstant(25.0);
+  o.bias_degree = 0;
+  const auto refused = fit_linear_stage(one, o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().where, "samples");
+  // Without scale there is no slope to fit.
+  o.scale = false;
+  EXPECT_EQ(fit_linear_stage(data, o).error().where, "scale_temperature");
 }
 
 TEST(LinearStageFit, SquaredLossLandsOnTheClosedForm) {
