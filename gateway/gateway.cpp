@@ -631,7 +631,8 @@ void Gateway::load_model(bool at_start) {
   if (const model::GyroModelFile* g = models_.gyro_file();
       g != nullptr &&
       path_options_.frame.field_for(protocol::FrameFieldRole::kTemperature) == nullptr &&
-      (g->model.linear.bias_degree > 0 || g->model.envelope.has_temperature)) {
+      (g->model.linear.bias_degree > 0 || g->model.envelope.has_temperature ||
+       g->model.linear.scale_temp_per_degC != decltype(g->model.linear.scale_temp_per_degC){})) {
     spdlog::warn(
         "the gyro's frames carry no temperature, but model file {} has temperature terms: they "
         "are evaluated at its reference temperature, {} degC (a gyro far from it keeps that part "
