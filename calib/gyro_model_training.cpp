@@ -58,6 +58,7 @@ Expected<model::GyroTrainReport> train_gyro_model_file(
   o.lead_taps = options.lead_taps;
   o.lead_max_noise_gain = options.lead_max_noise_gain;
   o.lead_contracts.max_error_over_raw = options.lead_max_error_over_raw;
+  o.scale_temperature = options.scale_temperature;
   for (model::ElmSearchOptions* s : {&o.search, &o.selection_search}) {
     s->pso.seed = options.seed;
     s->elm_seed = options.seed;

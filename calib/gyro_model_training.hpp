@@ -23,6 +23,9 @@ struct GyroModelTrainingOptions {
   // The lead filter's error bound over raw at every frequency (model::ResponseContracts); 1 (the
   // default) leaves the lead filter the identity.
   double lead_max_error_over_raw = model::ResponseContracts{}.max_error_over_raw;
+  // K(T), the scale's temperature slope: nullopt as model::GyroTrainOptions (tried when the
+  // temperatures vary, kept when it validates); true / false: fitted or not.
+  std::optional<bool> scale_temperature;
   int threads = 0;  // PSO evaluation threads; 0: all cores
 };
 
