@@ -20,9 +20,13 @@ std::array<double, LinearStage::kMaxAxes> StageInverse::operator()(
     b(a) = stage_.bias_at(a, temp_degC);
   }
   u = k_inverse_ * ref + b;
+  const double dt = temp_degC - stage_.reference_temp_degC;
   for (int step = 0; step < 8; ++step) {
     Eigen::VectorXd bent = ref;
-    for (int a = 0; a < n; ++a) bent(a) -= stage_.quadratic_per_dps[a] * u(a) * u(a);
+    for (int a = 0; a < n; ++a) {
+      bent(a) -=
+          stage_.quadratic_per_dps[a] * u(a) * u(a) + stage_.scale_temp_per_degC[a] * dt * u(a);
+    }
     u = k_inverse_ * bent + b;
   }
   std::array<double, LinearStage::kMaxAxes> out{};

@@ -1,10 +1,12 @@
 // The linear stage's inverse (model/linear_stage.hpp): for a reference rate r and temperature T,
-// the raw rates u with K (u - b(T)) + q u^2 = r, i.e. what a sensor without lag would have output.
+// the raw rates u with K (u - b(T)) + q u^2 + g (T - T_ref) u = r (per axis products), i.e. what a
+// sensor without lag would have output.
 // The lead filter's identification and design take it as their target
 // (model/training/lead_filter_fit), for the training and for the held-out causal floor.
-// By the fixed point u <- K^-1 (r - q u^2) + b from q = 0: each step shrinks the error by about
-// 2 |q u| (0.04 at q = 2e-4 per deg/s and 100 deg/s), so eight steps are exact to far below any
-// gyro's noise; a stage whose quadratic folds over (2 |q u| >= 1) stops at the eighth.
+// By the fixed point u <- K^-1 (r - q u^2 - g (T - T_ref) u) + b from q = g = 0: each step shrinks
+// the error by about 2 |q u| + |g (T - T_ref)| (0.04 at q = 2e-4 per deg/s and 100 deg/s, 0.002 at
+// g = 1e-4 / degC and 20 degC), so eight steps are exact to far below any gyro's noise; a stage
+// whose quadratic folds over (2 |q u| >= 1) stops at the eighth.
 #pragma once
 
 #include <array>

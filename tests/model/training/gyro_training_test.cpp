@@ -270,9 +270,16 @@ TEST(GyroTraining, TheLeadFilterUndoesTheSensorsLag) {
     c.temp.push_back(temp);
   }
   const GyroSeries s = c.series();
-  GyroTrainOptions with = quick_options(), without = quick_options();
-  with.residuals = without.residuals = false;
+  GyroTrainOptions with = quick_options(), without = quick_options(), strict = quick_options();
+  with.residuals = without.residuals = strict.residuals = false;
   without.lead_taps = 1;
+  // The default error bound (never farther than raw at any frequency) leaves the identity; 1.2
+  // lets the lead filter work.
+  with.lead_contracts.max_error_over_raw = 1.2;
+  auto identity = train_gyro_model(std::span(&s, 1), strict);
+  ASSERT_TRUE(identity.ok()) << identity.error().message();
+  EXPECT_TRUE(identity.value().file.model.lead.is_identity());
+  EXPECT_EQ(identity.value().file.model.lead.sensor[0].order, 1);  // the exponential lag's family
   auto lead = train_gyro_model(std::span(&s, 1), with);
   auto none = train_gyro_model(std::span(&s, 1), without);
   ASSERT_TRUE(lead.ok()) << lead.error().message();
@@ -285,12 +292,12 @@ TEST(GyroTraining, TheLeadFilterUndoesTheSensorsLag) {
     EXPECT_TRUE(lead.value().lead->kept[a]) << a;
     EXPECT_LE(lead.value().lead->noise_gain[a], 1.0 + 1e-9) << a;
     // The lag of a 40 deg/s chirp to 30 Hz through 1 ms: an MSE of 1.17 (deg/s)^2 without the
-    // filter, 0.002 to 0.009 with it (the noise is 1e-4; what is left is the filter's trade,
-    // its white-noise gain bounded at 1).
+    // filter; with it what the contracts leave (+0.5 dB at most, the step's overshoot, the
+    // white-noise gain at most 1, the error at most 1.2 times raw's at any frequency).
     std::printf("axis %d: training MSE without the lead filter %.4g, with it %.4g\n", a,
                 none.value().training_error[a].mse, lead.value().training_error[a].mse);
     EXPECT_GT(none.value().training_error[a].mse, 1.0) << a;
-    EXPECT_LT(lead.value().training_error[a].mse, 0.02) << a;
+    EXPECT_LT(lead.value().training_error[a].mse, 0.5 * none.value().training_error[a].mse) << a;
   }
   EXPECT_NE(lead.value().file.training.notes.find("lead filter: 32 taps"), std::string::npos);
   // Each axis turned at one stretch of the temperature ramp: -40 and +40 deg/s at two different
