@@ -156,9 +156,6 @@ DataPath::DataPath(const DataPathOptions& options)
       has_y_(options_.frame.field_for(protocol::FrameFieldRole::kRateY) != nullptr),
       has_z_(options_.frame.field_for(protocol::FrameFieldRole::kRateZ) != nullptr) {
   layout_axes_ = 1U | (has_y_ ? 2U : 0U) | (has_z_ ? 4U : 0U);
-  if (const auto* f = options_.frame.field_for(protocol::FrameFieldRole::kStatus)) {
-    status_rule_ = *f;
-  }
 }
 
 void DataPath::set_models(AxisCompensators compensators, bool model_loaded) {
@@ -308,7 +305,7 @@ void DataPath::on_sample(const protocol::GyroSample& sample, DataPathOutput& out
   if (has_y_) s.corrected_y_dps -= options_.bias_trim_y_dps;
   if (has_z_) s.corrected_z_dps -= options_.bias_trim_z_dps;
   bias_.add(s.corrected_x_dps, s.corrected_y_dps, s.corrected_z_dps);
-  s.gyro_status_ok = !sample.has_status || status_rule_.status_ok(sample.status);
+  s.gyro_status_ok = sample.status_ok;  // the decoder applied every status field's rule
   gyro_status_ok_ = s.gyro_status_ok;
   has_latest_ = true;
   ++good_samples_;

@@ -19,8 +19,9 @@
 // - Rate frame counter: +1 per published rate frame, modulo 256, continuous across reconnects.
 // - Status bits (protocol/can_layout.hpp kCanStatus*): model loaded, compensation on (the rates
 //   are the model's output), after gap (frames were lost or damaged since the previous
-//   published frame), saturated (set by the encoder), fault (set_fault_active), gyro status (the
-//   sample's status fails the layout's status rule), model rejected (set_model_rejected).
+//   published frame), saturated (set by the encoder), fault (set_fault_active), gyro status (a
+//   status field of the sample fails its rule; every status field of the layout counts), model
+//   rejected (set_model_rejected).
 // - Transmission modes: every_sample publishes each sample; decimated publishes samples
 //   N, 2N, ... (the N-th, 2N-th good sample since start or the last reconfigure()); averaged
 //   publishes the mean of each N consecutive good samples (the aux frame then carries the means of
@@ -280,7 +281,6 @@ class DataPath {
 
   DataPathOptions options_;
   protocol::FrameDecoder decoder_;
-  protocol::FrameField status_rule_;  // the layout's status field (its "all OK" rule)
   model::CompensatorPack comps_;
   unsigned layout_axes_ = 1;  // bit a: the layout has axis a (x always; y, z when present)
   model::GyroCompensator gyro_;

@@ -31,9 +31,7 @@ FrameDecoder::FrameDecoder(const FrameLayout& layout) : layout_(layout) {
   checksum_ = layout.checksum;
   checksum_width_ = checksum_width_bytes(layout.checksum.kind);
 
-  const auto compile = [&layout](FrameFieldRole role, Slot& slot) {
-    const FrameField* f = layout.field_for(role);
-    if (f == nullptr) return;
+  const auto compile_field = [](const FrameField* f, Slot& slot) {
     slot.present = true;
     slot.offset = static_cast<std::uint16_t>(f->offset);
     slot.size = static_cast<std::uint8_t>(field_size_bytes(f->type));
@@ -41,13 +39,22 @@ FrameDecoder::FrameDecoder(const FrameLayout& layout) : layout_(layout) {
     slot.order = f->order;
     slot.scale = f->scale;
     slot.physical_offset = f->physical_offset;
+    slot.status_ok_mask = f->status_ok_mask;
+    slot.status_ok_value = f->status_ok_value;
+  };
+  const auto compile = [&layout, &compile_field](FrameFieldRole role, Slot& slot) {
+    if (const FrameField* f = layout.field_for(role)) compile_field(f, slot);
   };
   compile(FrameFieldRole::kRateX, rate_x_);
   compile(FrameFieldRole::kRateY, rate_y_);
   compile(FrameFieldRole::kRateZ, rate_z_);
-  compile(FrameFieldRole::kTemperature, temp_);
   compile(FrameFieldRole::kCounter, counter_);
-  compile(FrameFieldRole::kStatus, status_);
+  for (const FrameField* f : layout.fields_for(FrameFieldRole::kTemperature)) {
+    compile_field(f, temps_.emplace_back());
+  }
+  for (const FrameField* f : layout.fields_for(FrameFieldRole::kStatus)) {
+    compile_field(f, statuses_.emplace_back());
+  }
   compile(FrameFieldRole::kLatency, latency_);
   if (const FrameField* c = layout.field_for(FrameFieldRole::kCounter)) {
     counter_modulus_ = c->counter_modulus != 0
@@ -114,8 +121,10 @@ FrameDecoder::Verdict FrameDecoder::evaluate(const std::uint8_t* frame, GyroSamp
     s.has_rate_z = true;
     finite = finite && std::isfinite(s.rate_z_dps);
   }
-  if (temp_.present) {
-    s.temp_degC = value(temp_, frame);
+  if (!temps_.empty()) {
+    double sum = value(temps_[0], frame);  // one field: its value exactly
+    for (std::size_t i = 1; i < temps_.size(); ++i) sum += value(temps_[i], frame);
+    s.temp_degC = temps_.size() == 1 ? sum : sum / static_cast<double>(temps_.size());
     s.has_temp = true;
     finite = finite && std::isfinite(s.temp_degC);
   }
@@ -124,9 +133,14 @@ FrameDecoder::Verdict FrameDecoder::evaluate(const std::uint8_t* frame, GyroSamp
     s.counter = read_frame_unsigned(frame + counter_.offset, counter_.size, counter_.order);
     s.has_counter = true;
   }
-  if (status_.present) {
-    s.status = static_cast<std::uint16_t>(
-        read_frame_unsigned(frame + status_.offset, status_.size, status_.order));
+  for (std::size_t i = 0; i < statuses_.size(); ++i) {
+    const Slot& st = statuses_[i];
+    const auto raw =
+        static_cast<std::uint16_t>(read_frame_unsigned(frame + st.offset, st.size, st.order));
+    const bool ok = (raw & st.status_ok_mask) == st.status_ok_value;
+    // The first status field, or the first that fails its rule.
+    if (i == 0 || (s.status_ok && !ok)) s.status = raw;
+    s.status_ok = s.status_ok && ok;
     s.has_status = true;
   }
   if (latency_.present) {

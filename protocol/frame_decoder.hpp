@@ -121,6 +121,8 @@ class FrameDecoder {
     FrameByteOrder order = FrameByteOrder::kBig;
     double scale = 1.0;
     double physical_offset = 0.0;
+    std::uint16_t status_ok_mask = kDefaultStatusOkMask;  // status only
+    std::uint16_t status_ok_value = kDefaultStatusOkValue;
   };
 
   // Verifies the `length_` bytes at `frame` and decodes them into *sample on success.
@@ -144,7 +146,9 @@ class FrameDecoder {
   std::vector<std::uint8_t> suffix_;
   FrameChecksum checksum_;
   std::size_t checksum_width_ = 0;
-  Slot rate_x_, rate_y_, rate_z_, temp_, counter_, status_, latency_;
+  Slot rate_x_, rate_y_, rate_z_, counter_, latency_;
+  std::vector<Slot> temps_;     // role temperature: the sample's temperature is their mean
+  std::vector<Slot> statuses_;  // role status: all OK when every one meets its rule
   std::uint64_t counter_modulus_ = 0;
   std::uint64_t counter_step_ = 1;
 

@@ -3,12 +3,13 @@
 //
 // Every frame is written whole: sync, fields, trailer, checksum (computed last, over the final
 // bytes), reserved bytes 0, and the optional suffix when asked for. Per role:
-// - rates and temperature: raw = round((value - physical_offset) / scale) for integer types,
+// - rates and temperature (every temperature field gets temp_degC, so that their mean is it):
+//   raw = round((value - physical_offset) / scale) for integer types,
 //   the nearest float for float32. A value outside the type's range is clamped to the range
 //   (NaN to 0) and reported in EncodeReport::saturated_roles.
 // - counter: written modulo the field's counter modulus (wrapping is what counters do; not
 //   reported as saturation).
-// - status, latency: clamped to the type's range, reported when clamped.
+// - status (every status field), latency: clamped to the type's range, reported when clamped.
 // - other: written as raw 0.
 // The has_* flags of the sample are ignored: each field of the layout is written from the
 // corresponding member.

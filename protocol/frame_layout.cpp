@@ -272,6 +272,14 @@ const FrameField* FrameLayout::field_for(FrameFieldRole role) const {
   return nullptr;
 }
 
+std::vector<const FrameField*> FrameLayout::fields_for(FrameFieldRole role) const {
+  std::vector<const FrameField*> out;
+  for (const FrameField& f : fields) {
+    if (f.role == role) out.push_back(&f);
+  }
+  return out;
+}
+
 std::optional<std::string> FrameLayout::validate() const {
   if (length == 0 || length > kMaxFrameLength) {
     return "length: must be 1.." + std::to_string(kMaxFrameLength) + " bytes (got " +
@@ -336,6 +344,7 @@ std::optional<std::string> FrameLayout::validate() const {
   }
 
   std::array<const FrameField*, kAllRoles.size()> by_role{};
+  std::array<std::size_t, 2> repeated{};  // fields of role temperature, of role status
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const FrameField& f = fields[i];
     if (f.name.empty()) return "field #" + std::to_string(i) + ": name must not be empty";
@@ -350,7 +359,13 @@ std::optional<std::string> FrameLayout::validate() const {
     }
     const std::string label = who + " (" + byte_range(f.offset, size) + ")";
     if (auto other = used.claim(f.offset, size, label)) return label + ": overlaps " + *other;
-    if (f.role != FrameFieldRole::kOther) {
+    if (f.role == FrameFieldRole::kTemperature || f.role == FrameFieldRole::kStatus) {
+      std::size_t& n = repeated[f.role == FrameFieldRole::kStatus ? 1 : 0];
+      if (++n > kMaxRepeatedRoleFields) {
+        return who + ": at most " + std::to_string(kMaxRepeatedRoleFields) + " fields of role " +
+               std::string(to_string(f.role));
+      }
+    } else if (f.role != FrameFieldRole::kOther) {
       const FrameField*& slot = by_role[static_cast<std::size_t>(f.role)];
       if (slot != nullptr) {
         return who + ": role " + std::string(to_string(f.role)) + " already taken by field '" +

@@ -12,6 +12,11 @@
 //   physical value is   raw * scale + physical_offset   in the role's unit: deg/s for the
 //   rates, degC for the temperature. Counter, status and latency are integers taken as sent
 //   (scale must be 1 and physical_offset 0); latency is in microseconds.
+// - several fields may have role temperature: the frame's temperature (what feeds a model) is
+//   their mean (STIM300: the three gyro temperatures; one of them alone, or another sensor's,
+//   by giving role temperature to that field only and role other to the rest).
+// - several fields may have role status: the frame is "all OK" when every one of them meets its
+//   own rule (STIM300 0x93: the gyro, accelerometer and inclinometer status bytes).
 // - checksum: computed over bytes [begin, end) followed by zero padding up to a multiple of
 //   pad_to_multiple, stored at `position` in checksum_width_bytes(kind) bytes with `order`.
 // - trailer: fixed bytes that end every frame (Epson: 0x0D); they are part of `length`.
@@ -50,14 +55,15 @@ enum class FrameFieldType : std::uint8_t {
 
 enum class FrameByteOrder : std::uint8_t { kBig, kLittle };
 
-// What a field means. Each role other than kOther appears at most once in a layout.
+// What a field means. Each role other than kOther, kTemperature and kStatus appears at most once
+// in a layout; kTemperature and kStatus may appear several times (see the top of this file).
 enum class FrameFieldRole : std::uint8_t {
   kRateX,        // deg/s, required
   kRateY,        // deg/s
   kRateZ,        // deg/s
-  kTemperature,  // degC
+  kTemperature,  // degC; several: their mean
   kCounter,      // the gyro's frame counter, wraps at counter_modulus
-  kStatus,       // device status bits, at most 16 bits wide
+  kStatus,       // device status bits, at most 16 bits wide; several: all must be OK
   kLatency,      // microseconds, unsigned integer
   kOther,        // described for documentation and encoding (written 0), not decoded
 };
@@ -66,6 +72,9 @@ enum class FrameFieldRole : std::uint8_t {
 inline constexpr std::size_t kMaxFrameLength = 1024;
 // Largest pad_to_multiple accepted.
 inline constexpr std::size_t kMaxChecksumPadMultiple = 64;
+// Most fields of role temperature, and most of role status, in one layout (STIM300 0xA7 has 6
+// status bytes).
+inline constexpr std::size_t kMaxRepeatedRoleFields = 8;
 // Largest trailer, and largest optional suffix (bytes each).
 inline constexpr std::size_t kMaxTrailerBytes = 8;
 
@@ -126,12 +135,15 @@ struct FrameLayout {
   // fields and checksum inside the frame, checksum not inside the range it covers, a rate_x
   // field, roles unique, integer types for counter/status/latency, finite non-zero scales,
   // counter modulus within the field's range, the status rule's value inside its mask and the
-  // field's width (status_ok_* and counter_* left at their defaults on other roles), the
+  // field's width (status_ok_* and counter_* left at their defaults on other roles), at most
+  // kMaxRepeatedRoleFields fields of role temperature and of role status, the
   // optional suffix free of the first sync byte (so a frame can never start inside it), ...
   [[nodiscard]] std::optional<std::string> validate() const;
 
-  // The field with `role`, or nullptr (for kOther: the first such field).
+  // The field with `role`, or nullptr (for kOther, kTemperature, kStatus: the first such field).
   [[nodiscard]] const FrameField* field_for(FrameFieldRole role) const;
+  // Every field with `role`, in layout order.
+  [[nodiscard]] std::vector<const FrameField*> fields_for(FrameFieldRole role) const;
 
   // Member by member, fields and checksum included. Doubles compare as doubles: a NaN scale or
   // offset (which validate() refuses) makes a layout unequal to itself, -0.0 equals 0.0.

@@ -19,6 +19,10 @@ struct GyroSample {
   // The device's status bits as sent (STIM300: gyro status byte, 0 = all OK; KVH: bit n set
   // = axis n valid; Epson: ND/EA flags word). 0 when absent.
   std::uint16_t status = 0;
+  // Decoded frames: every status field of the layout met its "all OK" rule (true without a
+  // status field). With several status fields, `status` is the value of the first that failed
+  // (of the first status field when all are OK). The encoder ignores it (it writes `status`).
+  bool status_ok = true;
   // Latency reported by the device in microseconds (STIM300); 0 when absent.
   std::uint32_t latency_us = 0;
 

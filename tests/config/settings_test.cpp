@@ -199,6 +199,21 @@ type = "uint16"
 order = "big"
 )";
 
+// Every preset, written as a declarative layout and read back, is the same layout: the STIM300
+// datagrams with several status fields and several temperature fields too.
+TEST(SettingsTest, EveryPresetSurvivesTheTomlRoundTripAsALayout) {
+  for (const std::string_view name : protocol::frame_preset_names()) {
+    SCOPED_TRACE(std::string(name));
+    Settings s;
+    s.frame.preset = "";
+    s.frame.layout = protocol::find_frame_preset(name);
+    ASSERT_TRUE(s.frame.layout.has_value());
+    const Settings back = load_ok(to_toml(s));
+    ASSERT_TRUE(back.frame.layout.has_value());
+    EXPECT_TRUE(*back.frame.layout == *s.frame.layout);
+  }
+}
+
 TEST(SettingsTest, DeclarativeLayoutEqualsTheStim300Preset) {
   const Settings s = load_ok(kStim300Toml);
   ASSERT_TRUE(s.frame.layout.has_value());
@@ -277,8 +292,10 @@ TEST(SettingsTest, EachValidationMessageExactly) {
       {"[serial]\ndata_bits = 7\n", "t.toml:2: serial.data_bits: 7 is out of range [8, 8]"},
       // frame
       {"[frame]\npreset = \"stim301\"\n",
-       "t.toml:2: frame.preset: 'stim301' is not one of stim300_rate, kvh_dsp1760, "
-       "epson_g370pdf1_burst"},
+       "t.toml:2: frame.preset: 'stim301' is not one of stim300_rate, stim300_rate_acc, "
+       "stim300_rate_incl, stim300_rate_acc_incl, stim300_rate_temp, stim300_rate_acc_temp, "
+       "stim300_rate_incl_temp, stim300_rate_acc_incl_temp, kvh_dsp1760, epson_g370pdf1_burst, "
+       "epson_g370pdf1_burst32"},
       {"[frame]\npreset = \"stim300_rate\"\n[frame.layout]\nsync = [1]\n",
        "t.toml:1: frame: set either frame.preset or frame.layout, not both"},
       {"[frame.layout]\nsync = [0x90]\nfields = []\n",

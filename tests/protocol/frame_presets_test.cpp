@@ -6,11 +6,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "protocol/frame_decoder.hpp"
+#include "tests/support/stim300_datasheet_encoder.hpp"
 
 namespace gyrogate::protocol {
 namespace {
@@ -262,7 +264,7 @@ TEST(FramePresetsTest, PresetFactsAsPublished) {
 }
 
 TEST(FramePresetsTest, EveryPresetIsFoundByNameAndValid) {
-  ASSERT_EQ(frame_preset_names().size(), 3U);
+  ASSERT_EQ(frame_preset_names().size(), 11U);
   for (const std::string_view name : frame_preset_names()) {
     std::string error;
     const auto layout = find_frame_preset(name, &error);
@@ -278,8 +280,10 @@ TEST(FramePresetsTest, UnknownPresetErrorListsTheKnownNames) {
   std::string error;
   EXPECT_FALSE(find_frame_preset("stim318", &error).has_value());
   EXPECT_EQ(error,
-            "unknown frame preset 'stim318'; known presets: stim300_rate, kvh_dsp1760, "
-            "epson_g370pdf1_burst");
+            "unknown frame preset 'stim318'; known presets: stim300_rate, stim300_rate_acc, "
+            "stim300_rate_incl, stim300_rate_acc_incl, stim300_rate_temp, stim300_rate_acc_temp, "
+            "stim300_rate_incl_temp, stim300_rate_acc_incl_temp, kvh_dsp1760, "
+            "epson_g370pdf1_burst, epson_g370pdf1_burst32");
   EXPECT_FALSE(find_frame_preset("").has_value());  // error pointer optional
 }
 
@@ -297,7 +301,7 @@ TEST(FramePresetStatusRule, TellsOkFromProblemPerDevice) {
   EXPECT_FALSE(stim.status_ok(0x80));
   const FrameField kvh = rule(kvh_dsp1760_layout());
   EXPECT_TRUE(kvh.status_ok(0x07));   // X, Y, Z valid
-  EXPECT_TRUE(kvh.status_ok(0x03));   // X, Y valid (Z is not published)
+  EXPECT_TRUE(kvh.status_ok(0x03));   // X, Y valid (Z not checked: two-axis units fit too)
   EXPECT_FALSE(kvh.status_ok(0x05));  // Y invalid
   EXPECT_FALSE(kvh.status_ok(0x00));
   const FrameField epson = rule(epson_g370pdf1_burst_layout());
@@ -317,6 +321,146 @@ TEST(FramePresetStatusRule, ValueOutsideMaskIsRefused) {
   ASSERT_TRUE(error.has_value());
   EXPECT_NE(error->find("status_ok_value 16 has bits outside status_ok_mask 15"), std::string::npos)
       << *error;
+}
+
+// ---- The STIM300 family -------------------------------------------------------------------
+
+struct Stim300Case {
+  const char* preset;
+  std::uint8_t id;
+  std::size_t length;
+  std::size_t status_fields;
+  std::size_t counter_at;
+  std::size_t crc_at;
+  std::size_t dummy_bytes;
+};
+
+// The datasheet's figures, written out here (not derived from protocol/stim300_datagram.hpp).
+constexpr std::array<Stim300Case, 8> kStim300Cases = {{
+    {"stim300_rate", 0x90, 18, 1, 11, 14, 2},
+    {"stim300_rate_acc", 0x91, 28, 2, 21, 24, 0},
+    {"stim300_rate_incl", 0x92, 28, 2, 21, 24, 0},
+    {"stim300_rate_acc_incl", 0x93, 38, 3, 31, 34, 2},
+    {"stim300_rate_temp", 0x94, 25, 2, 18, 21, 3},
+    {"stim300_rate_acc_temp", 0xA5, 42, 4, 35, 38, 2},
+    {"stim300_rate_incl_temp", 0xA6, 42, 4, 35, 38, 2},
+    {"stim300_rate_acc_incl_temp", 0xA7, 59, 6, 52, 55, 1},
+}};
+
+testing::Stim300DatasheetSample stim_sample(std::uint8_t counter) {
+  testing::Stim300DatasheetSample s;
+  s.rate_dps = {1.0, -1.0, 100.25};
+  s.acc_g = {0.5, -0.25, 1.0};
+  s.incl_g = {-0.125, 0.0625, 0.99};
+  s.gyro_temp_degC = {35.5, 36.0, 36.75};
+  s.acc_temp_degC = {20.0, 21.0, 22.0};
+  s.incl_temp_degC = {-5.0, -6.0, -7.0};
+  s.counter = counter;
+  s.latency_us = 506;
+  return s;
+}
+
+TEST(Stim300Family, EveryDatagramHasTheDatasheetLayout) {
+  for (const Stim300Case& c : kStim300Cases) {
+    const auto layout = find_frame_preset(c.preset);
+    ASSERT_TRUE(layout.has_value()) << c.preset;
+    EXPECT_EQ(layout->sync, (std::vector<std::uint8_t>{c.id})) << c.preset;
+    EXPECT_EQ(layout->length, c.length) << c.preset;
+    EXPECT_EQ(layout->fields_for(FrameFieldRole::kStatus).size(), c.status_fields) << c.preset;
+    EXPECT_EQ(layout->field_for(FrameFieldRole::kCounter)->offset, c.counter_at) << c.preset;
+    EXPECT_EQ(layout->field_for(FrameFieldRole::kLatency)->offset, c.counter_at + 1) << c.preset;
+    EXPECT_EQ(layout->checksum.position, c.crc_at) << c.preset;
+    EXPECT_EQ(layout->checksum.end, c.crc_at) << c.preset;
+    EXPECT_EQ((c.crc_at + c.dummy_bytes) % 4, 0U) << c.preset;
+    EXPECT_EQ(layout->optional_suffix, (std::vector<std::uint8_t>{0x0D, 0x0A})) << c.preset;
+  }
+  EXPECT_TRUE(stim300_layout(stim300::DatagramId::kRate) == stim300_rate_layout());
+}
+
+// Each datagram written by the tests' own encoder decodes to the values put in, with and without
+// CR LF; the temperature is the mean of the three gyro temperatures.
+TEST(Stim300Family, DatasheetDatagramsDecode) {
+  for (const Stim300Case& c : kStim300Cases) {
+    for (const bool cr_lf : {false, true}) {
+      const testing::Stim300DatasheetEncoder encoder(c.id, cr_lf);
+      std::vector<std::uint8_t> bytes;
+      for (std::uint8_t k = 0; k < 5; ++k) encoder.append(stim_sample(k), bytes);
+      ASSERT_EQ(bytes.size(), 5 * (c.length + (cr_lf ? 2 : 0))) << c.preset;
+      FrameDecoderCounters counters;
+      const auto samples = decode_all(*find_frame_preset(c.preset), bytes, &counters);
+      ASSERT_EQ(samples.size(), 5U) << c.preset;
+      EXPECT_EQ(counters.bytes_skipped, 0U) << c.preset;
+      const GyroSample& s = samples[3];
+      EXPECT_EQ(s.rate_x_dps, 1.0);
+      EXPECT_EQ(s.rate_y_dps, -1.0);
+      EXPECT_EQ(s.rate_z_dps, 100.25);
+      EXPECT_EQ(s.counter, 3U);
+      EXPECT_EQ(s.latency_us, 506U);
+      EXPECT_TRUE(s.status_ok);
+      const bool temp = c.id == 0x94 || c.id >= 0xA5;
+      EXPECT_EQ(s.has_temp, temp) << c.preset;
+      if (temp) EXPECT_DOUBLE_EQ(s.temp_degC, (35.5 + 36.0 + 36.75) / 3.0) << c.preset;
+    }
+  }
+}
+
+// A fault in any block's status byte (not only the gyro's) makes the frame's status fail, and
+// `status` is that byte.
+TEST(Stim300Family, EveryStatusByteCounts) {
+  const testing::Stim300DatasheetEncoder encoder(0xA7);
+  for (std::size_t block = 0; block < 6; ++block) {
+    auto sample = stim_sample(1);
+    sample.status[block] = 0x20;
+    std::vector<std::uint8_t> bytes;
+    encoder.append(sample, bytes);
+    const auto samples = decode_all(*find_frame_preset("stim300_rate_acc_incl_temp"), bytes);
+    ASSERT_EQ(samples.size(), 1U);
+    EXPECT_FALSE(samples[0].status_ok) << block;
+    EXPECT_EQ(samples[0].status, 0x20) << block;
+  }
+}
+
+// A user layout may feed the model one temperature only: role temperature on that field alone.
+TEST(Stim300Family, OneTemperatureAloneMayFeedTheModel) {
+  FrameLayout l = *find_frame_preset("stim300_rate_acc_incl_temp");
+  for (FrameField& f : l.fields) {
+    if (f.name == "gyro_temp_x" || f.name == "gyro_temp_z") f.role = FrameFieldRole::kOther;
+  }
+  ASSERT_FALSE(l.validate().has_value());
+  std::vector<std::uint8_t> bytes;
+  testing::Stim300DatasheetEncoder(0xA7).append(stim_sample(0), bytes);
+  const auto samples = decode_all(l, bytes);
+  ASSERT_EQ(samples.size(), 1U);
+  EXPECT_EQ(samples[0].temp_degC, 36.0);  // gyro_temp_y, exactly
+}
+
+// Epson 32-bit burst: the 16-bit scales divided by 65536.
+TEST(FramePresetsTest, EpsonBurst32Decodes) {
+  std::vector<std::uint8_t> f = {0x80, 0x7E, 0x00};  // header, ND flags 0x7E00 (EA clear)
+  const auto be32 = [&f](std::int32_t v) { append_be32(f, static_cast<std::uint32_t>(v)); };
+  be32(2634 * 65536);  // temperature raw: 25 degC
+  be32(66 * 65536);    // gyro X: 66 LSB of the 16-bit scale = 1.0 deg/s (66 * 0.0151515)
+  be32(-65536);        // gyro Y: -0.0151515 deg/s
+  be32(32768);         // gyro Z: half a 16-bit LSB
+  be32(0);
+  be32(0);
+  be32(0);
+  f.push_back(0x12);  // COUNT 0x1234
+  f.push_back(0x34);
+  std::uint32_t sum = 0;
+  for (std::size_t i = 1; i + 1 < f.size(); i += 2) sum += (f[i] << 8) | f[i + 1];
+  f.push_back(static_cast<std::uint8_t>(sum >> 8));
+  f.push_back(static_cast<std::uint8_t>(sum));
+  f.push_back(0x0D);
+  ASSERT_EQ(f.size(), 36U);
+  const auto samples = decode_all(epson_g370pdf1_burst32_layout(), f);
+  ASSERT_EQ(samples.size(), 1U);
+  EXPECT_NEAR(samples[0].rate_x_dps, 66 * 0.0151515, 1e-12);
+  EXPECT_NEAR(samples[0].rate_y_dps, -0.0151515, 1e-12);
+  EXPECT_NEAR(samples[0].rate_z_dps, 0.0151515 / 2, 1e-12);
+  EXPECT_NEAR(samples[0].temp_degC, 25.0, 1e-9);
+  EXPECT_EQ(samples[0].counter, 0x1234U);
+  EXPECT_TRUE(samples[0].status_ok);
 }
 
 }  // namespace
