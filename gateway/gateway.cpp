@@ -22,6 +22,7 @@
 #include "gateway/period_schedule.hpp"
 #include "posix/errno_text.hpp"
 #include "protocol/canopen_pdo_mapping.hpp"
+#include "protocol/frame_presets.hpp"
 
 namespace gyrogate::gateway {
 
@@ -142,6 +143,7 @@ Gateway::Gateway(const config::Settings& settings, GatewayOptions options, DataP
       sequence_(path.rate_sequence()),
       wake_(std::move(wake)),
       path_(std::move(path)),
+      preset_detector_(path_.options().frame),
       backoff_(backoff),
       settings_(settings),
       path_options_(data_path_options(settings)),
@@ -314,6 +316,13 @@ void Gateway::process_bytes(std::span<const std::uint8_t> bytes, Clock::time_poi
   pass_time_ = read_done;
   const std::uint64_t before = samples_;
   path_.on_bytes(bytes, *this);
+  // Bytes that gave no sample may be another preset's frames (a STIM300 sending 0x93 read as
+  // 0x90): the control thread names that preset (check_gyro_progress).
+  if (samples_ == before) {
+    preset_detector_.feed(bytes);
+  } else {
+    preset_detector_.reset();
+  }
   if (options_.measure_processing_time && samples_ != before) {
     processing_.record(static_cast<std::uint64_t>(
         std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - read_done).count()));
@@ -413,6 +422,7 @@ void Gateway::publish_serial_state() {
   s.serial_losses = serial_losses_;
   s.serial_open_failures = serial_open_failures_;
   s.serial_open = serial_open_;
+  s.recognised_preset = preset_detector_.recognised();
   serial_state_.store(s);
 }
 
@@ -1055,6 +1065,16 @@ void Gateway::check_gyro_progress(Clock::time_point now, const SerialState& s) {
     spdlog::warn("no valid gyro frame for {} ms", kGyroTimeout.count());
     gyro_timeout_active_.store(true, std::memory_order_relaxed);
     emit_fault(faults_.raise(CanFaultCode::kGyroTimeout, 0, now));
+  }
+  if (s.serial_open && now - last_progress_ >= kGyroTimeout && !s.recognised_preset.empty() &&
+      (s.recognised_preset != preset_hinted_ || now >= next_preset_hint_)) {
+    const std::string_view p = s.recognised_preset;
+    spdlog::warn(
+        "gyro frames look like {}, not the configured frame format '{}': set frame.preset = "
+        "\"{}\" (command line: --frame-preset {})",
+        protocol::frame_preset_title(p), path_options_.frame.name, p, p);
+    preset_hinted_ = p;
+    next_preset_hint_ = now + kPresetHintPeriod;
   }
 }
 

@@ -115,6 +115,7 @@
 #include "gateway/signal_fd.hpp"
 #include "gateway/spsc_queue.hpp"
 #include "gateway/timer_fd.hpp"
+#include "protocol/frame_preset_detector.hpp"
 
 namespace gyrogate::gateway {
 
@@ -144,6 +145,9 @@ struct GatewaySerialState {
   std::uint64_t serial_losses = 0;
   std::uint64_t serial_open_failures = 0;
   bool serial_open = false;
+  // A built-in preset whose frames the bytes the decoder skips hold (protocol::
+  // FramePresetDetector; a name of static storage), or empty.
+  std::string_view recognised_preset;
 };
 // The control thread's part of the snapshot.
 struct GatewayControlState {
@@ -175,6 +179,9 @@ class Gateway final : private DataPathOutput {
   static constexpr std::chrono::milliseconds kCanRetryPeriod{1000};
   // How often the control thread looks whether samples still arrive (for kGyroTimeout).
   static constexpr std::chrono::milliseconds kProgressCheckPeriod{50};
+  // While no valid frame arrives and the skipped bytes hold another preset's frames, the hint
+  // naming that preset is logged at once and then at most this often.
+  static constexpr std::chrono::seconds kPresetHintPeriod{30};
   // The serial thread's longest wait in read(): how soon it sees a stop request.
   static constexpr std::uint8_t kSerialReadTimeout_ds = 1;
   // At SIGTERM / SIGINT the bytes already received are processed for at most this long.
@@ -349,6 +356,7 @@ class Gateway final : private DataPathOutput {
   // Serial thread only (the control thread's after join_serial_thread()).
   std::thread serial_thread_;
   DataPath path_;
+  protocol::FramePresetDetector preset_detector_;  // fed the reads that gave no sample
   std::shared_ptr<CanSocket> serial_can_;
   std::optional<SerialPort> serial_;
   ReconnectBackoff backoff_;
@@ -410,7 +418,9 @@ class Gateway final : private DataPathOutput {
   LogThrottle can_error_log_{kCanErrorLogsPerSecond, kCanErrorLogsPerSecond};
   LogThrottle record_drop_log_{kRecordDropLogsPerSecond, kRecordDropLogsPerSecond};
   bool can_down_logged_ = false;
-  bool emcy_held_ = false;  // an EMCY was not sent because the node was stopped
+  std::string_view preset_hinted_;        // the preset the last hint named
+  Clock::time_point next_preset_hint_{};  // no repeat of the same hint before this
+  bool emcy_held_ = false;                // an EMCY was not sent because the node was stopped
   bool stop_ = false;
   bool can_failure_logged_ = false;
 };

@@ -76,6 +76,26 @@ void add_stim300_block(std::vector<FrameField>& fields, std::string_view prefix,
       field(std::string(prefix) + "_status", Role::kStatus, offset + 3 * size, Type::kUint8));
 }
 
+struct Title {
+  std::string_view name;
+  std::string_view title;
+};
+
+constexpr std::array<Title, 11> kTitles = {{
+    {"stim300_rate", "STIM300 datagram 0x90 (rates)"},
+    {"stim300_rate_acc", "STIM300 datagram 0x91 (rates, accelerations)"},
+    {"stim300_rate_incl", "STIM300 datagram 0x92 (rates, inclinations)"},
+    {"stim300_rate_acc_incl", "STIM300 datagram 0x93 (rates, accelerations, inclinations)"},
+    {"stim300_rate_temp", "STIM300 datagram 0x94 (rates, temperatures)"},
+    {"stim300_rate_acc_temp", "STIM300 datagram 0xA5 (rates, accelerations, temperatures)"},
+    {"stim300_rate_incl_temp", "STIM300 datagram 0xA6 (rates, inclinations, temperatures)"},
+    {"stim300_rate_acc_incl_temp",
+     "STIM300 datagram 0xA7 (rates, accelerations, inclinations, temperatures)"},
+    {"kvh_dsp1760", "KVH DSP-1760 messages"},
+    {"epson_g370pdf1_burst", "Epson M-G3xx 16-bit bursts"},
+    {"epson_g370pdf1_burst32", "Epson M-G3xx 32-bit bursts"},
+}};
+
 }  // namespace
 
 FrameLayout stim300_layout(stim300::DatagramId id) {
@@ -191,6 +211,13 @@ FrameLayout epson_g370pdf1_burst32_layout() {
 }
 
 std::span<const std::string_view> frame_preset_names() { return kPresetNames; }
+
+std::string_view frame_preset_title(std::string_view name) {
+  for (const Title& t : kTitles) {
+    if (t.name == name) return t.title;
+  }
+  return name;
+}
 
 std::optional<FrameLayout> find_frame_preset(std::string_view name, std::string* error) {
   for (const Stim300Preset& p : kStim300Presets) {

@@ -93,6 +93,10 @@ inline constexpr double kEpsonG370Pdf1AccelScaleMgPerLsb = 0.4;
 // The names find_frame_preset() knows, in a stable order.
 [[nodiscard]] std::span<const std::string_view> frame_preset_names();
 
+// A reader's name for a built-in preset's frames, for messages ("STIM300 datagram 0x93 (rates,
+// accelerations, inclinations)", "KVH DSP-1760 message", ...); the name itself for any other.
+[[nodiscard]] std::string_view frame_preset_title(std::string_view name);
+
 // The preset called `name` (exact). For an unknown name: std::nullopt, and *error (if not
 // null) is set to "unknown frame preset 'x'; known presets: stim300_rate, kvh_dsp1760, ...".
 [[nodiscard]] std::optional<FrameLayout> find_frame_preset(std::string_view name,
