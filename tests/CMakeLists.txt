@@ -70,6 +70,8 @@ gyrogate_test(gateway/period_schedule)
 gyrogate_test(protocol/modbus_register_map LIBS modbus)
 gyrogate_test(gateway/gyrogate_cli LIBS gyrogate_model_training nlohmann_json::nlohmann_json)
 add_dependencies(gateway_gyrogate_cli_test gyrogate)  # the test runs the real binary
+gyrogate_test(gateway/stim300_datagrams LIBS gyrogate_model_training nlohmann_json::nlohmann_json)
+add_dependencies(gateway_stim300_datagrams_test gyrogate)  # the test runs the real binary
 gyrogate_test(calib/frame_stream)
 gyrogate_test(config/modbus_settings)
 gyrogate_vcan_test(integration/gateway LIBS gyrogate_gateway gyrogate_model_training nlohmann_json::nlohmann_json PkgConfig::MODBUS TIMEOUT 240)

@@ -13,6 +13,7 @@
 #include "protocol/frame_presets.hpp"
 #include "tests/gateway/test_model.hpp"
 #include "tests/support/allocation_counter.hpp"
+#include "tests/support/stim300_datasheet_encoder.hpp"
 
 namespace gyrogate::gateway {
 namespace {
@@ -578,6 +579,51 @@ std::vector<std::uint8_t> frames_with_outlier(int n, int outside) {
     (void)encoder.append(s, bytes);
   }
   return bytes;
+}
+
+// A STIM300 datagram with temperatures (0xA7): the schema-2 model gets the mean of the three
+// gyro temperatures, not its reference temperature; a fault in the inclinometer's status byte
+// sets the gyro status as the gyro's own would.
+TEST_F(DataPathGyroModelTest, Stim300TemperaturesFeedTheModelAndEveryStatusByteCounts) {
+  model::GyroModelFile f = testing::test_gyro_model_file();
+  f.model.linear.bias_degree = 1;
+  f.model.linear.bias_dps[0][1] = 0.01;  // deg/s per degC away from T_ref
+  ASSERT_TRUE(f.model.validate().ok());
+  auto model = std::make_shared<const model::GyroModel>(f.model);
+  DataPathOptions o = options_xyz(CanTxMode::kEverySample);
+  o.frame = *protocol::find_frame_preset("stim300_rate_acc_incl_temp");
+  auto p = DataPath::create(o);
+  ASSERT_TRUE(p.ok());
+  DataPath path = std::move(p).value();
+  path.set_models(PathModels{{}, model::GyroCompensator(model)}, true);
+
+  const testing::Stim300DatasheetEncoder encoder(0xA7);
+  std::vector<std::uint8_t> bytes;
+  for (std::uint8_t k = 0; k < 20; ++k) {
+    testing::Stim300DatasheetSample s;
+    s.rate_dps = {1.0 + 0.125 * k, -2.0, 0.5};
+    s.gyro_temp_degC = {44.0, 45.0, 46.0};     // mean 45, T_ref + 20
+    s.incl_temp_degC = {-40.0, -40.0, -40.0};  // not the model's temperature
+    s.counter = k;
+    if (k == 10) s.status[2] = 0x01;  // inclinometer fault
+    encoder.append(s, bytes);
+  }
+  Collect out;
+  path.on_bytes(bytes, out);
+  ASSERT_EQ(out.samples.size(), 20U);
+  model::GyroCompensator reference(model);
+  model::GyroCompensator at_reference_temp(model);
+  for (std::size_t i = 0; i < 20; ++i) {
+    const GyroSample& raw = out.samples[i].raw;
+    ASSERT_TRUE(raw.has_temp);
+    EXPECT_EQ(raw.temp_degC, 45.0);
+    const std::array<double, 3> r = {raw.rate_x_dps, raw.rate_y_dps, raw.rate_z_dps};
+    const model::GyroOutput o45 = reference.correct(r, 45.0);
+    const model::GyroOutput o25 = at_reference_temp.correct(r, f.model.linear.reference_temp_degC);
+    EXPECT_EQ(out.samples[i].corrected_x_dps, o45.rate_dps[0]) << i;
+    EXPECT_NE(out.samples[i].corrected_x_dps, o25.rate_dps[0]) << i;
+    EXPECT_EQ(out.samples[i].gyro_status_ok, i != 10) << i;
+  }
 }
 
 TEST_F(DataPathGyroModelTest, EveryAxisIsTheGyroCompensatorsOutputBitForBit) {
