@@ -184,13 +184,16 @@ TEST(RecordingFrames, FrameKCarriesSampleKModNAndCounterK) {
 }
 
 // Every preset's frame layout has a rate_z field: a three-axis recording's z reaches the bytes
-// and decodes back; a two-axis recording sends 0 there.
+// and decodes back; a two-axis recording sends 0 there. Every frame is "all OK" in each of the
+// layout's status fields (the STIM300 datagrams have up to six), and a layout with several
+// temperature fields gives back the recording's temperature (their mean).
 TEST(RecordingFrames, ZOfAThreeAxisRecordingDecodesFromEveryPresetsBytes) {
   const protocol::Recording xyz = simulated(50);
   ASSERT_TRUE(xyz.has_z);
   const protocol::Recording xy = simulated(50, 7, "paper");
   ASSERT_FALSE(xy.has_z);
-  for (const char* name : {"stim300_rate", "kvh_dsp1760", "epson_g370pdf1_burst"}) {
+  for (const std::string_view preset_name : protocol::frame_preset_names()) {
+    const std::string name(preset_name);
     const protocol::FrameLayout layout = preset(name);
     ASSERT_NE(layout.field_for(protocol::FrameFieldRole::kRateZ), nullptr) << name;
     for (const protocol::Recording* rec : {&xyz, &xy}) {
@@ -206,12 +209,20 @@ TEST(RecordingFrames, ZOfAThreeAxisRecordingDecodesFromEveryPresetsBytes) {
     std::vector<std::uint8_t> bytes;
     (void)frames_of(xyz, layout).append(0, 50, bytes);
     std::size_t different = 0;
+    std::size_t ok = 0;
     double sum_z = 0.0;
+    std::size_t k = 0;
     decoder.feed(std::span<const std::uint8_t>(bytes), [&](const protocol::GyroSample& s) {
       sum_z += s.rate_z_dps;
+      ok += s.status_ok ? 1 : 0;
+      if (s.has_temp && layout.fields_for(protocol::FrameFieldRole::kTemperature).size() > 1) {
+        EXPECT_NEAR(s.temp_degC, xyz.temp_degC[k], 1.0 / 256) << name << " " << k;
+      }
+      ++k;
       if (s.rate_z_dps != s.rate_x_dps && s.rate_z_dps != s.rate_y_dps) ++different;
     });
     EXPECT_GE(different, 30u) << name;
+    EXPECT_EQ(ok, 50u) << name;
     EXPECT_NEAR(sum_z / 50.0, -20.0, 0.1) << name;
   }
 }
