@@ -620,8 +620,16 @@ Expected<StaticInputs> read_static_inputs(const std::string& recording,
                                     std::string(axis_name(a)) + " follows a missing one"};
       }
     }
-    auto c = compensate_axes(*in.model, raw, r.temp_degC);
+    std::vector<std::string> raw_axes;
+    auto c = compensate_axes(*in.model, raw, r.temp_degC, &raw_axes);
     if (!c) return Error{model_path + ": " + c.error().where, c.error().what};
+    for (const std::string& axis : raw_axes) {
+      // As the gateway: an axis without a model is passed raw, with a warning.
+      std::fprintf(stderr,
+                   "gyrocal: warning: model file %s has no model for axis %s: %s is analysed "
+                   "uncompensated (after = before), as the gateway publishes it\n",
+                   model_path.c_str(), axis.c_str(), axis.c_str());
+    }
     for (std::size_t a = 0; a < c.value().size(); ++a) in.compensated[a] = std::move(c.value()[a]);
   }
   return in;

@@ -98,27 +98,37 @@ Compensated compensate(const AnyModelFile& m, const protocol::Recording& r, std:
 
 Expected<std::vector<std::vector<double>>> compensate_axes(
     const AnyModelFile& m, std::span<const std::vector<double>> raw_dps,
-    std::span<const double> temp_degC) {
+    std::span<const double> temp_degC, std::vector<std::string>* raw_axes) {
   const std::size_t axes = raw_dps.size();
   const std::size_t n = axes == 0 ? 0 : raw_dps[0].size();
   std::vector<std::vector<double>> out;
   if (m.gyro) {
+    // The gateway runs a schema-2 model over the first axes and passes any further one raw.
     const std::vector<std::string>& names = m.gyro->axis_names;
-    bool same = names.size() == axes;
-    for (std::size_t a = 0; same && a < axes; ++a) same = names[a] == axis_name(a);
-    if (!same) {
+    bool prefix = names.size() <= axes;
+    for (std::size_t a = 0; prefix && a < names.size(); ++a) prefix = names[a] == axis_name(a);
+    if (!prefix) {
       return Error{"--model", "a schema-2 model of " + std::to_string(names.size()) +
                                   " axes for a recording of " + std::to_string(axes) +
                                   " (it applies to the gyro it was trained on)"};
     }
+    const std::size_t modelled = names.size();
     std::array<std::span<const double>, 3> raw;
-    for (std::size_t a = 0; a < axes; ++a) raw[a] = raw_dps[a];
-    return std::move(compensate_gyro(*m.gyro, std::span(raw).first(axes), temp_degC, n).rate_dps);
+    for (std::size_t a = 0; a < modelled; ++a) raw[a] = raw_dps[a];
+    out =
+        std::move(compensate_gyro(*m.gyro, std::span(raw).first(modelled), temp_degC, n).rate_dps);
+    for (std::size_t a = modelled; a < axes; ++a) {
+      out.push_back(raw_dps[a]);
+      if (raw_axes != nullptr) raw_axes->emplace_back(axis_name(a));
+    }
+    return out;
   }
   for (std::size_t a = 0; a < axes; ++a) {
     const model::AxisModel* am = m.per_axis->find(axis_name(a));
     if (am == nullptr) {
-      return Error{"--model", "has no model for axis " + std::string(axis_name(a))};
+      out.push_back(raw_dps[a]);
+      if (raw_axes != nullptr) raw_axes->emplace_back(axis_name(a));
+      continue;
     }
     out.push_back(compensate_series(*am, raw_dps[a], temp_degC));
   }

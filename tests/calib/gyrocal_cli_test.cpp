@@ -106,6 +106,21 @@ TEST_F(GyrocalCli, SimulateTrainEvaluateAllan) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("| N [deg/sqrt(h)] |"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("X before"), std::string::npos);
+
+  // The two-axis model on a three-axis recording: z passes raw with a warning, as the gateway
+  // publishes it (not a refusal), for allan and for bias.
+  r = gyrocal("simulate --scenario static --preset stim300 --seconds 20 --seed 5 --out xyz.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* verb : {"allan", "bias"}) {
+    r = gyrocal(std::string(verb) + " -r xyz.csv --model model.json");
+    ASSERT_EQ(r.exit_code, 0) << verb << ": " << r.output;
+    EXPECT_NE(r.output.find("gyrocal: warning: model file model.json has no model for axis z: z "
+                            "is analysed uncompensated (after = before), as the gateway "
+                            "publishes it"),
+              std::string::npos)
+        << verb << ": " << r.output;
+    EXPECT_EQ(r.output.find("has no model for axis x"), std::string::npos) << r.output;
+  }
 }
 
 // Issue 15's simulator from the command line: a plan file, profiles per axis, the calibration
