@@ -92,8 +92,8 @@ struct ModelFile {
 //   }
 //
 // The residual's ELM keys are schema 1's from "activation" on (its input layout follows from
-// "inputs"). Same number style, key order and checks as schema 1. The gateway and gyrocal do not
-// read or write schema 2 yet.
+// "inputs"). Same number style, key order and checks as schema 1. gyrocal train writes schema 2
+// by default (ours v2); the gateway and gyrocal read it (and schema 1).
 inline constexpr int kGyroModelSchemaVersion = 2;
 
 struct GyroModelFile {
