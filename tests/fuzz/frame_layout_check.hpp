@@ -82,8 +82,22 @@ inline std::vector<std::uint8_t> encoded_frames(const FrameLayout& layout,
   return stream;
 }
 
+// The layout with every temperature field after the first made role other. With several, the
+// encoder writes the one temperature into each (their raw values then differ, and may not fit),
+// so "raw 0 everywhere" is only reachable for one of them.
+inline FrameLayout with_one_temperature(FrameLayout layout) {
+  bool seen = false;
+  for (protocol::FrameField& f : layout.fields) {
+    if (f.role != FrameFieldRole::kTemperature) continue;
+    if (seen) f.role = FrameFieldRole::kOther;
+    seen = true;
+  }
+  return layout;
+}
+
 // Two frames of raw 0 values through the layout's encoder and decoder.
-inline std::optional<std::string> check_codec(const FrameLayout& layout) {
+inline std::optional<std::string> check_codec(const FrameLayout& original) {
+  const FrameLayout layout = with_one_temperature(original);
   try {
     protocol::FrameDecoder decoder(layout);
     const GyroSample s = raw_zero_sample(layout);

@@ -22,7 +22,9 @@ namespace {
 using Bytes = std::vector<std::uint8_t>;
 
 std::vector<FrameLayout> all_presets() {
-  return {stim300_rate_layout(), kvh_dsp1760_layout(), epson_g370pdf1_burst_layout()};
+  std::vector<FrameLayout> out;
+  for (const std::string_view name : frame_preset_names()) out.push_back(*find_frame_preset(name));
+  return out;
 }
 
 std::uint64_t modulus_of(const FrameLayout& layout) {
@@ -391,6 +393,10 @@ TEST(FrameDecoderTest, RandomCorruptionOneByteInAThousand) {
     Bytes stream = clean;
     std::set<std::size_t> touched;          // frames with at least one corrupted byte
     std::set<std::size_t> touched_in_sync;  // ... of which one in the sync bytes
+    // ... of which the first byte became the optional suffix's first (CR): the decoder then
+    // takes it for the suffix and expects the frame 2 bytes on, where a sync byte in the data
+    // makes a candidate at the expected position: counted damaged (at most one each).
+    std::set<std::size_t> sync_became_suffix;
     // Keep the first and last frame clean: lost frames are seen between two good frames.
     for (std::size_t i = layout.length; i < stream.size() - layout.length; ++i) {
       if (per_mille(rng) != 0) continue;
@@ -400,12 +406,21 @@ TEST(FrameDecoderTest, RandomCorruptionOneByteInAThousand) {
       touched.insert(frame);
       if (offset < layout.sync.size()) touched_in_sync.insert(frame);
     }
+    for (const std::size_t frame : touched_in_sync) {
+      if (!layout.optional_suffix.empty() &&
+          stream[frame * layout.length] == layout.optional_suffix[0]) {
+        sync_became_suffix.insert(frame);
+      }
+    }
     ASSERT_GT(touched.size(), 100U) << layout.name;  // the test does exercise corruption
 
     const Decoded d = decode(layout, stream);
     EXPECT_EQ(d.counters.good_frames, kFrames - touched.size()) << layout.name;
     EXPECT_EQ(d.counters.lost_frames, touched.size()) << layout.name;
-    EXPECT_EQ(d.counters.damaged_frames(), touched.size() - touched_in_sync.size()) << layout.name;
+    EXPECT_GE(d.counters.damaged_frames(), touched.size() - touched_in_sync.size()) << layout.name;
+    EXPECT_LE(d.counters.damaged_frames(),
+              touched.size() - touched_in_sync.size() + sync_became_suffix.size())
+        << layout.name;
     // Every published sample is an untouched frame's, bit for bit, in order.
     ASSERT_EQ(d.samples.size(), kFrames - touched.size()) << layout.name;
     std::size_t k = 0;

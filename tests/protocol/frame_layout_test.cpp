@@ -161,6 +161,39 @@ TEST(FrameLayoutTest, RolesAndNamesAreUnique) {
   EXPECT_FALSE(l.validate().has_value());
 }
 
+// Temperature and status may be given to several fields (up to kMaxRepeatedRoleFields each):
+// their mean is the temperature, and every status rule must hold.
+TEST(FrameLayoutTest, TemperatureAndStatusMayRepeat) {
+  FrameLayout l = base_layout();
+  l.length = 40;
+  l.trailer.clear();
+  for (std::size_t i = 0; i < kMaxRepeatedRoleFields; ++i) {
+    FrameField t;
+    t.name = "temp_" + std::to_string(i);
+    t.role = FrameFieldRole::kTemperature;
+    t.offset = 10 + 2 * i;
+    t.type = FrameFieldType::kInt16;
+    l.fields.push_back(t);
+    FrameField st;
+    st.name = "status_" + std::to_string(i);
+    st.role = FrameFieldRole::kStatus;
+    st.offset = 26 + i;
+    st.type = FrameFieldType::kUint8;
+    if (i + 1 < kMaxRepeatedRoleFields) l.fields.push_back(st);  // with "status": 8 in all
+  }
+  EXPECT_EQ(l.validate(), std::nullopt);
+  EXPECT_EQ(l.fields_for(FrameFieldRole::kTemperature).size(), kMaxRepeatedRoleFields);
+  EXPECT_EQ(l.fields_for(FrameFieldRole::kStatus).size(), kMaxRepeatedRoleFields);
+  EXPECT_EQ(l.field_for(FrameFieldRole::kStatus)->name, "status");  // the first one
+  FrameField more;
+  more.name = "status_9";
+  more.role = FrameFieldRole::kStatus;
+  more.offset = 34;
+  more.type = FrameFieldType::kUint8;
+  l.fields.push_back(more);
+  EXPECT_EQ(error_of(l), "field 'status_9': at most 8 fields of role status");
+}
+
 TEST(FrameLayoutTest, IntegerRolesNeedUnsignedIntegersTakenAsSent) {
   FrameLayout l = base_layout();
   field_named(l, "counter").type = FrameFieldType::kFloat32;
