@@ -76,12 +76,13 @@ void collect(const toml::table& table, const std::string& path,
   }
 }
 
-// Settings with every optional part set: the STIM300 preset as a declarative layout (checksum,
-// status field with its OK rule, counter field with a modulus), an allow-list, an RTU port.
+// Settings with every optional part set: the STIM300 0xA7 preset as a declarative layout
+// (checksum, six status fields with their OK rules, three temperature fields, counter field with
+// a modulus, fields of role other with scales), an allow-list, an RTU port.
 Settings full_settings() {
   Settings s;
   s.frame.preset.clear();
-  s.frame.layout = gyrogate::protocol::stim300_rate_layout();
+  s.frame.layout = gyrogate::protocol::find_frame_preset("stim300_rate_acc_incl_temp");
   s.modbus.allow = {"192.168.1.20", "10.10.0.0/16"};
   s.modbus.rtu_device = "/dev/ttyUSB1";
   s.model.path = "/var/lib/gyrogate/model.json";
