@@ -677,6 +677,65 @@ TEST_F(GyrocalCli, SimulateStreamsIntoAPty) {
   }
 }
 
+// The simulator sends the STIM300's other datagrams too (here 0xA7, with temperatures), so the
+// live path can be tried with them: every frame decodes with its preset, all six status bytes
+// OK, the temperature (the gyro temperatures' mean) as recorded.
+TEST_F(GyrocalCli, SimulateStreamsStim300DatagramA7IntoAPty) {
+  const std::string link = (dir_ / "gyro").string();
+  const std::string err = (dir_ / "stderr.txt").string();
+  const std::string cmd = "cd '" + dir_.string() +
+                          "' && '" GYROGATE_BINARY_DIR
+                          "/calib/gyrocal' simulate --scenario constant --rate 15 --samples 300 "
+                          "--preset stim300 --seed 4 --out rec.csv --pty '" +
+                          link + "' --format stim300_rate_acc_incl_temp --reader-timeout 60 2> '" +
+                          err + "'";
+  FILE* out = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(out, nullptr);
+  std::array<char, 512> line{};
+  while (std::fgets(line.data(), line.size(), out) != nullptr) {
+    if (std::string(line.data()).rfind("gyrocal: streaming on ", 0) == 0) break;
+  }
+  const auto layout = gyrogate::protocol::find_frame_preset("stim300_rate_acc_incl_temp");
+  ASSERT_TRUE(layout.has_value());
+  gyrogate::protocol::FrameDecoder decoder(*layout);
+  std::vector<gyrogate::protocol::GyroSample> samples;
+  const int fd = ::open(link.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  EXPECT_GE(fd, 0) << link << ": " << std::strerror(errno);
+  if (fd >= 0) {
+    std::array<std::uint8_t, 4096> buffer{};
+    for (;;) {
+      pollfd p{fd, POLLIN, 0};
+      if (::poll(&p, 1, 60'000) == 0) {
+        ADD_FAILURE() << "no hangup";
+        break;
+      }
+      const ssize_t n = ::read(fd, buffer.data(), buffer.size());
+      if (n > 0) {
+        decoder.feed(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)),
+                     [&](const gyrogate::protocol::GyroSample& s) { samples.push_back(s); });
+      } else if ((p.revents & POLLHUP) != 0) {
+        break;
+      }
+    }
+    ::close(fd);
+  }
+  const int status = ::pclose(out);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << read(err);
+  EXPECT_NE(read(err).find("gyrocal: streamed 300 frames (17700 bytes) in "), std::string::npos)
+      << read(err);
+  EXPECT_EQ(decoder.counters().good_frames, 300u);
+  EXPECT_EQ(decoder.counters().bytes_skipped, 0u);
+  std::ifstream csv(dir_ / "rec.csv");
+  auto rec = gyrogate::protocol::read_recording(csv, "rec.csv");
+  ASSERT_TRUE(rec.ok()) << rec.error().message();
+  ASSERT_EQ(samples.size(), rec.value().size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_TRUE(samples[i].status_ok) << i;
+    EXPECT_NEAR(samples[i].temp_degC, rec.value().temp_degC[i], 0.5 / 256) << i;
+    EXPECT_NEAR(samples[i].rate_z_dps, rec.value().raw_z_dps[i], 0.5 / 16384) << i;
+  }
+}
+
 TEST_F(GyrocalCli, StreamingOptionsAreChecked) {
   CommandRun r = gyrocal(
       "simulate --scenario constant --samples 10 --stream /nonexistent/tty0 "
