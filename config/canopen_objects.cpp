@@ -2,12 +2,19 @@
 
 #include <algorithm>
 
+#include "config/identity.hpp"
+
 namespace gyrogate::config {
 
 protocol::GatewayObjectParams canopen_object_params(const Settings& settings) {
   const CanSettings& can = settings.can;
   protocol::GatewayObjectParams p;
   p.node_id = can.node_id;
+  p.identity = device_identity(settings.identity);
+  p.sync_id = can.sync_id;
+  p.emcy_id = can.error_id;
+  p.aux_period_ms = static_cast<std::uint16_t>(std::min<std::uint32_t>(can.aux_period_ms, 0xFFFF));
+  p.rate_inhibit_time_100us = static_cast<std::uint16_t>(can.inhibit_time_100us);
   p.heartbeat_ms =
       static_cast<std::uint16_t>(std::min<std::uint32_t>(can.heartbeat_period_ms, 0xFFFF));
   p.extended_ids = can.extended_ids;
@@ -22,7 +29,7 @@ protocol::GatewayObjectParams canopen_object_params(const Settings& settings) {
   if (can.aux_period_ms == 0) p.aux_id.reset();
   p.diagnostic_id = can.diagnostic_id;
   if (can.heartbeat_period_ms == 0) p.diagnostic_id.reset();
-  p.rate_transmission = can.mode == CanTxMode::kSync ? protocol::kTransmissionSync
+  p.rate_transmission = can.mode == CanTxMode::kSync ? static_cast<std::uint8_t>(can.sync_every)
                                                      : protocol::kTransmissionEventProfile;
   p.bias_capture_duration_s = static_cast<std::uint16_t>(settings.model.bias_capture_s);
   p.can_layout = can_layout(settings.can);
@@ -39,6 +46,7 @@ void set_node_id(Settings& settings, std::uint8_t node_id) {
       if (id == old_default) id = new_default;
     };
     follow(c.rate_id, before.rate, after.rate);
+    follow(c.rate_z_id, before.rate_z, after.rate_z);
     follow(c.aux_id, before.aux, after.aux);
     follow(c.heartbeat_id, before.heartbeat, after.heartbeat);
     follow(c.error_id, before.error, after.error);

@@ -1,5 +1,6 @@
-// The CANopen object dictionary's parameters from the settings: node id, the TPDO COB-IDs and
-// transmission type, the heartbeat time (protocol/canopen_object_dictionary.hpp). The gateway's
+// The CANopen object dictionary's parameters from the settings: node id, identity ([identity]),
+// the TPDO COB-IDs, transmission type, inhibit time and event timers, the SYNC and EMCY ids, the
+// heartbeat time (protocol/canopen_object_dictionary.hpp). The gateway's
 // SDO server and `gyrogate --print-eds` both start from it, so the EDS describes what the
 // daemon serves. Pure.
 #pragma once
@@ -12,9 +13,10 @@ namespace gyrogate::config {
 // Precondition: validate_settings(settings) is Done.
 [[nodiscard]] protocol::GatewayObjectParams canopen_object_params(const Settings& settings);
 
-// Sets can.node_id; each CAN id that is the CANopen default of the previous node id (for
-// example the rate id 0x181 of node 1) becomes the new node's default (0x185 for node 5), the
-// others keep their values. The caller validates the result.
+// Sets can.node_id; each of the six CAN output ids (rate, rate z, aux, heartbeat, error,
+// diagnostic) that is the CANopen default of the previous node id (for example the rate id
+// 0x181 of node 1) becomes the new node's default (0x185 for node 5), the others keep their
+// values; with extended_ids no id moves. The caller validates the result.
 void set_node_id(Settings& settings, std::uint8_t node_id);
 
 }  // namespace gyrogate::config

@@ -1,5 +1,7 @@
 #include "config/modbus_settings.hpp"
 
+#include "config/canopen_objects.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -86,6 +88,18 @@ Expected<Settings> settings_with_holding(const Settings& settings,
   c.start_operational = values.start_operational;
   c.diagnostic_id = values.diagnostic_id;
   s.model.bias_capture_s = values.bias_capture_s;
+  if (values.node_id != settings.can.node_id) {
+    // The ids this write left as they were and that are the previous node's CANopen defaults
+    // follow the node id (as --node-id does).
+    Settings moved = s;
+    moved.can.node_id = settings.can.node_id;
+    set_node_id(moved, values.node_id);
+    for (std::uint32_t CanSettings::*id :
+         {&CanSettings::rate_id, &CanSettings::rate_z_id, &CanSettings::aux_id,
+          &CanSettings::heartbeat_id, &CanSettings::error_id, &CanSettings::diagnostic_id}) {
+      if (s.can.*id == settings.can.*id) s.can.*id = moved.can.*id;
+    }
+  }
   Status valid = validate_settings(s);
   if (!valid.ok()) return valid.error();
   return s;

@@ -14,7 +14,9 @@
 //                       model.bias_trim_{x,y,z}_dps: the register holds
 //                       round(dps * 10000) (steps of 1e-4 deg/s, half away from zero), the
 //                       setting register / 10000 (so 0.0123 stays 0.0123 in the TOML file)
-// Settings that have no register (serial, frame, model path, CAN interface and node id, fd,
+//   node_id             can.node_id; the CAN ids the same write leaves unchanged that are the
+//                       previous node's CANopen defaults follow it (config::set_node_id)
+// Settings that have no register (serial, frame, model path, CAN interface, fd,
 // the Modbus server's own addresses and ports, record, log) are kept as they are.
 //
 // Pure functions of their arguments; callable from any thread.

@@ -419,6 +419,21 @@ void read_can(const Table& t, CanSettings* c) {
   t.get("aux_period_ms", &c->aux_period_ms, kPeriodMsRange);
   t.get("heartbeat_period_ms", &c->heartbeat_period_ms, kPeriodMsRange);
   t.get("fd", &c->fd);
+  t.get("sync_every", &c->sync_every, kSyncEveryRange);
+  t.get("inhibit_time_100us", &c->inhibit_time_100us, kInhibitTimeRange);
+}
+
+void read_identity(const Table& t, IdentitySettings* i) {
+  t.get("vendor_name", &i->vendor_name);
+  t.get("vendor_url", &i->vendor_url);
+  t.get("vendor_id", &i->vendor_id, kIdentityNumberRange, true);
+  t.get("product_name", &i->product_name);
+  t.get("model_name", &i->model_name);
+  t.get("product_code", &i->product_code);
+  t.get("product_number", &i->product_number, kIdentityNumberRange, true);
+  t.get("revision_number", &i->revision_number, kIdentityNumberRange, true);
+  t.get("serial_number", &i->serial_number, kIdentityNumberRange);
+  t.get("hardware_version", &i->hardware_version);
 }
 
 void read_modbus(const Table& t, ModbusSettings* m) {
@@ -436,7 +451,8 @@ void read_modbus(const Table& t, ModbusSettings* m) {
 }
 
 Settings read_settings(const toml::table& root) {
-  const Table top(root, "", {"serial", "frame", "model", "can", "modbus", "record", "log"});
+  const Table top(root, "",
+                  {"serial", "frame", "model", "can", "modbus", "record", "log", "identity"});
   Settings s;
   if (const toml::table* t = top.table("serial")) {
     read_serial(Table(*t, "serial", {"device", "baud", "parity", "stop_bits", "data_bits"}),
@@ -452,12 +468,12 @@ Settings read_settings(const toml::table& root) {
                &s.model);
   }
   if (const toml::table* t = top.table("can")) {
-    read_can(
-        Table(*t, "can",
-              {"interface", "node_id", "rate_id", "z_frame", "rate_z_id", "aux_id", "heartbeat_id",
-               "error_id", "diagnostic_id", "start_operational", "extended_ids", "sync_id", "mode",
-               "decimation", "aux_period_ms", "heartbeat_period_ms", "fd"}),
-        &s.can);
+    read_can(Table(*t, "can",
+                   {"interface", "node_id", "rate_id", "z_frame", "rate_z_id", "aux_id",
+                    "heartbeat_id", "error_id", "diagnostic_id", "start_operational",
+                    "extended_ids", "sync_id", "mode", "decimation", "aux_period_ms",
+                    "heartbeat_period_ms", "fd", "sync_every", "inhibit_time_100us"}),
+             &s.can);
   }
   if (const toml::table* t = top.table("modbus")) {
     read_modbus(Table(*t, "modbus",
@@ -472,6 +488,13 @@ Settings read_settings(const toml::table& root) {
   }
   if (const toml::table* t = top.table("log")) {
     Table(*t, "log", {"level"}).get_enum("level", &s.log.level, kLevels);
+  }
+  if (const toml::table* t = top.table("identity")) {
+    read_identity(Table(*t, "identity",
+                        {"vendor_name", "vendor_url", "vendor_id", "product_name", "model_name",
+                         "product_code", "product_number", "revision_number", "serial_number",
+                         "hardware_version"}),
+                  &s.identity);
   }
   return s;
 }
@@ -530,6 +553,33 @@ std::optional<Error> validate_modbus(const Settings& s) {
   if (!protocol::modbus_word_order_from_register(static_cast<std::uint16_t>(m.word_order))) {
     return Error{"modbus.word_order",
                  std::to_string(static_cast<int>(m.word_order)) + " is not a word order"};
+  }
+  return std::nullopt;
+}
+
+// VISIBLE_STRING (CiA 301) and Modbus device identification text: printable ASCII.
+std::optional<Error> check_identity_text(const std::string& key, const std::string& v) {
+  if (v.empty() || v.size() > kIdentityTextMax) {
+    return Error{key, "'" + v + "' must have 1 to " + std::to_string(kIdentityTextMax) +
+                          " characters (it has " + std::to_string(v.size()) + ")"};
+  }
+  for (const char ch : v) {
+    if (ch < 0x20 || ch > 0x7E) {
+      return Error{key, "'" + v + "' has a character outside printable ASCII (0x20 to 0x7E)"};
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<Error> validate_identity(const IdentitySettings& i) {
+  for (const auto& [key, value] : std::initializer_list<std::pair<const char*, const std::string*>>{
+           {"identity.vendor_name", &i.vendor_name},
+           {"identity.vendor_url", &i.vendor_url},
+           {"identity.product_name", &i.product_name},
+           {"identity.model_name", &i.model_name},
+           {"identity.product_code", &i.product_code},
+           {"identity.hardware_version", &i.hardware_version}}) {
+    if (auto e = check_identity_text(key, *value)) return e;
   }
   return std::nullopt;
 }
@@ -603,6 +653,11 @@ std::optional<Error> validate_all(const Settings& s) {
   if (auto e = check_range("can.heartbeat_period_ms", c.heartbeat_period_ms, kPeriodMsRange)) {
     return e;
   }
+  if (auto e = check_range("can.sync_every", c.sync_every, kSyncEveryRange)) return e;
+  if (auto e = check_range("can.inhibit_time_100us", c.inhibit_time_100us, kInhibitTimeRange)) {
+    return e;
+  }
+  if (auto e = validate_identity(s.identity)) return e;
   const double record_rate = s.record.sample_rate_hz;
   if (!(record_rate == 0.0 ||
         (std::isfinite(record_rate) && record_rate >= 1.0 && record_rate <= 100000.0))) {
@@ -731,7 +786,9 @@ toml::table settings_table(const Settings& s) {
                           {"decimation", std::int64_t{c.decimation}},
                           {"aux_period_ms", std::int64_t{c.aux_period_ms}},
                           {"heartbeat_period_ms", std::int64_t{c.heartbeat_period_ms}},
-                          {"fd", c.fd}}},
+                          {"fd", c.fd},
+                          {"sync_every", std::int64_t{c.sync_every}},
+                          {"inhibit_time_100us", std::int64_t{c.inhibit_time_100us}}}},
       {"modbus", toml::table{{"tcp_enabled", m.tcp_enabled},
                              {"tcp_bind", m.tcp_bind},
                              {"tcp_port", std::int64_t{m.tcp_port}},
@@ -745,6 +802,16 @@ toml::table settings_table(const Settings& s) {
                              {"word_order", to_string(m.word_order)}}},
       {"record", toml::table{{"path", s.record.path}, {"sample_rate_hz", s.record.sample_rate_hz}}},
       {"log", toml::table{{"level", to_string(s.log.level)}}},
+      {"identity", toml::table{{"vendor_name", s.identity.vendor_name},
+                               {"vendor_url", s.identity.vendor_url},
+                               {"vendor_id", hex_value(s.identity.vendor_id)},
+                               {"product_name", s.identity.product_name},
+                               {"model_name", s.identity.model_name},
+                               {"product_code", s.identity.product_code},
+                               {"product_number", hex_value(s.identity.product_number)},
+                               {"revision_number", hex_value(s.identity.revision_number)},
+                               {"serial_number", std::int64_t{s.identity.serial_number}},
+                               {"hardware_version", s.identity.hardware_version}}},
   };
 }
 

@@ -52,6 +52,23 @@
 //             aux_period_ms = 100       [0, 65535]; 0 = no aux frame
 //             heartbeat_period_ms = 1000  [0, 65535]; 0 = no heartbeat
 //             fd = false                send the frames as CAN FD frames
+//             sync_every = 1            [1, 240]: in mode "sync", the rate frames answer every
+//                                       n-th SYNC (CiA 301 TPDO transmission type n)
+//             inhibit_time_100us = 0    [0, 65535]: the least time between two rate frames, in
+//                                       units of 100 us (TPDO1 / TPDO3 sub 3); 0 = none
+//   [identity] what the gateway says it is on CAN (0x1008, 0x1009, 0x1018) and Modbus (device
+//             identification); every string 1 to kIdentityTextMax printable ASCII characters
+//             vendor_name = "gyrogate project"   Modbus VendorName, EDS VendorName
+//             vendor_url = kIdentityNotSet...    Modbus VendorUrl
+//             vendor_id = 0             [0, 0xFFFFFFFF] CANopen 0x1018 sub 1 (CiA vendor id);
+//                                       0 = not set (warned at start)
+//             product_name = "gyrogate" 0x1008, Modbus ProductName, EDS ProductName
+//             model_name = "gyrogate MEMS gyro gateway"  Modbus ModelName, EDS Description
+//             product_code = "GYROGATE" Modbus ProductCode, EDS OrderCode
+//             product_number = 0x47470001  0x1018 sub 2 (CiA 301 "product code")
+//             revision_number = 0       0x1018 sub 3; 0 = the build's major << 16 | minor
+//             serial_number = 0         0x1018 sub 4; 0 = not set (warned at start)
+//             hardware_version = "RS422 + SocketCAN host"  0x1009
 //   [modbus]  tcp_enabled = true        serve Modbus TCP
 //             tcp_bind = "127.0.0.1"    IPv4 address a.b.c.d to listen on (no leading zeros);
 //                                       "0.0.0.0" = every interface; no other 0.x.x.x
@@ -120,7 +137,13 @@ inline constexpr IntRange kPeriodMsRange{0, protocol::kCanMaxPeriodMs};
 inline constexpr std::size_t kMaxInterfaceNameLength = 15;  // IFNAMSIZ - 1
 inline constexpr IntRange kTcpPortRange{1, 65535};
 inline constexpr IntRange kMaxClientsRange{1, 64};
-inline constexpr IntRange kUnitIdRange{1, 247};  // 0 is broadcast, 248..255 reserved
+inline constexpr IntRange kUnitIdRange{1, 247};         // 0 is broadcast, 248..255 reserved
+inline constexpr IntRange kSyncEveryRange{1, 240};      // CiA 301 synchronous transmission types
+inline constexpr IntRange kInhibitTimeRange{0, 65535};  // 100 us units (UNSIGNED16)
+inline constexpr IntRange kIdentityNumberRange{0, 0xFFFFFFFF};
+inline constexpr std::size_t kIdentityTextMax = 100;  // characters of an identity string
+// The default of identity.vendor_url: says that it must be set (no address is made up).
+inline constexpr std::string_view kIdentityNotSetUrl = "not set: identity.vendor_url";
 // The bias trims: +-32767 steps of 1e-4 deg/s (the Modbus bias_trim_* registers, int16).
 inline constexpr double kBiasTrimMaxDps = 3.2767;
 // The baud rates libmodbus 3.1.6 can set on Linux (_modbus_rtu_connect maps them to B*
@@ -196,6 +219,8 @@ struct CanSettings {
   std::uint32_t aux_period_ms = 100;         // kPeriodMsRange
   std::uint32_t heartbeat_period_ms = 1000;  // kPeriodMsRange
   bool fd = false;
+  std::uint32_t sync_every = 1;          // kSyncEveryRange: mode sync answers every n-th SYNC
+  std::uint32_t inhibit_time_100us = 0;  // kInhibitTimeRange: least time between rate frames
 
   friend bool operator==(const CanSettings&, const CanSettings&) = default;
 };
@@ -226,6 +251,24 @@ struct RecordSettings {
   friend bool operator==(const RecordSettings&, const RecordSettings&) = default;
 };
 
+// What identifies the unit (protocol/device_identity.hpp; config/identity.hpp builds it). The
+// numbers 0 mean "not set": a deployment sets vendor_id (its CiA vendor id) and serial_number
+// (one per unit), and the gateway warns at start while they are 0.
+struct IdentitySettings {
+  std::string vendor_name = "gyrogate project";
+  std::string vendor_url = std::string(kIdentityNotSetUrl);
+  std::uint32_t vendor_id = 0;
+  std::string product_name = "gyrogate";
+  std::string model_name = "gyrogate MEMS gyro gateway";
+  std::string product_code = "GYROGATE";
+  std::uint32_t product_number = 0x47470001;  // "GG", 1
+  std::uint32_t revision_number = 0;          // 0 = the build's version
+  std::uint32_t serial_number = 0;
+  std::string hardware_version = "RS422 + SocketCAN host";
+
+  friend bool operator==(const IdentitySettings&, const IdentitySettings&) = default;
+};
+
 struct LogSettings {
   LogLevel level = LogLevel::kInfo;
 
@@ -240,6 +283,7 @@ struct Settings {
   ModbusSettings modbus;
   RecordSettings record;
   LogSettings log;
+  IdentitySettings identity;
 
   friend bool operator==(const Settings&, const Settings&) = default;
 };

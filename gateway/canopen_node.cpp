@@ -40,6 +40,43 @@ void CanopenNode::reconfigure(CanopenNodeOptions options) {
         std::pair{protocol::kOdBiasCapture, protocol::kOdBiasCaptureResult}}) {
     if (const protocol::OdEntry* e = before.find(index, sub)) od_.set_value(index, sub, e->value);
   }
+  write_error_history();
+}
+
+void CanopenNode::write_error_history() {
+  od_.set_value(protocol::kOdErrorHistory, 0, static_cast<std::uint32_t>(errors_.size()));
+  for (std::uint8_t n = 1; n <= protocol::kOdErrorHistoryLength; ++n) {
+    od_.set_value(protocol::kOdErrorHistory, n, n <= errors_.size() ? errors_[n - 1U] : 0U);
+  }
+}
+
+void CanopenNode::record_emcy(std::uint16_t error_code) {
+  if (error_code == 0) return;
+  errors_.insert(errors_.begin(), error_code);
+  if (errors_.size() > protocol::kOdErrorHistoryLength)
+    errors_.resize(protocol::kOdErrorHistoryLength);
+  write_error_history();
+}
+
+CanopenEvent CanopenNode::reset(const protocol::NmtTransition& t) {
+  CanopenEvent event;
+  // Communication (and application) values back to the configured ones (a pending node id now
+  // applies); the boot-up frame goes first.
+  if (pending_) {
+    CanopenNodeOptions next = std::move(*pending_);
+    pending_.reset();
+    reconfigure(std::move(next));
+  } else {
+    reconfigure(options_);
+  }
+  event.frames.push_back(protocol::encode_nmt_heartbeat(options_.heartbeat_id,
+                                                        options_.extended_ids, NmtState::kBootUp));
+  event.nmt = t;
+  return event;
+}
+
+CanopenEvent CanopenNode::restart() {
+  return reset(nmt_.apply(protocol::NmtCommand::kResetNode, start_state(options_)));
 }
 
 CanopenEvent CanopenNode::handle(std::uint32_t id, bool extended,
@@ -49,19 +86,31 @@ CanopenEvent CanopenNode::handle(std::uint32_t id, bool extended,
   const std::uint8_t node = options_.objects.node_id;
   if (const auto command = protocol::parse_nmt_command(id, extended, payload, node)) {
     const protocol::NmtTransition t = nmt_.apply(*command, start_state(options_));
-    if (t.reset_communication) {
-      // Communication (and application) values back to the configured ones; the boot-up
-      // frame goes first.
-      reconfigure(options_);
-      event.frames.push_back(protocol::encode_nmt_heartbeat(
-          options_.heartbeat_id, options_.extended_ids, NmtState::kBootUp));
-    }
+    if (t.reset_communication) return reset(t);
     event.nmt = t;
     return event;
   }
   if (!extended && id == protocol::kCanSdoRequestBaseId + node &&
       protocol::nmt_allows_sdo(nmt_.state())) {
-    const protocol::SdoReply r = sdo_.handle(payload, od_, check);
+    const auto checked = [&check](const protocol::SdoWrite& w) -> std::uint32_t {
+      if (const std::uint32_t code = protocol::check_store_signature(w.index, w.subindex, w.value);
+          code != 0) {
+        return code;
+      }
+      return check ? check(w) : 0;
+    };
+    const protocol::SdoReply r = sdo_.handle(payload, od_, checked);
+    if (r.write) {
+      const protocol::SdoWrite& w = *r.write;
+      if (w.index == protocol::kOdErrorHistory && w.subindex == 0) {
+        errors_.clear();  // only 0 is accepted
+        write_error_history();
+      } else if ((w.index == protocol::kOdStoreParameters ||
+                  w.index == protocol::kOdRestoreDefaults) &&
+                 w.subindex == protocol::kOdStoreAll) {
+        od_.set_value(w.index, w.subindex, protocol::kOdStoreOnCommand);
+      }
+    }
     if (r.response) {
       protocol::CanFrameBytes f;
       f.id = protocol::kCanSdoResponseBaseId + node;

@@ -8,8 +8,17 @@
 // - NMT commands (id 0x000) to this node or to all are obeyed; nothing is answered.
 // - SDO requests on 0x600 + node (pre-operational and operational only) are answered on
 //   0x580 + node. An accepted download is reported (CanopenEvent::write) for the gateway to act
-//   on: 0x1017 heartbeat time, 0x1800 / 0x1802 transmission type, 0x2100 bias capture. The
-//   write check passed to handle() may refuse a download with an abort code.
+//   on: 0x1017 heartbeat time, 0x1800 / 0x1802 transmission type and inhibit time, 0x1801
+//   event timer, 0x1010 store ("save"), 0x1011 restore defaults ("load"), 0x2100 bias capture.
+//   The write check passed to handle() may refuse a download with an abort code; a write of
+//   another value than the signature to 0x1010 / 0x1011 sub 1 is refused (0x08000020) before
+//   it is asked. After an accepted store or restore those entries read 1 again.
+// - The pre-defined error field (0x1003): record_emcy() puts each EMCY code sent at sub 1 (the
+//   older ones move up, at most kOdErrorHistoryLength kept); an SDO write of 0 to sub 0 clears
+//   it. It survives reconfigure() and resets.
+// - A node id (and the ids, heartbeat id and settings that go with it) set by set_pending()
+//   takes effect at the next NMT reset node / reset communication or restart(), as CiA 301
+//   has it: the boot-up frame then goes out with the new heartbeat id.
 // - pdo_allowed(): rate, aux and diagnostic frames go out only in operational.
 // Thread: one thread (the control thread); not thread-safe.
 #pragma once
@@ -68,9 +77,27 @@ class CanopenNode {
   // New options (settings changed): the dictionary is rebuilt from them, the NMT state and a
   // transfer in progress stay.
   void reconfigure(CanopenNodeOptions options);
+  // Options (a new node id) that apply at the next reset instead of the current ones; nullopt
+  // withdraws them.
+  void set_pending(std::optional<CanopenNodeOptions> options) { pending_ = std::move(options); }
+  [[nodiscard]] bool has_pending() const { return pending_.has_value(); }
+  // A reset node asked locally (the Modbus restart command): what an NMT reset node to this node
+  // does, the event as handle() gives it.
+  [[nodiscard]] CanopenEvent restart();
+
+  // An EMCY with this error code was sent: the newest entry of 0x1003 (code 0, "error reset or
+  // no error", is not recorded).
+  void record_emcy(std::uint16_t error_code);
+  // 0x1003 subs 1..n, newest first.
+  [[nodiscard]] const std::vector<std::uint32_t>& error_history() const { return errors_; }
 
  private:
+  CanopenEvent reset(const protocol::NmtTransition& t);
+  void write_error_history();
+
   CanopenNodeOptions options_;
+  std::optional<CanopenNodeOptions> pending_;
+  std::vector<std::uint32_t> errors_;  // newest first
   protocol::NmtStateMachine nmt_;
   protocol::ObjectDictionary od_;
   protocol::SdoServer sdo_;

@@ -23,6 +23,7 @@ void ControlMailbox::post(ControlRequest request) {
     pending_.reload_model |= request.reload_model;
     pending_.reset_counters |= request.reset_counters;
     if (request.capture_bias) pending_.capture_bias = request.capture_bias;
+    pending_.restart_node |= request.restart_node;
   }
   const std::uint64_t one = 1;
   // EAGAIN only when the counter would overflow: the loop is woken already.

@@ -30,9 +30,11 @@ struct ControlRequest {
   bool reset_counters = false;
   // Start a bias capture (gateway/bias_capture.hpp); true: save the settings afterwards.
   std::optional<bool> capture_bias;
+  // Restart the CANopen node as an NMT reset node does (boot-up; a pending node id applies).
+  bool restart_node = false;
 
   [[nodiscard]] bool empty() const {
-    return !settings && !reload_model && !reset_counters && !capture_bias;
+    return !settings && !reload_model && !reset_counters && !capture_bias && !restart_node;
   }
 };
 

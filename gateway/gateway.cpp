@@ -16,6 +16,7 @@
 #include <spdlog/spdlog.h>
 
 #include "config/canopen_objects.hpp"
+#include "config/identity.hpp"
 #include "config/settings_file.hpp"
 #include "gateway/can_frame_bytes.hpp"
 #include "gateway/log_level.hpp"
@@ -99,6 +100,9 @@ std::optional<SampleClock> record_sample_clock(const config::Settings& settings,
 Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& settings,
                                                    SignalFd signals, GatewayOptions options) {
   if (Status s = config::validate_settings(settings); !s) return s.error();
+  for (const std::string& w : config::identity_warnings(settings.identity)) {
+    spdlog::warn("{} (set it in [identity] of the settings file)", w);
+  }
   auto path = DataPath::create(data_path_options(settings));
   if (!path) return path.error();
   auto epoll = Epoll::create();
@@ -523,9 +527,34 @@ void Gateway::apply_control(Clock::time_point now) {
     reset_counters();
   }
   if (r.capture_bias) (void)start_bias_capture(*r.capture_bias, now);
+  if (r.restart_node) {
+    spdlog::info("Modbus command: restart of the CANopen node (as NMT reset node)");
+    const CanopenEvent e = canopen_.restart();
+    for (const protocol::CanFrameBytes& frame : e.frames) control_frames_.send_frame(frame);
+    on_canopen_reset(e, now);
+  }
 }
 
-void Gateway::apply_settings(const config::Settings& next, Clock::time_point now) {
+config::Settings Gateway::intended_settings() const {
+  config::Settings s = settings_;
+  if (pending_node_id_) config::set_node_id(s, *pending_node_id_);
+  return s;
+}
+
+void Gateway::on_canopen_reset(const CanopenEvent& e, Clock::time_point now) {
+  spdlog::info("CANopen NMT: state {} (reset, boot-up sent, node id {})",
+               static_cast<int>(e.nmt->state), canopen_.node_id());
+  next_heartbeat_ = now + std::chrono::milliseconds(settings_.can.heartbeat_period_ms);
+  if (pending_node_id_) {
+    spdlog::info("CANopen node id {} applies now (was {})", *pending_node_id_,
+                 settings_.can.node_id);
+    apply_settings(intended_settings(), now, /*apply_node_id=*/true);
+  }
+  set_nmt_state_effects();
+}
+
+void Gateway::apply_settings(const config::Settings& next, Clock::time_point now,
+                             bool apply_node_id) {
   if (next.serial != settings_.serial || next.frame != settings_.frame ||
       next.record != settings_.record) {
     spdlog::warn(
@@ -537,6 +566,22 @@ void Gateway::apply_settings(const config::Settings& next, Clock::time_point now
   applied.can = next.can;
   applied.modbus = next.modbus;
   applied.log = next.log;
+  applied.identity = next.identity;
+  // CiA 301: a new node id applies at the next reset (NMT reset node / communication, the
+  // Modbus restart command); until then the node keeps its id and the ids that follow it.
+  const std::uint8_t running_node = settings_.can.node_id;
+  if (!apply_node_id && applied.can.node_id != running_node) {
+    if (pending_node_id_ != applied.can.node_id) {
+      spdlog::info(
+          "can.node_id {} (and the ids at its defaults) applies at the next NMT reset node or "
+          "Modbus restart command; the node keeps node id {} until then",
+          applied.can.node_id, running_node);
+    }
+    pending_node_id_ = applied.can.node_id;
+    config::set_node_id(applied, running_node);
+  } else {
+    pending_node_id_.reset();
+  }
   DataPathOptions options = data_path_options(applied);
   Status ok = DataPath::check_options(options);
   if (ok && options.frame != path_options_.frame) {
@@ -548,7 +593,8 @@ void Gateway::apply_settings(const config::Settings& next, Clock::time_point now
   }
   path_options_ = options;
   pending().options = std::move(options);
-  const bool reopen_can = applied.can.interface != settings_.can.interface ||
+  const bool reopen_can = applied.can.node_id != settings_.can.node_id ||
+                          applied.can.interface != settings_.can.interface ||
                           applied.can.fd != settings_.can.fd ||
                           applied.can.sync_id != settings_.can.sync_id ||
                           (applied.can.mode == config::CanTxMode::kSync) !=
@@ -559,16 +605,11 @@ void Gateway::apply_settings(const config::Settings& next, Clock::time_point now
     spdlog::set_level(spdlog_level(applied.log.level));
     spdlog::info("log level {}", config::to_string(applied.log.level));
   }
-  if (applied.can.node_id != settings_.can.node_id) {
-    spdlog::warn("can.node_id {} applies after a restart; the node keeps node id {}",
-                 applied.can.node_id, canopen_.node_id());
-  }
   settings_ = applied;
-  {
-    CanopenNodeOptions o = canopen_options(settings_);
-    o.objects.node_id = canopen_.node_id();
-    canopen_.reconfigure(std::move(o));
-  }
+  syncs_since_answer_ = 0;
+  canopen_.reconfigure(canopen_options(settings_));
+  canopen_.set_pending(pending_node_id_ ? std::optional(canopen_options(intended_settings()))
+                                        : std::nullopt);
   spdlog::info("settings applied: mode {}, decimation {}, compensation {}, rate id 0x{:X}",
                config::to_string(settings_.can.mode), settings_.can.decimation,
                settings_.model.compensation ? "on" : "off", settings_.can.rate_id);
@@ -737,6 +778,9 @@ void Gateway::read_can(Clock::time_point now) {
         path_options_.mode == config::CanTxMode::kSync) {
       ++sync_frames_;
       if (!canopen_.pdo_allowed()) continue;  // NMT: synchronous PDOs only in operational
+      // Transmission type n (can.sync_every): every n-th SYNC.
+      if (++syncs_since_answer_ < settings_.can.sync_every) continue;
+      syncs_since_answer_ = 0;
       // Answered here from the latest published sample (see gateway.hpp).
       const SerialState s = serial_state_.load();
       DataPathState state = s.path;
@@ -758,12 +802,10 @@ void Gateway::on_canopen_frame(const canfd_frame& f, Clock::time_point now) {
       id, extended, std::span<const std::uint8_t>(f.data, std::min<std::size_t>(f.len, 64)),
       [this](const protocol::SdoWrite& w) { return check_sdo_write(w); });
   for (const protocol::CanFrameBytes& frame : e.frames) control_frames_.send_frame(frame);
-  if (e.nmt) {
-    spdlog::info("CANopen NMT: state {}{}", static_cast<int>(e.nmt->state),
-                 e.nmt->reset_communication ? " (reset, boot-up sent)" : "");
-    if (e.nmt->reset_communication) {
-      next_heartbeat_ = now + std::chrono::milliseconds(settings_.can.heartbeat_period_ms);
-    }
+  if (e.nmt && e.nmt->reset_communication) {
+    on_canopen_reset(e, now);
+  } else if (e.nmt) {
+    spdlog::info("CANopen NMT: state {}", static_cast<int>(e.nmt->state));
     set_nmt_state_effects();
   }
   if (e.write) apply_sdo_write(*e.write, now);
@@ -801,13 +843,27 @@ void Gateway::set_nmt_state_effects() {
     // The fault state changed while stopped: its latest EMCY now.
     emcy_held_ = false;
     control_frames_.send_frame(protocol::encode_error_frame(path_options_.can, faults_.last()));
+    canopen_.record_emcy(static_cast<std::uint16_t>(faults_.last().fault_code));
   }
 }
 
-std::uint32_t Gateway::check_sdo_write(const protocol::SdoWrite& w) const {
+std::uint32_t Gateway::check_sdo_write(const protocol::SdoWrite& w) {
   if (w.index == protocol::kOdBiasCapture && w.subindex == protocol::kOdBiasCaptureCommand &&
       bias_running_) {
     return protocol::kSdoAbortDeviceState;  // a capture is running
+  }
+  if (w.index == protocol::kOdStoreParameters && w.subindex == protocol::kOdStoreAll) {
+    // "save" (the signature was checked by the node): the running settings, with a pending
+    // node id, to the settings file, atomically (as the Modbus save command).
+    if (options_.config_path.empty()) {
+      spdlog::error("CANopen SDO: store refused: the gateway runs without a configuration file");
+      return protocol::kOdAbortStore;
+    }
+    if (Status st = config::save_settings_file(options_.config_path, intended_settings()); !st) {
+      spdlog::error("CANopen SDO: store failed, nothing saved: {}", st.error().message());
+      return protocol::kOdAbortStore;
+    }
+    spdlog::info("CANopen SDO: settings stored to {}", options_.config_path);
   }
   return 0;
 }
@@ -868,7 +924,7 @@ void Gateway::check_bias_capture(Clock::time_point now) {
       bias_last_.bias_dps[0], bias_last_.u_dps[0], bias_last_.bias_dps[1], bias_last_.u_dps[1],
       bias_last_.variance_dps2[0], bias_last_.variance_dps2[1], bias_last_.allowed_variance_dps2);
   if (bias_last_.result != BiasCaptureResult::kDone) return;
-  config::Settings next = settings_;
+  config::Settings next = intended_settings();
   next.model.bias_trim_x_dps = bias_last_.bias_dps[0];
   next.model.bias_trim_y_dps = bias_last_.bias_dps[1];
   if (sums.axes == 3) next.model.bias_trim_z_dps = bias_last_.bias_dps[2];
@@ -878,7 +934,8 @@ void Gateway::check_bias_capture(Clock::time_point now) {
     if (options_.config_path.empty()) {
       spdlog::error("bias capture: cannot save, the gateway runs without a configuration file");
       bias_last_.result = BiasCaptureResult::kSaveFailed;
-    } else if (Status st = config::save_settings_file(options_.config_path, settings_); !st) {
+    } else if (Status st = config::save_settings_file(options_.config_path, intended_settings());
+               !st) {
       spdlog::error("bias capture: saving failed: {}", st.error().message());
       bias_last_.result = BiasCaptureResult::kSaveFailed;
     } else {
@@ -891,7 +948,40 @@ void Gateway::check_bias_capture(Clock::time_point now) {
 }
 
 void Gateway::apply_sdo_write(const protocol::SdoWrite& w, Clock::time_point now) {
-  config::Settings next = settings_;
+  config::Settings next = intended_settings();
+  if (w.index == protocol::kOdRestoreDefaults && w.subindex == protocol::kOdStoreAll) {
+    // "load": what the dictionary lets a master change back to the defaults, applied now
+    // (saved only by a store).
+    const config::Settings d;
+    next.can.heartbeat_period_ms = d.can.heartbeat_period_ms;
+    next.can.mode = d.can.mode;
+    next.can.sync_every = d.can.sync_every;
+    next.can.inhibit_time_100us = d.can.inhibit_time_100us;
+    next.can.aux_period_ms = d.can.aux_period_ms;
+    next.model.bias_capture_s = d.model.bias_capture_s;
+    spdlog::info(
+        "CANopen SDO: defaults restored (heartbeat time, transmission type, inhibit time, event "
+        "timer, bias capture duration)");
+    apply_settings(next, now);
+    ++config_generation_;
+    return;
+  }
+  if ((w.index == protocol::kOdTpdo1Comm || w.index == protocol::kOdTpdo3Comm) &&
+      w.subindex == protocol::kOdTpdoInhibitTime) {
+    next.can.inhibit_time_100us = w.value;
+    spdlog::info("CANopen SDO: rate TPDO inhibit time {} x 100 us", w.value);
+    apply_settings(next, now);
+    ++config_generation_;
+    return;
+  }
+  if (w.index == protocol::kOdTpdo2Comm && w.subindex == protocol::kOdTpdoEventTimer) {
+    next.can.aux_period_ms = w.value;
+    spdlog::info("CANopen SDO: aux TPDO event timer {} ms", w.value);
+    apply_settings(next, now);
+    ++config_generation_;
+    next_aux_ = now + std::chrono::milliseconds(w.value);
+    return;
+  }
   if (w.index == protocol::kOdBiasCapture) {
     if (w.subindex == protocol::kOdBiasCaptureCommand) {
       canopen_.dictionary().set_value(protocol::kOdBiasCapture, protocol::kOdBiasCaptureCommand, 0);
@@ -911,8 +1001,9 @@ void Gateway::apply_sdo_write(const protocol::SdoWrite& w, Clock::time_point now
     next_heartbeat_ = now + std::chrono::milliseconds(w.value);
   } else if ((w.index == protocol::kOdTpdo1Comm || w.index == protocol::kOdTpdo3Comm) &&
              w.subindex == 2) {
-    if (w.value == protocol::kTransmissionSync) {
+    if (w.value >= protocol::kTransmissionSync && w.value <= protocol::kTransmissionSyncMax) {
       next.can.mode = config::CanTxMode::kSync;
+      next.can.sync_every = w.value;
     } else if (next.can.mode == config::CanTxMode::kSync) {
       next.can.mode = config::CanTxMode::kEverySample;
     }
@@ -955,6 +1046,7 @@ void Gateway::emit_fault(const std::optional<protocol::CanErrorValues>& values) 
     return;
   }
   control_frames_.send_frame(protocol::encode_error_frame(path_options_.can, *values));
+  canopen_.record_emcy(static_cast<std::uint16_t>(values->fault_code));
 }
 
 void Gateway::report_can_back() {

@@ -294,7 +294,15 @@ class Gateway final : private DataPathOutput {
   // A received frame that is not SYNC or an error frame: NMT and SDO for the CANopen node.
   void on_canopen_frame(const canfd_frame& f, Clock::time_point now);
   void apply_sdo_write(const protocol::SdoWrite& w, Clock::time_point now);
-  [[nodiscard]] std::uint32_t check_sdo_write(const protocol::SdoWrite& w) const;
+  // 0 or the abort code. A store (0x1010 "save") is done here, so that a failed save is the
+  // answer's abort (kOdAbortStore).
+  [[nodiscard]] std::uint32_t check_sdo_write(const protocol::SdoWrite& w);
+  // An NMT reset node / communication happened (the node sent its boot-up): a pending node id
+  // now applies to the settings, the data path and the CAN socket's filters.
+  void on_canopen_reset(const CanopenEvent& e, Clock::time_point now);
+  // The settings as they will be after the next reset: settings_ with the pending node id (what
+  // is saved, and what SDO and bias capture changes start from).
+  [[nodiscard]] config::Settings intended_settings() const;
   void set_nmt_state_effects();
   // The PDO value objects (0x2000-0x2003) from the latest published state, for SDO reads.
   void refresh_pdo_values();
@@ -309,7 +317,10 @@ class Gateway final : private DataPathOutput {
   void check_gyro_progress(Clock::time_point now, const SerialState& s);
   [[nodiscard]] Clock::time_point next_deadline(Clock::time_point now) const;
   void apply_control(Clock::time_point now);
-  void apply_settings(const config::Settings& settings, Clock::time_point now);
+  // `apply_node_id`: a new can.node_id applies now (a reset); otherwise it is kept pending (the
+  // node and the ids that follow its defaults stay) until the next reset.
+  void apply_settings(const config::Settings& settings, Clock::time_point now,
+                      bool apply_node_id = false);
   void reset_counters();
   // Sends the EMCY of a fault change (held while NMT stopped, sent when the node leaves it).
   void emit_fault(const std::optional<protocol::CanErrorValues>& values);
@@ -405,6 +416,8 @@ class Gateway final : private DataPathOutput {
   std::uint64_t send_errors_seen_ = 0;
   std::uint64_t record_dropped_seen_ = 0;
   std::uint64_t sync_frames_ = 0;
+  std::uint32_t syncs_since_answer_ = 0;         // SYNCs counted towards can.sync_every
+  std::optional<std::uint8_t> pending_node_id_;  // applies at the next NMT reset / restart
   std::uint32_t model_rejections_ = 0;
   std::uint32_t uptime_s_ = 0;
   LogThrottle can_error_log_{kCanErrorLogsPerSecond, kCanErrorLogsPerSecond};

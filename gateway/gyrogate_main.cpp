@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config/canopen_objects.hpp"
+#include "config/identity.hpp"
 #include "config/settings.hpp"
 #include "gateway/control_mailbox.hpp"
 #include "gateway/gateway.hpp"
@@ -225,7 +226,7 @@ int main(int argc, char** argv) {
   if (print_eds) {
     std::cout << protocol::generate_eds(
         protocol::make_gateway_object_dictionary(config::canopen_object_params(settings)),
-        protocol::gyrogate_identity());
+        config::device_identity(settings.identity));
     return 0;
   }
   if (print_dbc) {

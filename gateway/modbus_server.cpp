@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "config/identity.hpp"
 #include "config/ipv4_network.hpp"
 #include "config/modbus_settings.hpp"
 #include "config/settings_file.hpp"
@@ -690,7 +691,7 @@ bool ModbusServer::Loop::serve_device_identification(modbus_t* ctx,
   const GatewaySnapshot snap = snapshot_();
   const char* id = snap.model_identity.data();
   const auto objects = protocol::gyrogate_device_objects(
-      protocol::gyrogate_identity(),
+      config::device_identity(settings_.identity),
       std::string_view(id, ::strnlen(id, snap.model_identity.size())));
   const protocol::ModbusDeviceIdAnswer answer =
       protocol::answer_device_identification(pdu, objects);
@@ -769,7 +770,9 @@ bool ModbusServer::Loop::apply_write(const protocol::ModbusWriteAccepted& accept
   }
 
   const protocol::ModbusHoldingValues before = holding_;
-  holding_ = accepted.values;
+  // What the settings give (not the request's values as they came): ids that followed a new
+  // node id read their new values.
+  holding_ = config::holding_values_from_settings(next.value());
   unlock_ = accepted.unlock;
   ControlRequest request;
   if (next.value() != settings_) {
@@ -790,6 +793,10 @@ bool ModbusServer::Loop::apply_write(const protocol::ModbusWriteAccepted& accept
     request.capture_bias = accepted.command == protocol::ModbusCommand::kCaptureBiasAndSave;
     spdlog::info("Modbus {}: bias capture requested{}", peer,
                  *request.capture_bias ? " (then save)" : "");
+  }
+  if (accepted.command == protocol::ModbusCommand::kRestartNode) {
+    spdlog::info("Modbus {}: restart of the CANopen node requested", peer);
+    request.restart_node = true;
   }
   if (accepted.command == protocol::ModbusCommand::kResetCounters) {
     spdlog::info("Modbus {}: counters reset requested", peer);

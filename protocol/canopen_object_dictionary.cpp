@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <tuple>
 #include <utility>
 
 namespace gyrogate::protocol {
@@ -115,11 +116,29 @@ OdEntry text(std::uint16_t index, std::string name, std::string value) {
   return e;
 }
 
-// TPDO communication parameter record `index`: sub 0, COB-ID, transmission type.
+// The transmission types a rate TPDO accepts: 1..240 (synchronous, every n-th SYNC), 0xFE, 0xFF.
+std::vector<std::uint32_t> rate_transmission_types() {
+  std::vector<std::uint32_t> t;
+  for (std::uint32_t n = kTransmissionSync; n <= kTransmissionSyncMax; ++n) t.push_back(n);
+  t.push_back(kTransmissionEventVendor);
+  t.push_back(kTransmissionEventProfile);
+  return t;
+}
+
+// TPDO communication parameter record `index`: sub 0, COB-ID, transmission type, inhibit time,
+// event timer. `rate`: TPDO1 / TPDO3 (transmission type and inhibit time writable).
+struct TpdoTiming {
+  bool rate = false;
+  std::uint16_t inhibit_100us = 0;
+  std::uint16_t event_timer_ms = 0;
+  bool event_timer_writable = false;
+};
+
 void add_tpdo(std::vector<OdEntry>& out, std::uint16_t index, std::uint32_t base,
               std::optional<std::uint32_t> id, const GatewayObjectParams& p,
-              std::uint8_t transmission, bool transmission_writable) {
-  out.push_back(u8(index, 0, "Highest sub-index supported", OdAccess::kConst, 2));
+              std::uint8_t transmission, const TpdoTiming& timing) {
+  const bool transmission_writable = timing.rate;
+  out.push_back(u8(index, 0, "Highest sub-index supported", OdAccess::kConst, kOdTpdoEventTimer));
   std::uint32_t cob = id.value_or(base + p.node_id);
   const bool relative = !p.extended_ids && cob == base + p.node_id;
   if (p.extended_ids) cob |= kCobIdExtended;
@@ -129,10 +148,14 @@ void add_tpdo(std::vector<OdEntry>& out, std::uint16_t index, std::uint32_t base
   out.push_back(std::move(c));
   OdEntry t = u8(index, 2, "Transmission type",
                  transmission_writable ? OdAccess::kReadWrite : OdAccess::kReadOnly, transmission);
-  if (transmission_writable) {
-    t.allowed = {kTransmissionSync, kTransmissionEventVendor, kTransmissionEventProfile};
-  }
+  if (transmission_writable) t.allowed = rate_transmission_types();
   out.push_back(std::move(t));
+  out.push_back(u16(index, kOdTpdoInhibitTime, "Inhibit time",
+                    timing.rate ? OdAccess::kReadWrite : OdAccess::kReadOnly,
+                    timing.inhibit_100us));
+  out.push_back(u16(index, kOdTpdoEventTimer, "Event timer",
+                    timing.event_timer_writable ? OdAccess::kReadWrite : OdAccess::kReadOnly,
+                    timing.event_timer_ms));
 }
 
 }  // namespace
@@ -141,10 +164,34 @@ ObjectDictionary make_gateway_object_dictionary(const GatewayObjectParams& p) {
   std::vector<OdEntry> e;
   e.push_back(u32(kOdDeviceType, 0, "Device type", OdAccess::kReadOnly, 0));
   e.push_back(u8(kOdErrorRegister, 0, "Error register", OdAccess::kReadOnly, 0));
+  OdEntry errors = u8(kOdErrorHistory, 0, "Number of errors", OdAccess::kReadWrite, 0);
+  errors.allowed = {0};  // writing 0 clears the list; nothing else may be written
+  e.push_back(std::move(errors));
+  for (std::uint8_t n = 1; n <= kOdErrorHistoryLength; ++n) {
+    e.push_back(u32(kOdErrorHistory, n, "Standard error field " + std::to_string(n),
+                    OdAccess::kReadOnly, 0));
+  }
+  e.push_back(u32(kOdSyncCobId, 0, "COB-ID SYNC", OdAccess::kReadOnly, p.sync_id));
   e.push_back(text(kOdDeviceName, "Manufacturer device name", p.identity.product_name));
   e.push_back(
       text(kOdHardwareVersion, "Manufacturer hardware version", p.identity.hardware_version));
   e.push_back(text(kOdSoftwareVersion, "Manufacturer software version", p.identity.version()));
+  for (const auto& [index, name, signature] :
+       {std::tuple{kOdStoreParameters, "Save all parameters", kOdStoreSignature},
+        std::tuple{kOdRestoreDefaults, "Restore all default parameters", kOdRestoreSignature}}) {
+    e.push_back(u8(index, 0, "Highest sub-index supported", OdAccess::kConst, kOdStoreAll));
+    OdEntry all = u32(index, kOdStoreAll, name, OdAccess::kReadWrite, kOdStoreOnCommand);
+    (void)signature;  // checked by check_store_signature (its own abort code)
+    e.push_back(std::move(all));
+  }
+  {
+    std::uint32_t emcy = p.emcy_id;
+    OdEntry c = u32(kOdEmcyCobId, 0, "COB-ID EMCY", OdAccess::kReadOnly, 0);
+    c.node_relative = !p.extended_ids && emcy == 0x080U + p.node_id;
+    if (p.extended_ids) emcy |= kCobIdExtended;
+    c.value = emcy;
+    e.push_back(std::move(c));
+  }
   e.push_back(
       u16(kOdHeartbeatTime, 0, "Producer heartbeat time", OdAccess::kReadWrite, p.heartbeat_ms));
   e.push_back(u8(kOdIdentity, 0, "Highest sub-index supported", OdAccess::kConst, 4));
@@ -153,11 +200,17 @@ ObjectDictionary make_gateway_object_dictionary(const GatewayObjectParams& p) {
   e.push_back(
       u32(kOdIdentity, 3, "Revision number", OdAccess::kReadOnly, p.identity.revision_number()));
   e.push_back(u32(kOdIdentity, 4, "Serial number", OdAccess::kReadOnly, p.identity.serial));
-  add_tpdo(e, kOdTpdo1Comm, 0x180, p.rate_id, p, p.rate_transmission, true);
-  add_tpdo(e, kOdTpdo2Comm, 0x280, p.aux_id, p, kTransmissionEventVendor, false);
-  add_tpdo(e, kOdTpdo3Comm, 0x380, p.rate_z_id, p, p.rate_transmission, true);
-  add_tpdo(e, kOdTpdo4Comm, 0x480, p.diagnostic_id, p, kTransmissionEventVendor, false);
+  const TpdoTiming rate{true, p.rate_inhibit_time_100us, 0, false};
+  add_tpdo(e, kOdTpdo1Comm, 0x180, p.rate_id, p, p.rate_transmission, rate);
+  add_tpdo(e, kOdTpdo2Comm, 0x280, p.aux_id, p, kTransmissionEventVendor,
+           {false, 0, static_cast<std::uint16_t>(p.aux_id ? p.aux_period_ms : 0), true});
+  add_tpdo(e, kOdTpdo3Comm, 0x380, p.rate_z_id, p, p.rate_transmission, rate);
+  add_tpdo(e, kOdTpdo4Comm, 0x480, p.diagnostic_id, p, kTransmissionEventVendor,
+           {false, 0, p.heartbeat_ms, false});
   std::vector<OdRecord> records = {
+      {kOdErrorHistory, "Pre-defined error field", true},
+      {kOdStoreParameters, "Store parameters"},
+      {kOdRestoreDefaults, "Restore default parameters"},
       {kOdIdentity, "Identity object"},
       {kOdTpdo1Comm, "TPDO1 communication parameter (gyro_rate)"},
       {kOdTpdo2Comm, "TPDO2 communication parameter (gyro_aux)"},
@@ -205,7 +258,7 @@ std::string section_name(std::uint16_t index) {
 
 std::string default_value(const OdEntry& e, std::uint8_t node_id) {
   if (e.type == OdType::kVisibleString) return e.text;
-  if (e.node_relative) return "$NODEID+" + hex(e.value - node_id, 3);
+  if (e.node_relative) return "$NODEID+" + hex((e.value & ~kCobIdExtended) - node_id, 3);
   return hex(e.value, static_cast<int>(od_type_size(e.type) * 2));
 }
 
@@ -303,7 +356,7 @@ std::string generate_eds(const ObjectDictionary& od, const DeviceIdentity& ident
     for (const OdEntry& e : od.entries()) subs += e.index == i ? 1 : 0;
     out += "[" + section_name(i) + "]\n";
     out += "ParameterName=" + rec->name + "\n";
-    out += "ObjectType=0x9\n";
+    out += rec->array ? "ObjectType=0x8\n" : "ObjectType=0x9\n";
     out += "SubNumber=" + hex(static_cast<std::uint32_t>(subs), 1) + "\n\n";
     for (const OdEntry& e : od.entries()) {
       if (e.index != i) continue;
@@ -313,6 +366,14 @@ std::string generate_eds(const ObjectDictionary& od, const DeviceIdentity& ident
     }
   }
   return out;
+}
+
+std::uint32_t check_store_signature(std::uint16_t index, std::uint8_t subindex,
+                                    std::uint32_t value) {
+  if (subindex != kOdStoreAll) return 0;
+  if (index == kOdStoreParameters && value != kOdStoreSignature) return kOdAbortStore;
+  if (index == kOdRestoreDefaults && value != kOdRestoreSignature) return kOdAbortStore;
+  return 0;
 }
 
 }  // namespace gyrogate::protocol

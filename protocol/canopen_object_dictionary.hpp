@@ -5,17 +5,36 @@
 // Objects (make_gateway_object_dictionary()):
 //   0x1000      device type            UNSIGNED32 ro  0: no device profile
 //   0x1001      error register         UNSIGNED8  ro  kCanErrorRegister* bits of the faults
+//   0x1003      pre-defined error field (ARRAY): sub 0 UNSIGNED8 rw, the number of EMCY codes
+//               recorded (0..kOdErrorHistoryLength; only 0 may be written: it clears the list),
+//               subs 1..kOdErrorHistoryLength UNSIGNED32 ro, the latest EMCY error codes
+//               (low 16 bits; the newest at sub 1; 0 beyond the number recorded)
+//   0x1005      COB-ID SYNC            UNSIGNED32 ro  the SYNC id listened to (11-bit; bit 30
+//                                                     clear: the gateway consumes SYNC)
 //   0x1008      device name            VISIBLE_STRING const
 //   0x1009      hardware version       VISIBLE_STRING const
 //   0x100A      software version       VISIBLE_STRING const
+//   0x1010 1    store parameters       UNSIGNED32 rw  reads 1 (stores on command); a write of
+//                                                     kOdStoreSignature ("save") stores
+//   0x1011 1    restore defaults       UNSIGNED32 rw  reads 1; a write of kOdRestoreSignature
+//                                                     ("load") restores (see gateway.hpp)
+//               Another value written to either: abort kSdoAbortStore (0x08000020).
+//   0x1014      COB-ID EMCY            UNSIGNED32 ro  the EMCY (error frame) id; bit 29: 29-bit
+//                                                     (bit 31, not valid, is never set)
 //   0x1017      producer heartbeat ms  UNSIGNED16 rw  0 = off
 //   0x1018 1-4  identity               UNSIGNED32 ro  vendor id, product code, revision, serial
-//   0x1800-0x1803 TPDO1-4 communication parameters (rate, aux, rate z, diagnostic):
+//   0x1800-0x1803 TPDO1-4 communication parameters (rate, aux, rate z, diagnostic), sub 0 = 5:
 //     sub 1 COB-ID   UNSIGNED32 ro  bit 31 set: the PDO is not sent (aux period 0, no z axis),
 //                                   bit 29 set: a 29-bit id
-//     sub 2 transmission type UNSIGNED8: TPDO1 and TPDO3 rw, one of 1 (every SYNC: can.mode
-//                                   "sync") or 0xFE / 0xFF (event driven: the other modes);
-//                                   TPDO2 and TPDO4 ro 0xFE (sent by the gateway's timer)
+//     sub 2 transmission type UNSIGNED8: TPDO1 and TPDO3 rw, one of 1..240 (every n-th SYNC:
+//                                   can.mode "sync", can.sync_every n) or 0xFE / 0xFF (event
+//                                   driven: the other modes); TPDO2 and TPDO4 ro 0xFE (sent by
+//                                   the gateway's timer)
+//     sub 3 inhibit time UNSIGNED16 (100 us): TPDO1 and TPDO3 rw (can.inhibit_time_100us: the
+//                                   least time between two rate frames), TPDO2 and TPDO4 ro 0
+//     sub 5 event timer UNSIGNED16 (ms): TPDO2 rw (can.aux_period_ms; 0 = not sent), TPDO4 ro
+//                                   (the heartbeat period: it goes with the heartbeat), TPDO1
+//                                   and TPDO3 ro 0 (sent per sample or SYNC, no timer)
 //   0x1A00-0x1A03 TPDO1-4 mapping parameters, and 0x2000-0x2003 the values they map (the
 //               frames' signals, read-only; SDO reads give the latest frame's): see
 //               protocol/canopen_pdo_mapping.hpp
@@ -80,6 +99,7 @@ struct OdEntry {
 struct OdRecord {
   std::uint16_t index = 0;
   std::string name;
+  bool array = false;  // an ARRAY (sub-indices of one type, ObjectType 0x8), else a RECORD
   friend bool operator==(const OdRecord&, const OdRecord&) = default;
 };
 
@@ -111,9 +131,19 @@ class ObjectDictionary {
 // Object indices the gateway reads and writes.
 inline constexpr std::uint16_t kOdDeviceType = 0x1000;
 inline constexpr std::uint16_t kOdErrorRegister = 0x1001;
+inline constexpr std::uint16_t kOdErrorHistory = 0x1003;
+inline constexpr std::uint8_t kOdErrorHistoryLength = 8;
+inline constexpr std::uint16_t kOdSyncCobId = 0x1005;
 inline constexpr std::uint16_t kOdDeviceName = 0x1008;
 inline constexpr std::uint16_t kOdHardwareVersion = 0x1009;
 inline constexpr std::uint16_t kOdSoftwareVersion = 0x100A;
+inline constexpr std::uint16_t kOdStoreParameters = 0x1010;
+inline constexpr std::uint16_t kOdRestoreDefaults = 0x1011;
+inline constexpr std::uint8_t kOdStoreAll = 1;                    // sub 1: all parameters
+inline constexpr std::uint32_t kOdStoreSignature = 0x65766173;    // "save", little-endian
+inline constexpr std::uint32_t kOdRestoreSignature = 0x64616F6C;  // "load", little-endian
+inline constexpr std::uint32_t kOdStoreOnCommand = 1;             // what 0x1010 / 0x1011 sub 1 read
+inline constexpr std::uint16_t kOdEmcyCobId = 0x1014;
 inline constexpr std::uint16_t kOdHeartbeatTime = 0x1017;
 inline constexpr std::uint16_t kOdIdentity = 0x1018;
 inline constexpr std::uint16_t kOdTpdo1Comm = 0x1800;  // rate
@@ -128,7 +158,12 @@ inline constexpr std::uint32_t kOdBiasCaptureMinDuration_s = 1;
 inline constexpr std::uint32_t kOdBiasCaptureMaxDuration_s = 60;
 inline constexpr std::uint32_t kCobIdNotValid = 1U << 31;
 inline constexpr std::uint32_t kCobIdExtended = 1U << 29;
-inline constexpr std::uint8_t kTransmissionSync = 1;            // every SYNC
+inline constexpr std::uint8_t kOdTpdoCobId = 1;
+inline constexpr std::uint8_t kOdTpdoTransmissionType = 2;
+inline constexpr std::uint8_t kOdTpdoInhibitTime = 3;  // 100 us
+inline constexpr std::uint8_t kOdTpdoEventTimer = 5;   // ms
+inline constexpr std::uint8_t kTransmissionSync = 1;   // every SYNC (n: every n-th, up to 240)
+inline constexpr std::uint8_t kTransmissionSyncMax = 240;
 inline constexpr std::uint8_t kTransmissionEventVendor = 0xFE;  // event driven, manufacturer
 inline constexpr std::uint8_t kTransmissionEventProfile = 0xFF;
 
@@ -141,13 +176,18 @@ struct GatewayObjectParams {
   std::optional<std::uint32_t> aux_id = 0x281;     // nullopt: not sent
   std::optional<std::uint32_t> rate_z_id = 0x381;  // nullopt: no z axis (or z frame off)
   std::optional<std::uint32_t> diagnostic_id = 0x481;
-  std::uint8_t rate_transmission = kTransmissionEventProfile;  // 1: can.mode sync
+  // 1..240: can.mode sync, every n-th SYNC (can.sync_every); 0xFF: the other modes.
+  std::uint8_t rate_transmission = kTransmissionEventProfile;
+  std::uint16_t rate_inhibit_time_100us = 0;  // can.inhibit_time_100us
+  std::uint16_t aux_period_ms = 100;          // TPDO2's event timer (0: aux_id is nullopt)
+  std::uint32_t sync_id = 0x080;              // 0x1005
+  std::uint32_t emcy_id = 0x081;              // 0x1014 (the error frame's id)
   std::uint16_t bias_capture_duration_s = 5;
   CanLayout can_layout = default_can_layout();  // what the TPDO mappings describe
 };
 
-// The table above. An id equal to its CANopen default (0x180 / 0x280 / 0x380 / 0x480 +
-// node id) is marked node_relative.
+// The table above. An id equal to its CANopen default (0x180 / 0x280 / 0x380 / 0x480 /
+// 0x080 + node id) is marked node_relative. The error history (0x1003) is empty.
 [[nodiscard]] ObjectDictionary make_gateway_object_dictionary(const GatewayObjectParams& params);
 
 // A CiA 306 EDS file of the dictionary: [FileInfo], [DeviceInfo] (names and numbers of the
@@ -156,5 +196,12 @@ struct GatewayObjectParams {
 // [ManufacturerObjects], then one section per object ([1018] a RECORD with [1018sub0]...).
 // Lines end in "\n"; deterministic (no date).
 [[nodiscard]] std::string generate_eds(const ObjectDictionary& od, const DeviceIdentity& identity);
+
+// The abort code for a write to 0x1010 / 0x1011 sub 1 with the wrong signature (CiA 301:
+// kSdoAbortStore, "data cannot be transferred or stored"), 0 for any other write or the right
+// signature.
+inline constexpr std::uint32_t kOdAbortStore = 0x08000020;
+[[nodiscard]] std::uint32_t check_store_signature(std::uint16_t index, std::uint8_t subindex,
+                                                  std::uint32_t value);
 
 }  // namespace gyrogate::protocol

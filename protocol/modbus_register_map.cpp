@@ -257,10 +257,11 @@ constexpr std::array kHoldingTable = {
             "Write 0xC0DE to unlock the other holding registers for 60 s (again to restart "
             "the 60 s); any other value locks. Reads 0xC0DE while unlocked, 0 while locked. "
             "Needs no unlock"),
-    holding("command", kModbusHoldingCommand, Type::kUint16, 0, 5, "", nullptr, nullptr,
+    holding("command", kModbusHoldingCommand, Type::kUint16, 0, 6, "", nullptr, nullptr,
             "1 save the configuration to the settings file, 2 reload the model file, 3 reset "
             "the counters, 4 capture the bias (the platform must be still), 5 capture the bias "
-            "and save; 0 nothing. Runs after the values of the same write. Reads 0"),
+            "and save, 6 restart the CANopen node (as NMT reset node: boot-up message, a new "
+            "node_id applies); 0 nothing. Runs after the values of the same write. Reads 0"),
     holding(
         "compensation", 2, Type::kUint16, 0, 1, "", [](H v) -> R { return v.compensation; },
         [](M v, R r) { v.compensation = r != 0; },
@@ -369,8 +370,9 @@ constexpr std::array kHoldingTable = {
     holding(
         "node_id", 32, Type::kUint16, 1, 127, "", [](H v) -> R { return v.node_id; },
         [](M v, R r) { v.node_id = static_cast<std::uint8_t>(r); },
-        "CANopen node id (can.node_id): NMT address, SDO 0x600 / 0x580 + node id; the CAN ids "
-        "keep their values (write them too to follow the node id); applies after a restart"),
+        "CANopen node id (can.node_id): NMT address, SDO 0x600 / 0x580 + node id; each CAN id "
+        "at the CANopen default of the previous node id moves to the new one's (the others keep "
+        "their values); applies at an NMT reset node, the restart command (6) or a restart"),
     holding(
         "start_operational", 33, Type::kUint16, 0, 1, "",
         [](H v) -> R { return v.start_operational; },
@@ -505,6 +507,8 @@ std::string_view to_string(ModbusCommand command) {
       return "capture_bias";
     case ModbusCommand::kCaptureBiasAndSave:
       return "capture_bias_and_save";
+    case ModbusCommand::kRestartNode:
+      return "restart_node";
   }
   return "?";
 }
@@ -809,7 +813,8 @@ std::string generate_register_map_markdown() {
       "registers of a 32-bit value must be written by the same request.\n";
   out +=
       "- `command`: 1 save the configuration, 2 reload the model file, 3 reset the counters, "
-      "4 capture the bias, 5 capture the bias and save. It runs after the values written by "
+      "4 capture the bias, 5 capture the bias and save, 6 restart the CANopen node (NMT reset "
+      "node: a new node_id applies). It runs after the values written by "
       "the same request. 0 does nothing; it reads 0.\n";
   out +=
       "- Exceptions: 0x01 ILLEGAL FUNCTION when configuration writes are locked; 0x02 ILLEGAL "

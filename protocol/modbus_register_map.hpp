@@ -48,7 +48,7 @@
 // a new word order written in the same request applies from the next request on.
 //
 // Command register: write 1 save configuration, 2 reload the model file, 3 reset counters,
-// 4 capture the bias, 5 capture the bias and save; 0
+// 4 capture the bias, 5 capture the bias and save, 6 restart the CANopen node; 0
 // does nothing (so a block read-modify-write is harmless); it always reads 0. A write that
 // sets configuration registers and the command applies the values first, then runs the
 // command (so "save" saves the new values).
@@ -135,6 +135,7 @@ enum class ModbusCommand : std::uint16_t {
   kResetCounters = 3,       // zero the frame, CAN and Modbus counters of the input registers
   kCaptureBias = 4,         // average the next bias_capture_s seconds, set the bias trims
   kCaptureBiasAndSave = 5,  // the same, then save the configuration
+  kRestartNode = 6,         // restart the CANopen node as NMT reset node (a new node id applies)
 };
 
 enum class ModbusRegisterType : std::uint8_t { kUint16, kInt16, kUint32, kFloat32, kString };

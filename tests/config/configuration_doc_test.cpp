@@ -223,11 +223,11 @@ TEST(ConfigurationDoc, WriterOutputCoversEveryKeyTheLoaderKnows) {
   EXPECT_TRUE(root == w.keys.end() || root->second.empty());
   const auto load_root = load_settings("zz_not_a_key = 1\n", "probe.toml");
   ASSERT_FALSE(load_root.ok());
-  EXPECT_NE(load_root.error().what.find("serial, frame, model, can, modbus, record, log"),
+  EXPECT_NE(load_root.error().what.find("serial, frame, model, can, modbus, record, log, identity"),
             std::string::npos)
       << load_root.error().message();
-  EXPECT_EQ(w.children.at(""),
-            (std::set<std::string>{"serial", "frame", "model", "can", "modbus", "record", "log"}));
+  EXPECT_EQ(w.children.at(""), (std::set<std::string>{"serial", "frame", "model", "can", "modbus",
+                                                      "record", "log", "identity"}));
 }
 
 TEST(ConfigurationDoc, EveryAcceptedKeyHasARowInItsSection) {

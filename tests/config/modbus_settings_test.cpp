@@ -95,6 +95,27 @@ TEST(ModbusSettingsTest, EveryFieldBothWays) {
   }
 }
 
+// Holding register 32: the ids at the previous node's defaults follow the node id (rate_z too),
+// an id set elsewhere, or written by the same request, keeps its value.
+TEST(ModbusSettingsTest, NodeIdMovesTheIdsAtTheirDefaults) {
+  Settings before;
+  before.can.aux_id = 0x300;  // not a default
+  ModbusHoldingValues v = holding_values_from_settings(before);
+  v.node_id = 5;
+  v.diagnostic_id = 0x490;  // written with the node id
+  const Expected<Settings> moved = settings_with_holding(before, v);
+  ASSERT_TRUE(moved.ok()) << moved.error().message();
+  const CanSettings& c = moved.value().can;
+  EXPECT_EQ(c.node_id, 5);
+  EXPECT_EQ(c.rate_id, 0x185U);
+  EXPECT_EQ(c.rate_z_id, 0x385U);
+  EXPECT_EQ(c.heartbeat_id, 0x705U);
+  EXPECT_EQ(c.error_id, 0x085U);
+  EXPECT_EQ(c.aux_id, 0x300U);
+  EXPECT_EQ(c.diagnostic_id, 0x490U);
+  EXPECT_EQ(holding_values_from_settings(moved.value()).rate_z_id, 0x385U);
+}
+
 TEST(ModbusSettingsTest, BiasTrimStepsOfOneTenThousandth) {
   // Every register value comes back from the setting it gives.
   for (int lsb = -32767; lsb <= 32767; ++lsb) {

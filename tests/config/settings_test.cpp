@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -12,6 +13,8 @@
 #include <vector>
 
 #include "base/hex_text.hpp"
+#include "config/canopen_objects.hpp"
+#include "config/identity.hpp"
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "protocol/frame_presets.hpp"
@@ -20,6 +23,7 @@ namespace gyrogate::config {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using ::testing::StartsWith;
 
 std::string read_file(const std::string& path) {
@@ -106,20 +110,26 @@ TEST(SettingsTest, ExampleFileLoadsAsTheDefaults) {
   EXPECT_EQ(r.value(), Settings{});
 }
 
-// The example documents every key: each key of to_toml()'s output appears in it, uncommented.
+// The example documents every key: each key of to_toml()'s output appears in it, uncommented,
+// except the six CAN ids, which it leaves out (commented) so that they follow can.node_id.
 TEST(SettingsTest, ExampleFileListsEveryKey) {
   const std::string example = example_text();
   std::istringstream written(to_toml(Settings{}));
   std::string line;
   int keys = 0;
+  const std::vector<std::string> node_ids = {"rate_id",      "rate_z_id", "aux_id",
+                                             "heartbeat_id", "error_id",  "diagnostic_id"};
   while (std::getline(written, line)) {
     if (line.empty() || line[0] == '#') continue;
     const std::string head = line[0] == '[' ? line : line.substr(0, line.find(" = ") + 3);
-    EXPECT_THAT(example, HasSubstr("\n" + head)) << head;
+    const bool left_out = std::find(node_ids.begin(), node_ids.end(),
+                                    line.substr(0, line.find(" = "))) != node_ids.end();
+    EXPECT_THAT(example, HasSubstr(left_out ? "\n# " + head : "\n" + head)) << head;
+    if (left_out) EXPECT_THAT(example, Not(HasSubstr("\n" + head))) << head;
     ++keys;
   }
-  // tables + serial, frame, model, can, modbus, record, log
-  EXPECT_EQ(keys, 7 + 5 + 1 + 7 + 17 + 11 + 2 + 1);
+  // tables + serial, frame, model, can, modbus, record, log, identity
+  EXPECT_EQ(keys, 8 + 5 + 1 + 7 + 19 + 11 + 2 + 1 + 10);
 }
 
 // The commented-out [frame.layout] block of the example, uncommented in place of the preset,
@@ -238,6 +248,95 @@ TEST(SettingsTest, NodeIdGivesTheDefaultIds) {
   const Settings t = load_ok("[can]\nnode_id = 5\nrate_id = 0x200\n");
   EXPECT_EQ(t.can.rate_id, 0x200U);
   EXPECT_EQ(t.can.aux_id, 0x285U);
+}
+
+// The shipped file leaves the ids out: editing only node_id moves all six (the heartbeat too).
+TEST(SettingsTest, ShippedFileLeavesTheIdsToTheNodeId) {
+  std::string text = example_text();
+  const std::size_t at = text.find("\nnode_id = 1\n");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 13, "\nnode_id = 5\n");
+  const Expected<Settings> r = load_settings(text, "gyrogate.toml");
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  const CanSettings& c = r.value().can;
+  EXPECT_EQ(c.heartbeat_id, 0x705U);
+  EXPECT_EQ(c.rate_id, 0x185U);
+  EXPECT_EQ(c.rate_z_id, 0x385U);
+  EXPECT_EQ(c.aux_id, 0x285U);
+  EXPECT_EQ(c.error_id, 0x085U);
+  EXPECT_EQ(c.diagnostic_id, 0x485U);
+}
+
+// set_node_id (--node-id): every id at the previous node's default moves, rate_z included; the
+// others stay.
+TEST(SettingsTest, SetNodeIdMovesEveryIdAtItsDefault) {
+  Settings s;
+  s.can.aux_id = 0x300;
+  set_node_id(s, 9);
+  EXPECT_EQ(s.can.node_id, 9);
+  EXPECT_EQ(s.can.rate_id, 0x189U);
+  EXPECT_EQ(s.can.rate_z_id, 0x389U);
+  EXPECT_EQ(s.can.heartbeat_id, 0x709U);
+  EXPECT_EQ(s.can.error_id, 0x089U);
+  EXPECT_EQ(s.can.diagnostic_id, 0x489U);
+  EXPECT_EQ(s.can.aux_id, 0x300U);
+  set_node_id(s, 1);
+  Settings back;
+  back.can.aux_id = 0x300;
+  EXPECT_EQ(s, back);
+}
+
+TEST(SettingsTest, IdentityFromTheSettings) {
+  const Settings s = load_ok(
+      "[identity]\nvendor_id = 0x000001AB\nserial_number = 4711\nproduct_name = \"rate unit\"\n"
+      "vendor_url = \"https://example.com/unit\"\nrevision_number = 0x00020003\n"
+      "product_number = 0x00010001\nhardware_version = \"rev B\"\nvendor_name = \"ACME\"\n"
+      "model_name = \"RU-1\"\nproduct_code = \"RU1\"\n");
+  const protocol::DeviceIdentity id = device_identity(s.identity);
+  EXPECT_EQ(id.vendor_id, 0x1ABU);
+  EXPECT_EQ(id.serial, 4711U);
+  EXPECT_EQ(id.product_name, "rate unit");
+  EXPECT_EQ(id.vendor_url, "https://example.com/unit");
+  EXPECT_EQ(id.revision_number(), 0x00020003U);
+  EXPECT_EQ(id.product_number, 0x00010001U);
+  EXPECT_EQ(id.hardware_version, "rev B");
+  EXPECT_EQ(id.vendor_name, "ACME");
+  EXPECT_EQ(id.model_name, "RU-1");
+  EXPECT_EQ(id.product_code, "RU1");
+  EXPECT_EQ(id.version(), protocol::gyrogate_identity().version());  // always the build's
+  EXPECT_TRUE(identity_warnings(s.identity).empty());
+  // The defaults: the build's revision, and three warnings (vendor id, serial, URL).
+  const IdentitySettings d;
+  EXPECT_EQ(device_identity(d).revision_number(), protocol::gyrogate_identity().revision_number());
+  EXPECT_EQ(d.vendor_url, kIdentityNotSetUrl);
+  const std::vector<std::string> w = identity_warnings(d);
+  ASSERT_EQ(w.size(), 3U);
+  EXPECT_THAT(w[0], HasSubstr("identity.vendor_id is 0"));
+  EXPECT_THAT(w[1], HasSubstr("identity.serial_number is 0"));
+  EXPECT_THAT(w[2], HasSubstr("identity.vendor_url is not set"));
+  // Round trip through the writer.
+  EXPECT_EQ(load_ok(to_toml(s)), s);
+}
+
+TEST(SettingsTest, CanopenKeysAndIdentityAreChecked) {
+  EXPECT_EQ(load_error("[can]\nsync_every = 0\n"),
+            "t.toml:2: can.sync_every: 0 is out of range [1, 240]");
+  EXPECT_EQ(load_error("[can]\nsync_every = 241\n"),
+            "t.toml:2: can.sync_every: 241 is out of range [1, 240]");
+  EXPECT_EQ(load_error("[can]\ninhibit_time_100us = 65536\n"),
+            "t.toml:2: can.inhibit_time_100us: 65536 is out of range [0, 65535]");
+  EXPECT_EQ(load_error("[identity]\nproduct_name = \"\"\n"),
+            "t.toml:2: identity.product_name: '' must have 1 to 100 characters (it has 0)");
+  EXPECT_EQ(load_error("[identity]\nvendor_name = \"caf\u00e9\"\n"),
+            "t.toml:2: identity.vendor_name: 'caf\xc3\xa9' has a character outside printable "
+            "ASCII (0x20 to 0x7E)");
+  EXPECT_EQ(load_error("[identity]\nserial_number = -1\n"),
+            "t.toml:2: identity.serial_number: -1 is out of range [0, 4294967295]");
+  const Settings s = load_ok("[can]\nmode = \"sync\"\nsync_every = 10\ninhibit_time_100us = 5\n");
+  EXPECT_EQ(s.can.sync_every, 10U);
+  EXPECT_EQ(s.can.inhibit_time_100us, 5U);
+  EXPECT_EQ(canopen_object_params(s).rate_transmission, 10);
+  EXPECT_EQ(canopen_object_params(s).rate_inhibit_time_100us, 5);
 }
 
 TEST(SettingsTest, CanLayoutFollowsTheSettings) {
@@ -413,15 +512,15 @@ TEST(SettingsTest, UnknownKeysAreErrors) {
             "stop_bits, data_bits)");
   EXPECT_EQ(load_error("# top\n[seriall]\nbaud = 460800\n"),
             "t.toml:2: seriall: unknown key (known keys here: serial, frame, model, can, modbus, "
-            "record, log)");
+            "record, log, identity)");
   EXPECT_EQ(load_error("baud = 460800\n"),
             "t.toml:1: baud: unknown key (known keys here: serial, frame, model, can, modbus, "
-            "record, log)");
+            "record, log, identity)");
   EXPECT_EQ(load_error("[can]\nnode = 3\n"),
             "t.toml:2: can.node: unknown key (known keys here: interface, node_id, rate_id, "
             "z_frame, rate_z_id, aux_id, heartbeat_id, error_id, diagnostic_id, "
             "start_operational, extended_ids, sync_id, mode, decimation, "
-            "aux_period_ms, heartbeat_period_ms, fd)");
+            "aux_period_ms, heartbeat_period_ms, fd, sync_every, inhibit_time_100us)");
   EXPECT_EQ(load_error("[model]\npath = \"\"\ncompensate = false\n"),
             "t.toml:3: model.compensate: unknown key (known keys here: path, compensation, "
             "bias_trim_x_dps, bias_trim_y_dps, bias_trim_z_dps, bias_capture_s, "

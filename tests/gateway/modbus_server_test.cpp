@@ -304,7 +304,7 @@ TEST_F(ModbusServerTest, OutOfRangeIsIllegalValueAndChangesNothing) {
   EXPECT_EQ(write_error(c.get(), holding_address("decimation"), {0}), EMBXILVAL);
   EXPECT_EQ(write_error(c.get(), holding_address("can_mode"), {4}), EMBXILVAL);
   EXPECT_EQ(write_error(c.get(), holding_address("unit_id"), {248}), EMBXILVAL);
-  EXPECT_EQ(write_error(c.get(), protocol::kModbusHoldingCommand, {6}), EMBXILVAL);
+  EXPECT_EQ(write_error(c.get(), protocol::kModbusHoldingCommand, {7}), EMBXILVAL);
   EXPECT_THAT(read_holding(c.get(), 2, 3), ElementsAre(1, 0, 10));
   EXPECT_TRUE(mailbox_->take().empty());
   EXPECT_EQ(server_->settings(), settings_);
@@ -425,6 +425,25 @@ TEST_F(ModbusServerTest, ReloadAndResetCommands) {
   const std::vector<std::uint16_t> r = read_input(c.get(), 34, 4);
   EXPECT_EQ(protocol::decode_modbus_uint32(r[0], r[1], ModbusWordOrder::kABCD), 1U);
   EXPECT_EQ(protocol::decode_modbus_uint32(r[2], r[3], ModbusWordOrder::kABCD), 0U);
+}
+
+// Command 6 asks the control thread to restart the CANopen node; node_id written with it
+// comes as settings whose ids at the old node's defaults followed it.
+TEST_F(ModbusServerTest, RestartCommandWithANewNodeId) {
+  start();
+  ModbusClient c = tcp_client(port());
+  write_ok(c.get(), protocol::kModbusHoldingUnlock, {kKey});
+  write_ok(c.get(), holding_address("node_id"), {7});
+  ControlRequest posted = mailbox_->take();
+  ASSERT_TRUE(posted.settings.has_value());
+  EXPECT_FALSE(posted.restart_node);
+  EXPECT_EQ(posted.settings->can.node_id, 7);
+  EXPECT_EQ(posted.settings->can.heartbeat_id, 0x707U);
+  EXPECT_EQ(posted.settings->can.rate_z_id, 0x387U);
+  write_ok(c.get(), protocol::kModbusHoldingCommand, {6});
+  posted = mailbox_->take();
+  EXPECT_TRUE(posted.restart_node);
+  EXPECT_FALSE(posted.settings.has_value());
 }
 
 // ---- TCP: connections -----------------------------------------------------------------------

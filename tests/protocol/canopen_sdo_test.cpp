@@ -64,6 +64,7 @@ class SdoTest : public ::testing::Test {
     p.aux_id = 0x285;
     p.diagnostic_id = 0x485;
     p.rate_z_id.reset();  // a two-axis gyro
+    p.emcy_id = 0x085;
     p.identity.serial = 0x12345678;
     return p;
   }();
@@ -173,11 +174,18 @@ TEST_F(SdoTest, DownloadAborts) {
               ElementsAre(0x80, 0x17, 0x10, 0x00, 0x10, 0x00, 0x07, 0x06));
   EXPECT_THAT(answer({0x2F, 0x17, 0x10, 0x00, 1, 0, 0, 0}),
               ElementsAre(0x80, 0x17, 0x10, 0x00, 0x10, 0x00, 0x07, 0x06));
-  // value range: transmission type 2 (0x06090030); 1, 0xFE, 0xFF accepted
-  EXPECT_THAT(answer({0x2F, 0x00, 0x18, 0x02, 2, 0, 0, 0}),
-              ElementsAre(0x80, 0x00, 0x18, 0x02, 0x30, 0x00, 0x09, 0x06));
-  EXPECT_THAT(answer({0x2F, 0x00, 0x18, 0x02, 1, 0, 0, 0}),
-              ElementsAre(0x60, 0x00, 0x18, 0x02, 0, 0, 0, 0));
+  // value range: transmission types 0 (acyclic) and 241-253 (0x06090030); 1-240, 0xFE, 0xFF
+  // accepted
+  for (const std::uint8_t refused : {0, 241, 253}) {
+    EXPECT_THAT(answer({0x2F, 0x00, 0x18, 0x02, refused, 0, 0, 0}),
+                ElementsAre(0x80, 0x00, 0x18, 0x02, 0x30, 0x00, 0x09, 0x06))
+        << int{refused};
+  }
+  for (const std::uint8_t accepted : {1, 2, 10, 240, 254, 255}) {
+    EXPECT_THAT(answer({0x2F, 0x00, 0x18, 0x02, accepted, 0, 0, 0}),
+                ElementsAre(0x60, 0x00, 0x18, 0x02, 0, 0, 0, 0))
+        << int{accepted};
+  }
   // bias capture duration 0 and 61 out of [1, 60]
   EXPECT_EQ(answer({0x2B, 0x00, 0x21, 0x02, 0, 0, 0, 0})[0], 0x80);
   EXPECT_EQ(answer({0x2B, 0x00, 0x21, 0x02, 61, 0, 0, 0})[7], 0x06);
@@ -216,6 +224,91 @@ TEST_F(SdoTest, WriteCheckCanRefuse) {
   EXPECT_TRUE(ok.write.has_value());
 }
 
+std::uint32_t u32_of(const SdoPayload& a) {
+  return a[4] | (a[5] << 8) | (a[6] << 16) | (static_cast<std::uint32_t>(a[7]) << 24);
+}
+
+// 0x1005, 0x1014, 0x1003, 0x1010, 0x1011 and the TPDO timing subs, read and written by SDO.
+TEST_F(SdoTest, CommunicationObjects) {
+  EXPECT_THAT(answer({0x40, 0x05, 0x10, 0x00, 0, 0, 0, 0}),
+              ElementsAre(0x43, 0x05, 0x10, 0x00, 0x80, 0x00, 0, 0));
+  EXPECT_THAT(answer({0x40, 0x14, 0x10, 0x00, 0, 0, 0, 0}),
+              ElementsAre(0x43, 0x14, 0x10, 0x00, 0x85, 0x00, 0, 0));
+  // Both read-only (the settings' can.sync_id and can.error_id).
+  EXPECT_EQ(u32_of(answer({0x23, 0x05, 0x10, 0x00, 0x81, 0, 0, 0})), kSdoAbortReadOnly);
+  EXPECT_EQ(u32_of(answer({0x23, 0x14, 0x10, 0x00, 0x85, 0, 0, 0x80})), kSdoAbortReadOnly);
+  // 0x1003: sub 0 UNSIGNED8 0, subs 1..8 UNSIGNED32 0, no sub 9.
+  EXPECT_THAT(answer({0x40, 0x03, 0x10, 0x00, 0, 0, 0, 0}),
+              ElementsAre(0x4F, 0x03, 0x10, 0x00, 0, 0, 0, 0));
+  EXPECT_THAT(answer({0x40, 0x03, 0x10, 0x08, 0, 0, 0, 0}),
+              ElementsAre(0x43, 0x03, 0x10, 0x08, 0, 0, 0, 0));
+  EXPECT_EQ(u32_of(answer({0x40, 0x03, 0x10, 0x09, 0, 0, 0, 0})), kSdoAbortNoSubindex);
+  // 0x1010 / 0x1011: sub 0 = 1, sub 1 reads 1 (stores on command).
+  EXPECT_THAT(answer({0x40, 0x10, 0x10, 0x00, 0, 0, 0, 0}),
+              ElementsAre(0x4F, 0x10, 0x10, 0x00, 1, 0, 0, 0));
+  EXPECT_THAT(answer({0x40, 0x11, 0x10, 0x01, 0, 0, 0, 0}),
+              ElementsAre(0x43, 0x11, 0x10, 0x01, 1, 0, 0, 0));
+  // TPDO1: highest sub 5, inhibit time rw UNSIGNED16, event timer ro 0; TPDO2's event timer is
+  // the aux period (rw), TPDO4's the heartbeat time (ro).
+  EXPECT_EQ(answer({0x40, 0x00, 0x18, 0x00, 0, 0, 0, 0})[4], 5);
+  EXPECT_THAT(answer({0x2B, 0x00, 0x18, 0x03, 0x0A, 0x00, 0, 0}),
+              ElementsAre(0x60, 0x00, 0x18, 0x03, 0, 0, 0, 0));
+  EXPECT_THAT(answer({0x40, 0x00, 0x18, 0x03, 0, 0, 0, 0}),
+              ElementsAre(0x4B, 0x00, 0x18, 0x03, 0x0A, 0x00, 0, 0));
+  EXPECT_EQ(u32_of(answer({0x2B, 0x00, 0x18, 0x05, 0x0A, 0x00, 0, 0})), kSdoAbortReadOnly);
+  EXPECT_THAT(answer({0x40, 0x01, 0x18, 0x05, 0, 0, 0, 0}),
+              ElementsAre(0x4B, 0x01, 0x18, 0x05, 100, 0, 0, 0));
+  const SdoReply timer = send({0x2B, 0x01, 0x18, 0x05, 0x32, 0x00, 0, 0});
+  ASSERT_TRUE(timer.write.has_value());
+  EXPECT_EQ(*timer.write, (SdoWrite{kOdTpdo2Comm, kOdTpdoEventTimer, 50}));
+  EXPECT_THAT(answer({0x40, 0x03, 0x18, 0x05, 0, 0, 0, 0}),
+              ElementsAre(0x4B, 0x03, 0x18, 0x05, 0xE8, 0x03, 0, 0));
+  EXPECT_EQ(u32_of(answer({0x2B, 0x01, 0x18, 0x03, 1, 0, 0, 0})), kSdoAbortReadOnly);
+}
+
+TEST(ObjectDictionaryTest, StoreSignatures) {
+  EXPECT_EQ(kOdStoreSignature,
+            's' | ('a' << 8) | ('v' << 16) | (static_cast<std::uint32_t>('e') << 24));
+  EXPECT_EQ(kOdRestoreSignature,
+            'l' | ('o' << 8) | ('a' << 16) | (static_cast<std::uint32_t>('d') << 24));
+  EXPECT_EQ(check_store_signature(kOdStoreParameters, 1, kOdStoreSignature), 0U);
+  EXPECT_EQ(check_store_signature(kOdRestoreDefaults, 1, kOdRestoreSignature), 0U);
+  EXPECT_EQ(check_store_signature(kOdStoreParameters, 1, kOdRestoreSignature), kOdAbortStore);
+  EXPECT_EQ(check_store_signature(kOdRestoreDefaults, 1, 0), kOdAbortStore);
+  EXPECT_EQ(check_store_signature(kOdHeartbeatTime, 0, 5), 0U);
+}
+
+// The identity and the COB-IDs come from the parameters (the settings).
+TEST(ObjectDictionaryTest, IdentityAndCobIdsFromTheParameters) {
+  GatewayObjectParams p;
+  p.node_id = 9;
+  p.identity.vendor_id = 0x000001AB;
+  p.identity.product_number = 0x00010002;
+  p.identity.revision = 0x00030004;
+  p.identity.serial = 4711;
+  p.identity.product_name = "rate unit";
+  p.sync_id = 0x081;
+  p.emcy_id = 0x089;
+  p.rate_transmission = 10;
+  const ObjectDictionary od = make_gateway_object_dictionary(p);
+  EXPECT_EQ(od.find(kOdIdentity, 1)->value, 0x1ABU);
+  EXPECT_EQ(od.find(kOdIdentity, 2)->value, 0x00010002U);
+  EXPECT_EQ(od.find(kOdIdentity, 3)->value, 0x00030004U);
+  EXPECT_EQ(od.find(kOdIdentity, 4)->value, 4711U);
+  EXPECT_EQ(od.find(kOdDeviceName, 0)->text, "rate unit");
+  EXPECT_EQ(od.find(kOdSyncCobId, 0)->value, 0x081U);
+  EXPECT_EQ(od.find(kOdEmcyCobId, 0)->value, 0x089U);
+  EXPECT_TRUE(od.find(kOdEmcyCobId, 0)->node_relative);
+  EXPECT_EQ(od.find(kOdTpdo1Comm, kOdTpdoTransmissionType)->value, 10U);
+  p.identity.revision = 0;  // the build's version
+  EXPECT_EQ(make_gateway_object_dictionary(p).find(kOdIdentity, 3)->value,
+            gyrogate_identity().revision_number());
+  p.extended_ids = true;
+  p.emcy_id = 0x1000;
+  EXPECT_EQ(make_gateway_object_dictionary(p).find(kOdEmcyCobId, 0)->value,
+            0x1000U | kCobIdExtended);
+}
+
 TEST(ObjectDictionaryTest, ExtendedIdsAndDisabledPdos) {
   GatewayObjectParams p;
   p.extended_ids = true;
@@ -240,6 +333,16 @@ TEST(EdsTest, DescribesEveryObject) {
                              "DataType=0x0007\nAccessType=ro\nDefaultValue=$NODEID+0x180\n"));
   EXPECT_THAT(eds,
               HasSubstr("[1018]\nParameterName=Identity object\nObjectType=0x9\nSubNumber=0x5\n"));
+  EXPECT_THAT(eds, HasSubstr("[1003]\nParameterName=Pre-defined error field\nObjectType=0x8\n"
+                             "SubNumber=0x9\n"));
+  EXPECT_THAT(eds, HasSubstr("[1014]\nParameterName=COB-ID EMCY\nObjectType=0x7\n"
+                             "DataType=0x0007\nAccessType=ro\nDefaultValue=$NODEID+0x080\n"));
+  EXPECT_THAT(eds, HasSubstr("[1005]\nParameterName=COB-ID SYNC\nObjectType=0x7\n"
+                             "DataType=0x0007\nAccessType=ro\nDefaultValue=0x00000080\n"));
+  EXPECT_THAT(eds, HasSubstr("[1010sub1]\nParameterName=Save all parameters\nObjectType=0x7\n"
+                             "DataType=0x0007\nAccessType=rw\nDefaultValue=0x00000001\n"));
+  EXPECT_THAT(eds, HasSubstr("[1800sub3]\nParameterName=Inhibit time\nObjectType=0x7\n"
+                             "DataType=0x0006\nAccessType=rw\nDefaultValue=0x0000\n"));
   EXPECT_THAT(eds, HasSubstr("[1008]\nParameterName=Manufacturer device name\nObjectType=0x7\n"
                              "DataType=0x0009\nAccessType=const\nDefaultValue=gyrogate\n"));
   EXPECT_THAT(eds, HasSubstr("[2100sub2]\nParameterName=Bias capture duration s\nObjectType=0x7\n"

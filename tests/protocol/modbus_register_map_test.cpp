@@ -720,7 +720,7 @@ TEST(ModbusHoldingWriteTest, EachRegisterRange) {
     std::string reason;
   };
   const std::vector<Case> cases = {
-      {"command", 6, "holding register 1 (command): 6 is out of range [0, 5]"},
+      {"command", 7, "holding register 1 (command): 7 is out of range [0, 6]"},
       {"node_id", 0, "holding register 32 (node_id): 0 is out of range [1, 127]"},
       {"node_id", 128, "holding register 32 (node_id): 128 is out of range [1, 127]"},
       {"start_operational", 2, "holding register 33 (start_operational): 2 is out of range [0, 1]"},
@@ -854,6 +854,7 @@ TEST(ModbusHoldingWriteTest, Commands) {
            {1, ModbusCommand::kSaveConfiguration},
            {2, ModbusCommand::kReloadModel},
            {3, ModbusCommand::kResetCounters},
+           {6, ModbusCommand::kRestartNode},
        }) {
     const ModbusWriteResult r = write1(current, "command", value, u);
     ASSERT_TRUE(r.ok()) << r.rejection().reason;
@@ -863,6 +864,7 @@ TEST(ModbusHoldingWriteTest, Commands) {
   EXPECT_EQ(to_string(ModbusCommand::kSaveConfiguration), "save_configuration");
   EXPECT_EQ(to_string(ModbusCommand::kReloadModel), "reload_model");
   EXPECT_EQ(to_string(ModbusCommand::kResetCounters), "reset_counters");
+  EXPECT_EQ(to_string(ModbusCommand::kRestartNode), "restart_node");
   EXPECT_EQ(to_string(ModbusCommand::kNone), "none");
 }
 
