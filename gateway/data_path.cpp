@@ -133,6 +133,7 @@ Status DataPath::reconfigure_swap(DataPathOptions& options) {
   std::swap(options_.bias_trim_z_dps, options.bias_trim_z_dps);
   std::swap(options_.z_frame, options.z_frame);
   std::swap(options_.fault_bit_from_path, options.fault_bit_from_path);
+  std::swap(options_.inhibit_time_us, options.inhibit_time_us);
   refresh_compensated_axes();
   sum_x_ = sum_y_ = sum_z_ = sum_raw_x_ = sum_raw_y_ = sum_raw_z_ = sum_temp_ = 0.0;
   in_block_ = 0;
@@ -355,6 +356,10 @@ void DataPath::on_sample(const protocol::GyroSample& sample, DataPathOutput& out
 void DataPath::publish(double x_dps, double y_dps, double z_dps, double raw_z_dps,
                        std::uint8_t extra_status, DataPathOutput& out) {
   if (!pdo_enabled_) return;  // NMT not operational: no frame, and the counter waits
+  if (options_.inhibit_time_us.count() > 0) {
+    if (last_rate_at_ && now_ - *last_rate_at_ < options_.inhibit_time_us) return;
+    last_rate_at_ = now_;
+  }
   const ZPart z{has_z_ && options_.z_frame, (compensated_axes() & 4U) != 0, z_dps, raw_z_dps};
   publish_rate(options_, x_dps, y_dps, z, static_cast<std::uint8_t>(status_bits() | extra_status),
                frame_errors(decoder_.counters()), *sequence_, out);

@@ -17,6 +17,10 @@
 // - Published rates are the compensator's output (or the raw rate when compensation is off)
 //   minus the axis' bias trim.
 // - Rate frame counter: +1 per published rate frame, modulo 256, continuous across reconnects.
+// - Inhibit time (DataPathOptions::inhibit_time_us, the CANopen TPDO inhibit time; modes
+//   every_sample, decimated, averaged): a rate frame (with its z frame) due less than that
+//   after the previous one, by the times set_time() gave, is not sent and advances no counter;
+//   the sample itself counts as any other (state, averaging block, bias capture).
 // - Status bits (protocol/can_layout.hpp kCanStatus*): model loaded, compensation on (the rates
 //   are the model's output), after gap (frames were lost or damaged since the previous
 //   published frame), saturated (set by the encoder), fault (set_fault_active), gyro status (the
@@ -56,9 +60,11 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 
 #include "base/expected.hpp"
@@ -137,6 +143,8 @@ struct DataPathOptions {
   bool z_frame = true;
   // The fault bit also from the faults the path sees itself (see above).
   bool fault_bit_from_path = false;
+  // The least time between two rate frames (see above); 0 = none.
+  std::chrono::microseconds inhibit_time_us{0};
 };
 
 // The rate frames' numbering, shared by every publisher of rate frames (lock-free: the serial
@@ -229,6 +237,8 @@ class DataPath {
 
   // Decodes `bytes` (any split), compensates each good sample and publishes per the mode.
   void on_bytes(std::span<const std::uint8_t> bytes, DataPathOutput& out);
+  // The time of the bytes passed next (the caller's clock), for the inhibit time only.
+  void set_time(std::chrono::steady_clock::time_point now) { now_ = now; }
   // A SYNC frame arrived: in sync mode, the frame set of the latest sample (see above).
   void on_sync(DataPathOutput& out);
   // The periodic aux frame of the latest sample (nothing before the first sample, nothing in
@@ -310,6 +320,8 @@ class DataPath {
   double sum_x_ = 0.0, sum_y_ = 0.0, sum_z_ = 0.0, sum_raw_x_ = 0.0, sum_raw_y_ = 0.0,
          sum_raw_z_ = 0.0, sum_temp_ = 0.0;
   std::uint32_t in_block_ = 0;
+  std::chrono::steady_clock::time_point now_{};
+  std::optional<std::chrono::steady_clock::time_point> last_rate_at_;  // inhibit time
   std::uint32_t decimation_phase_ = 0;  // decimated mode: good samples since the last publish
   // Averaged mode: the means of the last block, for the aux frame.
   double mean_raw_x_ = 0.0, mean_raw_y_ = 0.0, mean_raw_z_ = 0.0, mean_temp_ = 0.0;

@@ -65,6 +65,7 @@ DataPathOptions data_path_options(const config::Settings& settings) {
   options.bias_trim_z_dps = settings.model.bias_trim_z_dps;
   options.z_frame = settings.can.z_frame;
   options.fault_bit_from_path = true;  // the gateway's rule: see gateway.hpp, "Faults"
+  options.inhibit_time_us = std::chrono::microseconds(100 * settings.can.inhibit_time_100us);
   return options;
 }
 
@@ -276,7 +277,11 @@ void Gateway::serial_loop() {
   std::array<std::uint8_t, 4096> buffer;
   // The clock is read after a read only when something needs the time of the data.
   const bool stamp = options_.measure_processing_time || recorder_ != nullptr;
-  const auto read_time = [stamp] { return stamp ? Clock::now() : Clock::time_point{}; };
+  // The inhibit time (a setting that may change while running) needs it too.
+  const auto read_time = [this, stamp] {
+    return stamp || path_.options().inhibit_time_us.count() > 0 ? Clock::now()
+                                                                : Clock::time_point{};
+  };
   while (!stopping_.load(std::memory_order_acquire)) {
     apply_commands();
     if (!serial_) {
@@ -316,6 +321,7 @@ void Gateway::process_bytes(std::span<const std::uint8_t> bytes, Clock::time_poi
   path_.set_fault_active(fault_active_.load(std::memory_order_relaxed));
   path_.set_pdo_enabled(pdo_enabled_.load(std::memory_order_relaxed));
   pass_time_ = read_done;
+  path_.set_time(read_done);
   const std::uint64_t before = samples_;
   path_.on_bytes(bytes, *this);
   if (options_.measure_processing_time && samples_ != before) {

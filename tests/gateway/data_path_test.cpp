@@ -162,6 +162,40 @@ TEST_F(DataPathTest, PdosDisabledPublishNothingAndTheCounterContinuesAfterwards)
   EXPECT_EQ(path.rate_frames_published(), 15U);
 }
 
+// The inhibit time (TPDO sub 3): with an injected clock, a rate frame due sooner than the
+// inhibit time after the previous one is not sent and does not advance the counter; the
+// samples all count.
+TEST_F(DataPathTest, InhibitTimeKeepsRateFramesApart) {
+  DataPathOptions o = options(CanTxMode::kEverySample);
+  o.inhibit_time_us = std::chrono::microseconds(1000);  // 10 x 100 us
+  DataPath path = make_path(o, file_);
+  Collect out;
+  const auto t0 = std::chrono::steady_clock::time_point{} + std::chrono::seconds(100);
+  // 20 samples 400 us apart (2.5 kHz): frames at 0, 1200 (the first >= 1000 after 0), 2400,
+  // 3600, 4800, 6000, 7200 us.
+  for (int i = 0; i < 20; ++i) {
+    path.set_time(t0 + std::chrono::microseconds(400 * i));
+    path.on_bytes(frames_of(protocol::stim300_rate_layout(), i, 1), out);
+  }
+  EXPECT_EQ(out.samples.size(), 20U);
+  ASSERT_EQ(out.frames.size(), 7U);
+  for (std::size_t k = 0; k < out.frames.size(); ++k) {
+    const auto r = protocol::decode_rate_frame(can_, out.frames[k]);
+    ASSERT_TRUE(r.has_value());
+    EXPECT_EQ(r->counter, k);
+  }
+  // Several samples of one read share its time: only the first of them goes out.
+  path.set_time(t0 + std::chrono::seconds(1));
+  path.on_bytes(frames_of(protocol::stim300_rate_layout(), 20, 5), out);
+  EXPECT_EQ(out.frames.size(), 8U);
+  // 0 turns it off: every sample again.
+  DataPathOptions off = o;
+  off.inhibit_time_us = std::chrono::microseconds(0);
+  ASSERT_TRUE(path.reconfigure(off).ok());
+  path.on_bytes(frames_of(protocol::stim300_rate_layout(), 25, 5), out);
+  EXPECT_EQ(out.frames.size(), 13U);
+}
+
 TEST_F(DataPathTest, CompensationOffPublishesTheRawRates) {
   DataPathOptions o = options(CanTxMode::kEverySample);
   o.compensation = false;
