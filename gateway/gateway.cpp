@@ -220,6 +220,10 @@ GatewaySnapshot Gateway::snapshot() const {
   s.bias_trim_z_dps = cp.bias_trim_z_dps;
   s.heartbeat_period_ms = cp.heartbeat_period_ms;
   s.sync_mode = cp.sync_mode;
+  s.sync_every = cp.sync_every;
+  s.inhibit_time_100us = cp.inhibit_time_100us;
+  s.aux_period_ms = cp.aux_period_ms;
+  s.bias_capture_duration_s = cp.bias_capture_duration_s;
   return s;
 }
 
@@ -1239,6 +1243,10 @@ void Gateway::publish_control_state() {
   s.bias_trim_z_dps = settings_.model.bias_trim_z_dps;
   s.heartbeat_period_ms = settings_.can.heartbeat_period_ms;
   s.sync_mode = settings_.can.mode == config::CanTxMode::kSync;
+  s.sync_every = settings_.can.sync_every;
+  s.inhibit_time_100us = settings_.can.inhibit_time_100us;
+  s.aux_period_ms = settings_.can.aux_period_ms;
+  s.bias_capture_duration_s = settings_.model.bias_capture_s;
   const std::string& id = models_.identity();
   std::memcpy(s.model_identity.data(), id.data(), std::min(id.size(), s.model_identity.size() - 1));
   control_state_.store(s);

@@ -164,6 +164,10 @@ struct GatewayControlState {
   double bias_trim_x_dps = 0.0, bias_trim_y_dps = 0.0, bias_trim_z_dps = 0.0;
   std::uint32_t heartbeat_period_ms = 1000;
   bool sync_mode = false;
+  std::uint32_t sync_every = 1;
+  std::uint32_t inhibit_time_100us = 0;
+  std::uint32_t aux_period_ms = 100;
+  std::uint32_t bias_capture_duration_s = 5;
 };
 
 class Gateway final : private DataPathOutput {

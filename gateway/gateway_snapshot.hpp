@@ -67,6 +67,11 @@ struct GatewaySnapshot {
   double bias_trim_z_dps = 0.0;
   std::uint32_t heartbeat_period_ms = 1000;
   bool sync_mode = false;
+  // Further settings an SDO write may change (the Modbus server adopts them with the above).
+  std::uint32_t sync_every = 1;
+  std::uint32_t inhibit_time_100us = 0;
+  std::uint32_t aux_period_ms = 100;
+  std::uint32_t bias_capture_duration_s = 5;  // model.bias_capture_s
 };
 
 }  // namespace gyrogate::gateway

@@ -667,6 +667,10 @@ void ModbusServer::Loop::adopt_gateway_changes() {
   next.model.bias_trim_y_dps = snap.bias_trim_y_dps;
   next.model.bias_trim_z_dps = snap.bias_trim_z_dps;
   next.can.heartbeat_period_ms = snap.heartbeat_period_ms;
+  next.can.sync_every = snap.sync_every;
+  next.can.inhibit_time_100us = snap.inhibit_time_100us;
+  next.can.aux_period_ms = snap.aux_period_ms;
+  next.model.bias_capture_s = snap.bias_capture_duration_s;
   if (snap.sync_mode) {
     next.can.mode = config::CanTxMode::kSync;
   } else if (next.can.mode == config::CanTxMode::kSync) {

@@ -13,6 +13,18 @@ vcan0, inside the User-Mode Linux guest (ctest entry integration_canopen_master_
              "start"; in pre-operational (between them) the counter's PDO value object (0x2000
              sub 3) reads the last counter sent; after "start" the rate frames resume and their counter continues from the
              last one before "stop", without a gap, over 200 frames.
+  settings:  the gateway runs from a settings file (node 5, an [identity] table): 0x1018 sub 1-4,
+             0x1008, 0x1014 (EMCY 0x085), 0x1005 (SYNC 0x080) read back what it says;
+  SYNC:      transmission type 10 (0x1800 sub 2): no rate frame without SYNC, then 10 times ten
+             SYNCs: exactly one rate frame each time, after the tenth SYNC;
+  store:     0x1010 "save": the settings file is replaced (a new inode, no temporary file left)
+             and says mode "sync", sync_every 10; a wrong signature: abort 0x08000020, the file
+             untouched; 0x1011 "load": transmission type 0xFF and heartbeat 1000 ms again, rate
+             frames flow, the file unchanged until the next "save";
+  0x1003:    the EMCY history reads its count and is cleared by writing 0;
+  node id:   Modbus holding register 32 = 6 keeps node 5 until NMT reset node: then the boot-up
+             comes on 0x706 and SDO answers on 0x586 (0x1014 = 0x086); the Modbus restart
+             command (6) sends the boot-up again.
 
 usage: canopen_master.py GYROGATE GYROCAL WORKDIR     (exit 0: every check passed)
 """
@@ -26,6 +38,9 @@ import can
 
 NODE = 5
 RATE_ID = 0x180 + NODE
+NEW_NODE = 6
+MODBUS_PORT = 15020
+SDO_NODE = [NODE]  # the node id SDO requests go to (changes with the node id test)
 
 
 def fail(message):
@@ -84,13 +99,13 @@ def sdo(bus, request, attempts=3):
     # (bytes 1-3, except segments): a late answer to an earlier attempt or request that does
     # not is skipped, so that a slow guest cannot hand one object's value to the next request.
     def answers(m):
-        if m.arbitration_id != 0x580 + NODE or m.is_extended_id:
+        if m.arbitration_id != 0x580 + SDO_NODE[0] or m.is_extended_id:
             return False
         if request[0] & 0xE0 == 0x60:  # upload segment: a segment answer (or an abort)
             return m.data[0] & 0xE0 in (0x00, 0x80)
         return bytes(m.data[1:4]) == bytes(request[1:4])
     for attempt in range(attempts):
-        bus.send(can.Message(arbitration_id=0x600 + NODE, data=bytes(request), is_extended_id=False))
+        bus.send(can.Message(arbitration_id=0x600 + SDO_NODE[0], data=bytes(request), is_extended_id=False))
         m = recv_until(bus, answers, 2 if attempts > 1 else 20)
         if m is not None:
             return bytes(m.data)
@@ -126,14 +141,52 @@ def upload(bus, index, sub):
     return int.from_bytes(a[4:4 + n], "little")
 
 
-def nmt(bus, command):
-    bus.send(can.Message(arbitration_id=0x000, data=bytes([command, NODE]), is_extended_id=False))
+def nmt(bus, command, node=NODE):
+    bus.send(can.Message(arbitration_id=0x000, data=bytes([command, node]), is_extended_id=False))
+
+
+def download(bus, index, sub, value, size):
+    command = {1: 0x2F, 2: 0x2B, 4: 0x23}[size]
+    return sdo(bus, [command, index & 0xFF, index >> 8, sub] + list(value.to_bytes(4, "little")))
+
+
+def expect_download(bus, index, sub, value, size):
+    a = download(bus, index, sub, value, size)
+    if a != bytes([0x60, index & 0xFF, index >> 8, sub, 0, 0, 0, 0]):
+        fail("SDO download 0x%04X/%d = 0x%X answered %s" % (index, sub, value, a.hex()))
+
+
+def modbus_write(register, value):
+    """Modbus TCP function 6 (write single register) to unit 1; fails unless echoed."""
+    with socket.create_connection(("127.0.0.1", MODBUS_PORT), timeout=10) as c:
+        pdu = bytes([6]) + register.to_bytes(2, "big") + value.to_bytes(2, "big")
+        c.sendall(b"\x00\x01\x00\x00" + (len(pdu) + 1).to_bytes(2, "big") + b"\x01" + pdu)
+        answer = b""
+        while len(answer) < 7 + len(pdu):
+            chunk = c.recv(64)
+            if not chunk:
+                break
+            answer += chunk
+        if answer[7:] != pdu:
+            fail("Modbus write of %d to holding register %d answered %s" % (value, register, answer.hex()))
+
+
+def settings_file_state(path):
+    st = os.stat(path)
+    return st.st_ino, open(path).read()
 
 
 def main():
     gyrogate, gyrocal, work = sys.argv[1], sys.argv[2], sys.argv[3]
     os.makedirs(work, exist_ok=True)
-    eds = subprocess.run([gyrogate, "--print-eds", "--node-id", str(NODE)], capture_output=True,
+    config = os.path.join(work, "gyrogate.toml")
+    with open(config, "w") as f:
+        f.write("[can]\nnode_id = %d\n[modbus]\ntcp_port = %d\n"
+                "[identity]\nvendor_id = 0x000001AB\nserial_number = 4711\n"
+                "product_number = 0x00010002\nrevision_number = 0x00030004\n"
+                "product_name = \"canopen master test unit\"\n"
+                "vendor_url = \"https://example.com/gyrogate-test\"\n" % (NODE, MODBUS_PORT))
+    eds = subprocess.run([gyrogate, "--print-eds", "--config", config], capture_output=True,
                          text=True, check=True).stdout
     fields = dict(l.split("=", 1) for l in eds.splitlines() if "=" in l and not l.startswith(";"))
     sections = {}  # "1A00sub1" -> {"DefaultValue": "0x20000118", ...}
@@ -158,9 +211,13 @@ def main():
     # Only the node's frames the checks need (not the z and aux PDOs), and a receive buffer that
     # holds seconds of them: a master that falls behind in the slow guest must not lose the SDO
     # answers in its own socket's queue.
-    ids = [0x580 + NODE, 0x700 + NODE, RATE_ID, 0x080 + NODE, 0x480 + NODE]
-    bus = can.interface.Bus(channel="vcan0", interface="socketcan",
-                            can_filters=[{"can_id": i, "can_mask": 0x7FF, "extended": False} for i in ids])
+    # The rate frames only while a check needs them: reading 500 a second leaves a script in a
+    # loaded guest behind on its SDO answers.
+    ids = [0x580 + NODE, 0x700 + NODE, 0x080 + NODE, 0x480 + NODE, 0x580 + NEW_NODE,
+           0x700 + NEW_NODE]
+    without_rates = [{"can_id": i, "can_mask": 0x7FF, "extended": False} for i in ids]
+    with_rates = without_rates + [{"can_id": RATE_ID, "can_mask": 0x7FF, "extended": False}]
+    bus = can.interface.Bus(channel="vcan0", interface="socketcan", can_filters=without_rates)
     # SO_RCVBUF alone is capped at net.core.rmem_max (about 280 frames): root in the guest may
     # force past it. A reader that dropped frames would fail the counter checks, not the gateway.
     so_rcvbufforce = getattr(socket, "SO_RCVBUFFORCE", 33)
@@ -175,9 +232,10 @@ def main():
     # python-can's message timestamp is the kernel's receive time (SO_TIMESTAMP, wall clock): the
     # delay is from just before the start to the frame on the bus, whenever this script reads it.
     started = time.time()
-    daemon = subprocess.Popen([gyrogate, "--device", link, "--can-interface", "vcan0",
-                               "--no-modbus", "--node-id", str(NODE), "--no-compensation"],
-                              stdout=log, stderr=log)
+    # Without Modbus here: a Modbus server beside the 500 Hz stream leaves the slow guest too
+    # little time for this script (the node id part below runs a second daemon with Modbus).
+    daemon = subprocess.Popen([gyrogate, "--config", config, "--device", link, "--can-interface",
+                               "vcan0", "--no-compensation", "--no-modbus"], stdout=log, stderr=log)
     try:
         boot = recv_until(bus, lambda m: m.arbitration_id == 0x700 + NODE, 20)
         if boot is None:
@@ -207,9 +265,21 @@ def main():
         if ident[0] != 4 or ident[1] != int(fields["VendorNumber"], 16) or \
                 ident[2] != int(fields["ProductNumber"], 16) or ident[3] != int(fields["RevisionNumber"], 16):
             fail("0x1018 %s differs from the EDS" % ident)
+        if ident[1:] != [0x1AB, 0x00010002, 0x00030004, 4711]:
+            fail("0x1018 %s, the settings say vendor 0x1AB, product 0x00010002, revision "
+                 "0x00030004, serial 4711" % ident)
         name = upload(bus, 0x1008, 0)
-        if name.decode() != fields["ProductName"]:
+        if name.decode() != fields["ProductName"] or name.decode() != "canopen master test unit":
             fail("0x1008 %r, the EDS says %r" % (name, fields["ProductName"]))
+        emcy_cob, sync_cob = upload(bus, 0x1014, 0), upload(bus, 0x1005, 0)
+        print("0x1014 (COB-ID EMCY) 0x%08X, 0x1005 (COB-ID SYNC) 0x%08X" % (emcy_cob, sync_cob),
+              flush=True)
+        if emcy_cob != 0x080 + NODE or sync_cob != 0x080:
+            fail("0x1014 0x%X (expected 0x%X), 0x1005 0x%X (expected 0x080)" %
+                 (emcy_cob, 0x080 + NODE, sync_cob))
+        warned = [l for l in open(log_path) if "identity." in l and "warn" in l]
+        if warned:
+            fail("identity warnings although the settings set it: %s" % warned)
         # The rate PDO's mapping, as a master reads it to configure its receive PDO.
         mapped = [upload(bus, 0x1A00, s) for s in range(upload(bus, 0x1A00, 0) + 1)]
         in_eds = [int(sections["1A00sub%X" % s]["DefaultValue"], 16) for s in range(len(mapped))]
@@ -233,6 +303,7 @@ def main():
         if not 100.0 <= period_ms <= 400.0:
             fail("heartbeat period %.1f ms, set to 200 ms" % period_ms)
 
+        bus.set_filters(with_rates)
         seen = []
         if recv_until(bus, lambda m: m.arbitration_id == RATE_ID, 10, seen) is None:
             fail("no rate frames while operational")
@@ -282,6 +353,133 @@ def main():
                 fail("counter gap %d -> %d after start" % (a, b))
         print("started: %d rate frames, counter %d -> %d continuous (last before stop %d)" %
               (len(rates), counters[0], counters[-1], last_counter), flush=True)
+
+        # --- transmission type 10: one rate frame per ten SYNCs ---
+        expect_download(bus, 0x1800, 2, 10, 1)
+        if upload(bus, 0x1800, 2) != 10:
+            fail("0x1800 sub 2 does not read 10 after writing 10")
+        collect_bus_time(bus, 1.0)  # what was sent before the change
+        quiet_start = time.time()
+        quiet = [m for t, m in collect_bus_time(bus, 0.5) if t >= quiet_start]
+        if any(m.arbitration_id == RATE_ID for m in quiet):
+            fail("rate frames without SYNC in transmission type 10")
+        answers = []
+        for batch in range(10):
+            for k in range(10):
+                if k == 9:
+                    tenth_sent = time.time()
+                bus.send(can.Message(arbitration_id=0x080, data=b"", is_extended_id=False))
+                time.sleep(0.002)  # pacing only
+            m = recv_until(bus, lambda m: m.arbitration_id == RATE_ID, 10)
+            if m is None:
+                fail("no rate frame after SYNCs %d-%d" % (10 * batch + 1, 10 * batch + 10))
+            if m.timestamp < tenth_sent:
+                fail("the rate frame of batch %d came before its tenth SYNC" % batch)
+            answers.append(m)
+        extra = [m for _, m in collect_bus_time(bus, 1.0) if m.arbitration_id == RATE_ID]
+        counters = [m.data[6] for m in answers]
+        print("transmission type 10: %d rate frames for 100 SYNCs (+%d after), counters %s" %
+              (len(answers), len(extra), counters), flush=True)
+        if extra:
+            fail("%d rate frames more than one per ten SYNCs" % len(extra))
+        for a, b in zip(counters, counters[1:]):
+            if b != (a + 1) % 256:
+                fail("counter gap %d -> %d in sync mode" % (a, b))
+
+        # --- store (0x1010) and restore (0x1011) ---
+        before = settings_file_state(config)
+        a = download(bus, 0x1010, 1, 0x12345678, 4)
+        if a != bytes([0x80, 0x10, 0x10, 0x01, 0x20, 0x00, 0x00, 0x08]):
+            fail("a wrong store signature answered %s, not abort 0x08000020" % a.hex())
+        if settings_file_state(config) != before:
+            fail("a refused store changed the settings file")
+        expect_download(bus, 0x1010, 1, int.from_bytes(b"save", "little"), 4)
+        ino, text = settings_file_state(config)
+        leftovers = [n for n in os.listdir(work) if ".tmp" in n]
+        print("store: settings file inode %d -> %d, %d bytes; temporary files left: %s" %
+              (before[0], ino, len(text), leftovers), flush=True)
+        if ino == before[0]:
+            fail("the store rewrote the settings file in place (same inode), not atomically")
+        if leftovers:
+            fail("temporary files left by the store: %s" % leftovers)
+        for line in ('mode = "sync"', "sync_every = 10", "heartbeat_period_ms = 200",
+                     "serial_number = 4711", "node_id = %d" % NODE):
+            if line not in text:
+                fail("the stored settings file lacks %r:\n%s" % (line, text))
+        expect_download(bus, 0x1011, 1, int.from_bytes(b"load", "little"), 4)
+        restored = upload(bus, 0x1800, 2), upload(bus, 0x1017, 0), upload(bus, 0x1010, 1)
+        print("restore: 0x1800 sub 2 = 0x%02X, 0x1017 = %d ms, 0x1010 sub 1 = %d" % restored,
+              flush=True)
+        if restored != (0xFF, 1000, 1):
+            fail("after restore 0x1800 sub 2, 0x1017, 0x1010 sub 1 = %s, not (0xFF, 1000, 1)" %
+                 (restored,))
+        if recv_until(bus, lambda m: m.arbitration_id == RATE_ID, 10) is None:
+            fail("no rate frames after restoring the defaults (every_sample)")
+        bus.set_filters(without_rates)
+        collect_bus_time(bus, 0.5)  # the rate frames queued before the filter changed
+        if settings_file_state(config)[1] != text:
+            fail("the restore changed the settings file (only a store should)")
+        expect_download(bus, 0x1010, 1, int.from_bytes(b"save", "little"), 4)
+        text = settings_file_state(config)[1]
+        if 'mode = "every_sample"' not in text or "heartbeat_period_ms = 1000" not in text:
+            fail("the store after the restore did not save the defaults:\n" + text)
+
+        # --- 0x1003: the EMCY history ---
+        count = upload(bus, 0x1003, 0)
+        codes = [upload(bus, 0x1003, s) for s in range(1, count + 1)]
+        print("0x1003: %d EMCY codes recorded: %s" % (count, " ".join("0x%04X" % c for c in codes)),
+              flush=True)
+        if count > 8:
+            fail("0x1003 sub 0 = %d, more than its 8 entries" % count)
+        expect_download(bus, 0x1003, 0, 0, 1)
+        if upload(bus, 0x1003, 0) != 0:
+            fail("0x1003 not cleared by writing 0")
+
+        # --- a new node id applies at NMT reset node, and at the Modbus restart command ---
+        # A second daemon, with Modbus and without the gyro stream (the file the store wrote
+        # has the command line's --no-modbus in it: a fresh one).
+        daemon.terminate()
+        daemon.wait(timeout=20)
+        sim.terminate()
+        sim.wait(timeout=20)
+        with open(config, "w") as f:
+            f.write("[can]\nnode_id = %d\n[modbus]\ntcp_port = %d\n" % (NODE, MODBUS_PORT))
+        log2_path = os.path.join(work, "gyrogate-modbus.log")
+        log2 = open(log2_path, "w")
+        daemon = subprocess.Popen([gyrogate, "--config", config, "--device", link + "-none",
+                                   "--can-interface", "vcan0"], stdout=log2, stderr=log2)
+        if recv_until(bus, lambda m: m.arbitration_id == 0x700 + NODE and bytes(m.data) == b"\x00",
+                      20) is None:
+            fail("no boot-up of the second daemon: " + open(log2_path).read())
+        end = time.monotonic() + 20
+        while "Modbus TCP server listening" not in open(log2_path).read():
+            if time.monotonic() > end:
+                fail("the second daemon's Modbus server did not start: " + open(log2_path).read())
+            time.sleep(0.05)
+        log_path = log2_path
+        modbus_write(0, 0xC0DE)  # unlock
+        modbus_write(32, NEW_NODE)
+        if upload(bus, 0x1014, 0) != 0x080 + NODE:
+            fail("the node id changed before a reset")
+        seen = []
+        nmt(bus, 0x81)
+        boot = recv_until(bus, lambda m: m.arbitration_id == 0x700 + NEW_NODE, 10, seen)
+        if boot is None or bytes(boot.data) != b"\x00":
+            fail("no boot-up on 0x%03X after NMT reset node with node id %d pending: %s" %
+                 (0x700 + NEW_NODE, NEW_NODE, open(log_path).read()[-2000:]))
+        SDO_NODE[0] = NEW_NODE
+        emcy_new = upload(bus, 0x1014, 0)
+        print("node id: boot-up 0x%03X [00] after NMT reset node; 0x1014 on 0x%03X = 0x%03X" %
+              (boot.arbitration_id, 0x580 + NEW_NODE, emcy_new), flush=True)
+        if emcy_new != 0x080 + NEW_NODE:
+            fail("0x1014 of node %d is 0x%X" % (NEW_NODE, emcy_new))
+        modbus_write(0, 0xC0DE)
+        modbus_write(1, 6)  # restart
+        again = recv_until(bus, lambda m: m.arbitration_id == 0x700 + NEW_NODE and
+                           bytes(m.data) == b"\x00", 10)
+        if again is None:
+            fail("no boot-up after the Modbus restart command")
+        print("Modbus restart command: boot-up 0x%03X [00]" % again.arbitration_id, flush=True)
     finally:
         daemon.terminate()
         daemon.wait(timeout=20)
