@@ -387,6 +387,7 @@ def main():
                 fail("counter gap %d -> %d in sync mode" % (a, b))
 
         # --- store (0x1010) and restore (0x1011) ---
+        bus.set_filters(without_rates)
         before = settings_file_state(config)
         a = download(bus, 0x1010, 1, 0x12345678, 4)
         if a != bytes([0x80, 0x10, 0x10, 0x01, 0x20, 0x00, 0x00, 0x08]):
@@ -413,6 +414,7 @@ def main():
         if restored != (0xFF, 1000, 1):
             fail("after restore 0x1800 sub 2, 0x1017, 0x1010 sub 1 = %s, not (0xFF, 1000, 1)" %
                  (restored,))
+        bus.set_filters(with_rates)
         if recv_until(bus, lambda m: m.arbitration_id == RATE_ID, 10) is None:
             fail("no rate frames after restoring the defaults (every_sample)")
         bus.set_filters(without_rates)
