@@ -77,6 +77,20 @@
 // - No valid gyro frame while the port is open: kGyroTimeout, raised 200 to 250 ms after the
 //   last good sample (the control thread looks at the sample count every 50 ms).
 //
+// CANopen (the control thread's CanopenNode; docs/configuration.md, "CANopen NMT and SDO"):
+// - SDO writes change the settings and apply at once (not saved): 0x1017, 0x1800 / 0x1802 sub 2
+//   (1-240: mode sync, can.sync_every; 0xFE / 0xFF: the other modes) and sub 3 (inhibit time),
+//   0x1801 sub 5 (aux period), 0x2100. 0x1010 "save" writes the running settings (with a
+//   pending node id) to the settings file with config::save_settings_file (atomic, as the Modbus
+//   save), before the answer, so that a failure is the abort 0x08000020. 0x1011 "load" sets
+//   what SDO may change back to the defaults, at once (a later "save" stores them).
+// - Every EMCY sent goes into 0x1003. SYNCs are answered every can.sync_every-th while
+//   operational (the count restarts when the settings change).
+// - A new can.node_id (Modbus holding register 32) is pending until an NMT reset node / reset
+//   communication or the Modbus restart command; then the node, the ids at their defaults and
+//   the CAN socket's filters move to it (and the boot-up goes out with the new heartbeat id).
+// - At start, one warning per [identity] value still at its "not set" default.
+//
 // Threads: run() runs the control thread on the calling thread and starts and joins the serial
 // thread and the recording writer (GatewayOptions::realtime_priority applies to the serial
 // thread only). snapshot() may be read from any thread at any time; everything else belongs to
