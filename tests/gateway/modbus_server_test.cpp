@@ -701,6 +701,31 @@ TEST_F(ModbusServerTest, DeviceIdentificationOverTcp) {
   EXPECT_EQ(server_->counters().exceptions, 0U);
 }
 
+// The objects come from the settings' [identity] (as CANopen 0x1008 / 0x1018 do): a read of
+// one object (code 4) gives its text; the version stays the build's.
+TEST_F(ModbusServerTest, DeviceIdentificationFromTheSettings) {
+  settings_.identity.vendor_name = "ACME";
+  settings_.identity.vendor_url = "https://example.com/u";
+  start();
+  posix::UniqueFd raw = connect_raw(port());
+  const auto one_object = [&raw](std::uint8_t object, const std::string& text) {
+    send_all(raw.get(), {0x00, 0x01, 0x00, 0x00, 0x00, 0x05, 0x01, 0x2B, 0x0E, 0x04, object});
+    std::vector<std::uint8_t> want = {0x00,   0x01,
+                                      0x00,   0x00,
+                                      0x00,   static_cast<std::uint8_t>(10 + text.size()),
+                                      0x01,   0x2B,
+                                      0x0E,   0x04,
+                                      0x83,   0x00,
+                                      0x00,   0x01,
+                                      object, static_cast<std::uint8_t>(text.size())};
+    want.insert(want.end(), text.begin(), text.end());
+    EXPECT_THAT(receive(raw.get(), want.size()), ElementsAreArray(want));
+  };
+  one_object(0x00, "ACME");
+  one_object(0x03, "https://example.com/u");
+  one_object(0x02, protocol::gyrogate_identity().major_minor());
+}
+
 TEST_F(ModbusServerTest, StartErrors) {
   settings_.modbus.tcp_enabled = false;
   auto none = ModbusServer::start(
