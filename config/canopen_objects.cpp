@@ -1,6 +1,8 @@
 #include "config/canopen_objects.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <string>
 
 #include "config/identity.hpp"
 
@@ -53,6 +55,37 @@ void set_node_id(Settings& settings, std::uint8_t node_id) {
     follow(c.diagnostic_id, before.diagnostic, after.diagnostic);
   }
   c.node_id = node_id;
+}
+
+Expected<Settings> settings_with_cob_id(const Settings& settings, std::uint16_t index,
+                                        std::uint32_t value) {
+  Settings next = settings;
+  char text[16];
+  std::snprintf(text, sizeof text, "0x%08X", value);
+  if (index == protocol::kOdSyncCobId) {
+    if ((value & 0xE0000000U) != 0) {
+      return Error{"can.sync_id", std::string(text) +
+                                      ": only an 11-bit SYNC id that the gateway consumes (bits "
+                                      "29-31 clear)"};
+    }
+    next.can.sync_id = value;
+  } else if (index == protocol::kOdEmcyCobId) {
+    if ((value & (protocol::kCobIdNotValid | 0x40000000U)) != 0) {
+      return Error{"can.error_id",
+                   std::string(text) + ": bits 30-31 must be clear (the EMCY is always sent)"};
+    }
+    const bool extended = (value & protocol::kCobIdExtended) != 0;
+    if (extended != settings.can.extended_ids) {
+      return Error{"can.error_id", std::string(text) + ": bit 29 must be " +
+                                       (settings.can.extended_ids ? "set" : "clear") +
+                                       " (can.extended_ids)"};
+    }
+    next.can.error_id = value & ~protocol::kCobIdExtended;
+  } else {
+    return Error{"canopen", "object 0x" + std::to_string(index) + " is not a COB-ID object"};
+  }
+  if (Status s = validate_settings(next); !s) return s.error();
+  return next;
 }
 
 }  // namespace gyrogate::config

@@ -19,4 +19,11 @@ namespace gyrogate::config {
 // values; with extended_ids no id moves. The caller validates the result.
 void set_node_id(Settings& settings, std::uint8_t node_id);
 
+// `settings` with the COB-ID an SDO write gives to 0x1005 (SYNC: can.sync_id) or 0x1014 (EMCY:
+// can.error_id), validated. Errors (where: the settings key): 0x1005 with bit 29, 30 (generate
+// SYNC) or 31 set; 0x1014 with bit 31 (EMCY not valid: the gateway always sends it) or 30 set,
+// or bit 29 other than can.extended_ids; an id validate_settings() refuses; another index.
+[[nodiscard]] Expected<Settings> settings_with_cob_id(const Settings& settings, std::uint16_t index,
+                                                      std::uint32_t value);
+
 }  // namespace gyrogate::config

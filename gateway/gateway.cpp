@@ -224,6 +224,8 @@ GatewaySnapshot Gateway::snapshot() const {
   s.inhibit_time_100us = cp.inhibit_time_100us;
   s.aux_period_ms = cp.aux_period_ms;
   s.bias_capture_duration_s = cp.bias_capture_duration_s;
+  s.sync_id = cp.sync_id;
+  s.error_id = cp.error_id;
   return s;
 }
 
@@ -862,6 +864,9 @@ std::uint32_t Gateway::check_sdo_write(const protocol::SdoWrite& w) {
       bias_running_) {
     return protocol::kSdoAbortDeviceState;  // a capture is running
   }
+  if (w.index == protocol::kOdSyncCobId || w.index == protocol::kOdEmcyCobId) {
+    return cob_id_settings(w) ? 0 : protocol::kSdoAbortRange;
+  }
   if (w.index == protocol::kOdStoreParameters && w.subindex == protocol::kOdStoreAll) {
     // "save" (the signature was checked by the node): the running settings, with a pending
     // node id, to the settings file, atomically (as the Modbus save command).
@@ -957,8 +962,28 @@ void Gateway::check_bias_capture(Clock::time_point now) {
                                   static_cast<std::uint8_t>(bias_last_.result));
 }
 
+std::optional<config::Settings> Gateway::cob_id_settings(const protocol::SdoWrite& w) const {
+  Expected<config::Settings> next =
+      config::settings_with_cob_id(intended_settings(), w.index, w.value);
+  if (!next) {
+    spdlog::warn("CANopen SDO: 0x{:04X} = 0x{:08X} refused: {}", w.index, w.value,
+                 next.error().message());
+    return std::nullopt;
+  }
+  return std::move(next).value();
+}
+
 void Gateway::apply_sdo_write(const protocol::SdoWrite& w, Clock::time_point now) {
   config::Settings next = intended_settings();
+  if (w.index == protocol::kOdSyncCobId || w.index == protocol::kOdEmcyCobId) {
+    if (const std::optional<config::Settings> s = cob_id_settings(w)) {
+      spdlog::info("CANopen SDO: {} 0x{:X}",
+                   w.index == protocol::kOdSyncCobId ? "SYNC id" : "EMCY id", w.value);
+      apply_settings(*s, now);
+      ++config_generation_;
+    }
+    return;
+  }
   if (w.index == protocol::kOdRestoreDefaults && w.subindex == protocol::kOdStoreAll) {
     // "load": what the dictionary lets a master change back to the defaults, applied now
     // (saved only by a store).
@@ -1247,6 +1272,13 @@ void Gateway::publish_control_state() {
   s.inhibit_time_100us = settings_.can.inhibit_time_100us;
   s.aux_period_ms = settings_.can.aux_period_ms;
   s.bias_capture_duration_s = settings_.model.bias_capture_s;
+  s.sync_id = settings_.can.sync_id;
+  // As it will be after the reset that applies a pending node id (what the Modbus copy holds).
+  s.error_id = settings_.can.error_id;
+  if (pending_node_id_ && !settings_.can.extended_ids &&
+      s.error_id == 0x080U + settings_.can.node_id) {
+    s.error_id = 0x080U + *pending_node_id_;
+  }
   const std::string& id = models_.identity();
   std::memcpy(s.model_identity.data(), id.data(), std::min(id.size(), s.model_identity.size() - 1));
   control_state_.store(s);

@@ -80,10 +80,11 @@
 // CANopen (the control thread's CanopenNode; docs/configuration.md, "CANopen NMT and SDO"):
 // - SDO writes change the settings and apply at once (not saved): 0x1017, 0x1800 / 0x1802 sub 2
 //   (1-240: mode sync, can.sync_every; 0xFE / 0xFF: the other modes) and sub 3 (inhibit time),
-//   0x1801 sub 5 (aux period), 0x2100. 0x1010 "save" writes the running settings (with a
-//   pending node id) to the settings file with config::save_settings_file (atomic, as the Modbus
-//   save), before the answer, so that a failure is the abort 0x08000020. 0x1011 "load" sets
-//   what SDO may change back to the defaults, at once (a later "save" stores them).
+//   0x1801 sub 5 (aux period), 0x1005 (can.sync_id), 0x1014 (can.error_id), 0x2100. 0x1010 "save"
+//   writes the running settings (with a pending node id) to the settings file with
+//   config::save_settings_file (atomic, as the Modbus save), before the answer, so that a failure
+//   is the abort 0x08000020. 0x1011 "load" sets what SDO may change back to the defaults, at once
+//   (a later "save" stores them).
 // - Every EMCY sent goes into 0x1003. SYNCs are answered every can.sync_every-th while
 //   operational (the count restarts when the settings change).
 // - A new can.node_id (Modbus holding register 32) is pending until an NMT reset node / reset
@@ -182,6 +183,8 @@ struct GatewayControlState {
   std::uint32_t inhibit_time_100us = 0;
   std::uint32_t aux_period_ms = 100;
   std::uint32_t bias_capture_duration_s = 5;
+  std::uint32_t sync_id = 0x080;
+  std::uint32_t error_id = 0x081;
 };
 
 class Gateway final : private DataPathOutput {
@@ -315,6 +318,8 @@ class Gateway final : private DataPathOutput {
   // 0 or the abort code. A store (0x1010 "save") is done here, so that a failed save is the
   // answer's abort (kOdAbortStore).
   [[nodiscard]] std::uint32_t check_sdo_write(const protocol::SdoWrite& w);
+  // The settings an SDO write of 0x1005 / 0x1014 gives, or nullopt when they are refused.
+  [[nodiscard]] std::optional<config::Settings> cob_id_settings(const protocol::SdoWrite& w) const;
   // An NMT reset node / communication happened (the node sent its boot-up): a pending node id
   // now applies to the settings, the data path and the CAN socket's filters.
   void on_canopen_reset(const CanopenEvent& e, Clock::time_point now);

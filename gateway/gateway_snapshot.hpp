@@ -72,6 +72,8 @@ struct GatewaySnapshot {
   std::uint32_t inhibit_time_100us = 0;
   std::uint32_t aux_period_ms = 100;
   std::uint32_t bias_capture_duration_s = 5;  // model.bias_capture_s
+  std::uint32_t sync_id = 0x080;              // can.sync_id (0x1005)
+  std::uint32_t error_id = 0x081;             // can.error_id (0x1014)
 };
 
 }  // namespace gyrogate::gateway

@@ -671,6 +671,8 @@ void ModbusServer::Loop::adopt_gateway_changes() {
   next.can.inhibit_time_100us = snap.inhibit_time_100us;
   next.can.aux_period_ms = snap.aux_period_ms;
   next.model.bias_capture_s = snap.bias_capture_duration_s;
+  next.can.sync_id = snap.sync_id;
+  next.can.error_id = snap.error_id;
   if (snap.sync_mode) {
     next.can.mode = config::CanTxMode::kSync;
   } else if (next.can.mode == config::CanTxMode::kSync) {

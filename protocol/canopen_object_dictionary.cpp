@@ -171,7 +171,7 @@ ObjectDictionary make_gateway_object_dictionary(const GatewayObjectParams& p) {
     e.push_back(u32(kOdErrorHistory, n, "Standard error field " + std::to_string(n),
                     OdAccess::kReadOnly, 0));
   }
-  e.push_back(u32(kOdSyncCobId, 0, "COB-ID SYNC", OdAccess::kReadOnly, p.sync_id));
+  e.push_back(u32(kOdSyncCobId, 0, "COB-ID SYNC", OdAccess::kReadWrite, p.sync_id));
   e.push_back(text(kOdDeviceName, "Manufacturer device name", p.identity.product_name));
   e.push_back(
       text(kOdHardwareVersion, "Manufacturer hardware version", p.identity.hardware_version));
@@ -186,7 +186,7 @@ ObjectDictionary make_gateway_object_dictionary(const GatewayObjectParams& p) {
   }
   {
     std::uint32_t emcy = p.emcy_id;
-    OdEntry c = u32(kOdEmcyCobId, 0, "COB-ID EMCY", OdAccess::kReadOnly, 0);
+    OdEntry c = u32(kOdEmcyCobId, 0, "COB-ID EMCY", OdAccess::kReadWrite, 0);
     c.node_relative = !p.extended_ids && emcy == 0x080U + p.node_id;
     if (p.extended_ids) emcy |= kCobIdExtended;
     c.value = emcy;

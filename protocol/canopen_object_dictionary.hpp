@@ -9,8 +9,10 @@
 //               recorded (0..kOdErrorHistoryLength; only 0 may be written: it clears the list),
 //               subs 1..kOdErrorHistoryLength UNSIGNED32 ro, the latest EMCY error codes
 //               (low 16 bits; the newest at sub 1; 0 beyond the number recorded)
-//   0x1005      COB-ID SYNC            UNSIGNED32 ro  the SYNC id listened to (11-bit; bit 30
-//                                                     clear: the gateway consumes SYNC)
+//   0x1005      COB-ID SYNC            UNSIGNED32 rw  the SYNC id listened to (11-bit; bit 30
+//                                                     clear: the gateway consumes SYNC); the
+//                                                     gateway refuses bits 29-31 and ids its
+//                                                     settings refuse (kSdoAbortRange)
 //   0x1008      device name            VISIBLE_STRING const
 //   0x1009      hardware version       VISIBLE_STRING const
 //   0x100A      software version       VISIBLE_STRING const
@@ -19,8 +21,10 @@
 //   0x1011 1    restore defaults       UNSIGNED32 rw  reads 1; a write of kOdRestoreSignature
 //                                                     ("load") restores (see gateway.hpp)
 //               Another value written to either: abort kSdoAbortStore (0x08000020).
-//   0x1014      COB-ID EMCY            UNSIGNED32 ro  the EMCY (error frame) id; bit 29: 29-bit
-//                                                     (bit 31, not valid, is never set)
+//   0x1014      COB-ID EMCY            UNSIGNED32 rw  the EMCY (error frame) id; bit 29: 29-bit
+//                                                     (as can.extended_ids); bit 31 (not valid,
+//                                                     EMCY off) is never set and refused, as
+//                                                     are ids the settings refuse
 //   0x1017      producer heartbeat ms  UNSIGNED16 rw  0 = off
 //   0x1018 1-4  identity               UNSIGNED32 ro  vendor id, product code, revision, serial
 //   0x1800-0x1803 TPDO1-4 communication parameters (rate, aux, rate z, diagnostic), sub 0 = 5:

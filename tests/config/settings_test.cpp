@@ -339,6 +339,36 @@ TEST(SettingsTest, CanopenKeysAndIdentityAreChecked) {
   EXPECT_EQ(canopen_object_params(s).rate_inhibit_time_100us, 5);
 }
 
+// SDO writes of 0x1005 / 0x1014: the id into the settings, the flag bits the gateway cannot
+// obey refused, and the settings' own rules.
+TEST(SettingsTest, CobIdObjectsWriteTheIds) {
+  const Settings d;
+  const Expected<Settings> sync = settings_with_cob_id(d, protocol::kOdSyncCobId, 0x090);
+  ASSERT_TRUE(sync.ok()) << sync.error().message();
+  EXPECT_EQ(sync.value().can.sync_id, 0x090U);
+  const Expected<Settings> emcy = settings_with_cob_id(d, protocol::kOdEmcyCobId, 0x0A1);
+  ASSERT_TRUE(emcy.ok()) << emcy.error().message();
+  EXPECT_EQ(emcy.value().can.error_id, 0x0A1U);
+  for (const std::uint32_t bad : {0x40000080U, 0x80000080U, 0x20000080U}) {
+    const Expected<Settings> r = settings_with_cob_id(d, protocol::kOdSyncCobId, bad);
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_EQ(r.error().where, "can.sync_id");
+  }
+  EXPECT_FALSE(settings_with_cob_id(d, protocol::kOdEmcyCobId, 0x80000081U).ok());  // EMCY off
+  EXPECT_EQ(settings_with_cob_id(d, protocol::kOdEmcyCobId, 0x20000081U).error().message(),
+            "can.error_id: 0x20000081: bit 29 must be clear (can.extended_ids)");
+  // The rate id's value: refused by validate_settings.
+  EXPECT_EQ(settings_with_cob_id(d, protocol::kOdEmcyCobId, 0x181).error().message(),
+            "can.error_id: 0x181 is already used by can.rate_id");
+  EXPECT_FALSE(settings_with_cob_id(d, protocol::kOdSyncCobId, 0x181).ok());  // rate id
+  Settings ext = d;
+  ext.can.extended_ids = true;
+  const Expected<Settings> e29 =
+      settings_with_cob_id(ext, protocol::kOdEmcyCobId, 0x1ABCDEF | protocol::kCobIdExtended);
+  ASSERT_TRUE(e29.ok()) << e29.error().message();
+  EXPECT_EQ(e29.value().can.error_id, 0x1ABCDEFU);
+}
+
 TEST(SettingsTest, CanLayoutFollowsTheSettings) {
   const Settings s = load_ok(
       "[can]\nextended_ids = true\nrate_id = 0x18FF0001\naux_period_ms = 20\n"

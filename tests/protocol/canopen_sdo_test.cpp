@@ -234,9 +234,15 @@ TEST_F(SdoTest, CommunicationObjects) {
               ElementsAre(0x43, 0x05, 0x10, 0x00, 0x80, 0x00, 0, 0));
   EXPECT_THAT(answer({0x40, 0x14, 0x10, 0x00, 0, 0, 0, 0}),
               ElementsAre(0x43, 0x14, 0x10, 0x00, 0x85, 0x00, 0, 0));
-  // Both read-only (the settings' can.sync_id and can.error_id).
-  EXPECT_EQ(u32_of(answer({0x23, 0x05, 0x10, 0x00, 0x81, 0, 0, 0})), kSdoAbortReadOnly);
-  EXPECT_EQ(u32_of(answer({0x23, 0x14, 0x10, 0x00, 0x85, 0, 0, 0x80})), kSdoAbortReadOnly);
+  // Both writable (the gateway checks the value against its settings: see
+  // config::settings_with_cob_id).
+  const SdoReply sync = send({0x23, 0x05, 0x10, 0x00, 0x81, 0, 0, 0});
+  ASSERT_TRUE(sync.write.has_value());
+  EXPECT_EQ(*sync.write, (SdoWrite{kOdSyncCobId, 0, 0x081}));
+  const SdoReply refused = send({0x23, 0x14, 0x10, 0x00, 0x85, 0, 0, 0x80},
+                                [](const SdoWrite&) { return kSdoAbortRange; });
+  EXPECT_EQ(u32_of(*refused.response), kSdoAbortRange);
+  EXPECT_EQ(od_.find(kOdEmcyCobId, 0)->value, 0x085U);
   // 0x1003: sub 0 UNSIGNED8 0, subs 1..8 UNSIGNED32 0, no sub 9.
   EXPECT_THAT(answer({0x40, 0x03, 0x10, 0x00, 0, 0, 0, 0}),
               ElementsAre(0x4F, 0x03, 0x10, 0x00, 0, 0, 0, 0));
@@ -336,9 +342,9 @@ TEST(EdsTest, DescribesEveryObject) {
   EXPECT_THAT(eds, HasSubstr("[1003]\nParameterName=Pre-defined error field\nObjectType=0x8\n"
                              "SubNumber=0x9\n"));
   EXPECT_THAT(eds, HasSubstr("[1014]\nParameterName=COB-ID EMCY\nObjectType=0x7\n"
-                             "DataType=0x0007\nAccessType=ro\nDefaultValue=$NODEID+0x080\n"));
+                             "DataType=0x0007\nAccessType=rw\nDefaultValue=$NODEID+0x080\n"));
   EXPECT_THAT(eds, HasSubstr("[1005]\nParameterName=COB-ID SYNC\nObjectType=0x7\n"
-                             "DataType=0x0007\nAccessType=ro\nDefaultValue=0x00000080\n"));
+                             "DataType=0x0007\nAccessType=rw\nDefaultValue=0x00000080\n"));
   EXPECT_THAT(eds, HasSubstr("[1010sub1]\nParameterName=Save all parameters\nObjectType=0x7\n"
                              "DataType=0x0007\nAccessType=rw\nDefaultValue=0x00000001\n"));
   EXPECT_THAT(eds, HasSubstr("[1800sub3]\nParameterName=Inhibit time\nObjectType=0x7\n"
