@@ -14,7 +14,8 @@ vcan0, inside the User-Mode Linux guest (ctest entry integration_canopen_master_
              sub 3) reads the last counter sent; after "start" the rate frames resume and their counter continues from the
              last one before "stop", without a gap, over 200 frames.
   settings:  the gateway runs from a settings file (node 5, an [identity] table): 0x1018 sub 1-4,
-             0x1008, 0x1014 (EMCY 0x085), 0x1005 (SYNC 0x080) read back what it says;
+             0x1008, 0x1014 (EMCY 0x085), 0x1005 (SYNC 0x080) read back what it says; 0x1014
+             with bit 31 (EMCY off) is refused (0x06090030);
   SYNC:      transmission type 10 (0x1800 sub 2): no rate frame without SYNC, then 10 times ten
              SYNCs: exactly one rate frame each time, after the tenth SYNC;
   store:     0x1010 "save": the settings file is replaced (a new inode, no temporary file left)
@@ -277,6 +278,9 @@ def main():
         if emcy_cob != 0x080 + NODE or sync_cob != 0x080:
             fail("0x1014 0x%X (expected 0x%X), 0x1005 0x%X (expected 0x080)" %
                  (emcy_cob, 0x080 + NODE, sync_cob))
+        refused = download(bus, 0x1014, 0, 0x80000000 | (0x080 + NODE), 4)
+        if refused != bytes([0x80, 0x14, 0x10, 0x00, 0x30, 0x00, 0x09, 0x06]):
+            fail("0x1014 with bit 31 (EMCY off) answered %s, not abort 0x06090030" % refused.hex())
         warned = [l for l in open(log_path) if "identity." in l and "warn" in l]
         if warned:
             fail("identity warnings although the settings set it: %s" % warned)
