@@ -77,6 +77,21 @@
 // - No valid gyro frame while the port is open: kGyroTimeout, raised 200 to 250 ms after the
 //   last good sample (the control thread looks at the sample count every 50 ms).
 //
+// CANopen (the control thread's CanopenNode; docs/configuration.md, "CANopen NMT and SDO"):
+// - SDO writes change the settings and apply at once (not saved): 0x1017, 0x1800 / 0x1802 sub 2
+//   (1-240: mode sync, can.sync_every; 0xFE / 0xFF: the other modes) and sub 3 (inhibit time),
+//   0x1801 sub 5 (aux period), 0x1005 (can.sync_id), 0x1014 (can.error_id), 0x2100. 0x1010 "save"
+//   writes the running settings (with a pending node id) to the settings file with
+//   config::save_settings_file (atomic, as the Modbus save), before the answer, so that a failure
+//   is the abort 0x08000020. 0x1011 "load" sets what SDO may change back to the defaults, at once
+//   (a later "save" stores them).
+// - Every EMCY sent goes into 0x1003. SYNCs are answered every can.sync_every-th while
+//   operational (the count restarts when the settings change).
+// - A new can.node_id (Modbus holding register 32) is pending until an NMT reset node / reset
+//   communication or the Modbus restart command; then the node, the ids at their defaults and
+//   the CAN socket's filters move to it (and the boot-up goes out with the new heartbeat id).
+// - At start, one warning per [identity] value still at its "not set" default.
+//
 // Threads: run() runs the control thread on the calling thread and starts and joins the serial
 // thread and the recording writer (GatewayOptions::realtime_priority applies to the serial
 // thread only). snapshot() may be read from any thread at any time; everything else belongs to
@@ -168,6 +183,12 @@ struct GatewayControlState {
   double bias_trim_x_dps = 0.0, bias_trim_y_dps = 0.0, bias_trim_z_dps = 0.0;
   std::uint32_t heartbeat_period_ms = 1000;
   bool sync_mode = false;
+  std::uint32_t sync_every = 1;
+  std::uint32_t inhibit_time_100us = 0;
+  std::uint32_t aux_period_ms = 100;
+  std::uint32_t bias_capture_duration_s = 5;
+  std::uint32_t sync_id = 0x080;
+  std::uint32_t error_id = 0x081;
 };
 
 class Gateway final : private DataPathOutput {
@@ -301,7 +322,17 @@ class Gateway final : private DataPathOutput {
   // A received frame that is not SYNC or an error frame: NMT and SDO for the CANopen node.
   void on_canopen_frame(const canfd_frame& f, Clock::time_point now);
   void apply_sdo_write(const protocol::SdoWrite& w, Clock::time_point now);
-  [[nodiscard]] std::uint32_t check_sdo_write(const protocol::SdoWrite& w) const;
+  // 0 or the abort code. A store (0x1010 "save") is done here, so that a failed save is the
+  // answer's abort (kOdAbortStore).
+  [[nodiscard]] std::uint32_t check_sdo_write(const protocol::SdoWrite& w);
+  // The settings an SDO write of 0x1005 / 0x1014 gives, or nullopt when they are refused.
+  [[nodiscard]] std::optional<config::Settings> cob_id_settings(const protocol::SdoWrite& w) const;
+  // An NMT reset node / communication happened (the node sent its boot-up): a pending node id
+  // now applies to the settings, the data path and the CAN socket's filters.
+  void on_canopen_reset(const CanopenEvent& e, Clock::time_point now);
+  // The settings as they will be after the next reset: settings_ with the pending node id (what
+  // is saved, and what SDO and bias capture changes start from).
+  [[nodiscard]] config::Settings intended_settings() const;
   void set_nmt_state_effects();
   // The PDO value objects (0x2000-0x2003) from the latest published state, for SDO reads.
   void refresh_pdo_values();
@@ -316,7 +347,10 @@ class Gateway final : private DataPathOutput {
   void check_gyro_progress(Clock::time_point now, const SerialState& s);
   [[nodiscard]] Clock::time_point next_deadline(Clock::time_point now) const;
   void apply_control(Clock::time_point now);
-  void apply_settings(const config::Settings& settings, Clock::time_point now);
+  // `apply_node_id`: a new can.node_id applies now (a reset); otherwise it is kept pending (the
+  // node and the ids that follow its defaults stay) until the next reset.
+  void apply_settings(const config::Settings& settings, Clock::time_point now,
+                      bool apply_node_id = false);
   void reset_counters();
   // Sends the EMCY of a fault change (held while NMT stopped, sent when the node leaves it).
   void emit_fault(const std::optional<protocol::CanErrorValues>& values);
@@ -413,6 +447,8 @@ class Gateway final : private DataPathOutput {
   std::uint64_t send_errors_seen_ = 0;
   std::uint64_t record_dropped_seen_ = 0;
   std::uint64_t sync_frames_ = 0;
+  std::uint32_t syncs_since_answer_ = 0;         // SYNCs counted towards can.sync_every
+  std::optional<std::uint8_t> pending_node_id_;  // applies at the next NMT reset / restart
   std::uint32_t model_rejections_ = 0;
   std::uint32_t uptime_s_ = 0;
   LogThrottle can_error_log_{kCanErrorLogsPerSecond, kCanErrorLogsPerSecond};

@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "config/identity.hpp"
 #include "config/ipv4_network.hpp"
 #include "config/modbus_settings.hpp"
 #include "config/settings_file.hpp"
@@ -666,6 +667,12 @@ void ModbusServer::Loop::adopt_gateway_changes() {
   next.model.bias_trim_y_dps = snap.bias_trim_y_dps;
   next.model.bias_trim_z_dps = snap.bias_trim_z_dps;
   next.can.heartbeat_period_ms = snap.heartbeat_period_ms;
+  next.can.sync_every = snap.sync_every;
+  next.can.inhibit_time_100us = snap.inhibit_time_100us;
+  next.can.aux_period_ms = snap.aux_period_ms;
+  next.model.bias_capture_s = snap.bias_capture_duration_s;
+  next.can.sync_id = snap.sync_id;
+  next.can.error_id = snap.error_id;
   if (snap.sync_mode) {
     next.can.mode = config::CanTxMode::kSync;
   } else if (next.can.mode == config::CanTxMode::kSync) {
@@ -690,7 +697,7 @@ bool ModbusServer::Loop::serve_device_identification(modbus_t* ctx,
   const GatewaySnapshot snap = snapshot_();
   const char* id = snap.model_identity.data();
   const auto objects = protocol::gyrogate_device_objects(
-      protocol::gyrogate_identity(),
+      config::device_identity(settings_.identity),
       std::string_view(id, ::strnlen(id, snap.model_identity.size())));
   const protocol::ModbusDeviceIdAnswer answer =
       protocol::answer_device_identification(pdu, objects);
@@ -769,7 +776,9 @@ bool ModbusServer::Loop::apply_write(const protocol::ModbusWriteAccepted& accept
   }
 
   const protocol::ModbusHoldingValues before = holding_;
-  holding_ = accepted.values;
+  // What the settings give (not the request's values as they came): ids that followed a new
+  // node id read their new values.
+  holding_ = config::holding_values_from_settings(next.value());
   unlock_ = accepted.unlock;
   ControlRequest request;
   if (next.value() != settings_) {
@@ -790,6 +799,10 @@ bool ModbusServer::Loop::apply_write(const protocol::ModbusWriteAccepted& accept
     request.capture_bias = accepted.command == protocol::ModbusCommand::kCaptureBiasAndSave;
     spdlog::info("Modbus {}: bias capture requested{}", peer,
                  *request.capture_bias ? " (then save)" : "");
+  }
+  if (accepted.command == protocol::ModbusCommand::kRestartNode) {
+    spdlog::info("Modbus {}: restart of the CANopen node requested", peer);
+    request.restart_node = true;
   }
   if (accepted.command == protocol::ModbusCommand::kResetCounters) {
     spdlog::info("Modbus {}: counters reset requested", peer);
