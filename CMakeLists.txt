@@ -11,6 +11,11 @@ set(GYROGATE_SANITIZE "" CACHE STRING
 option(GYROGATE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GYROGATE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(GYROGATE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; CMake preset \"fuzz\")" OFF)
+# What a gateway board needs and nothing more (the arm64 preset, docs/deployment.md): the daemon,
+# gyrogate-view, the model's runtime library and the tests of those. No Ceres, no GSL, no gyrocal
+# (calib/), no benchmarks; of model/training only its Ceres-free part (datasets, the ELM's least
+# squares, the particle swarm), which the tests use to train their small models.
+option(GYROGATE_TARGET_ONLY "Build only what runs on the gateway (no Ceres, no gyrocal)" OFF)
 
 # ccache, when installed, makes a rebuild after a checkout or a branch switch cheap (./run installs
 # it; GYROGATE_CCACHE=OFF or an explicit CMAKE_CXX_COMPILER_LAUNCHER turns it off).
@@ -22,6 +27,12 @@ if(GYROGATE_CCACHE AND GYROGATE_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCH
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No contraction of a*b+c into a fused multiply-add anywhere: GCC fuses in ISO C++ mode too
+# (-ffp-contract=fast is its default for C++), the AVX-512 clone of a kernel would then fuse
+# where the SSE2 one cannot, and aarch64 fuses whenever it may. Without it every clone and every
+# architecture does the same IEEE operations in the same order: a model file gives the same bits
+# on x86-64 and on arm64 (tests/model/cross_arch_test.cpp).
+add_compile_options(-ffp-contract=off)
 if(GYROGATE_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
@@ -32,14 +43,18 @@ endif()
 
 # Every dependency is a Debian 12 package (see ./run for the package names).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(Ceres 2.1 REQUIRED)
+if(NOT GYROGATE_TARGET_ONLY)
+  find_package(Ceres 2.1 REQUIRED)
+endif()
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+if(NOT GYROGATE_TARGET_ONLY)
+  pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+endif()
 pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
 
 include(cmake/GyrogateHelpers.cmake)
@@ -50,15 +65,22 @@ add_subdirectory(posix)
 add_subdirectory(model)
 add_subdirectory(protocol)
 add_subdirectory(config)
-add_subdirectory(calib)
+if(NOT GYROGATE_TARGET_ONLY)
+  add_subdirectory(calib)
+endif()
 add_subdirectory(gateway)
+
+# The instruction-count driver of docs/performance.md (no Google Benchmark, so it builds for arm64
+# too); only when asked for: cmake --build --preset <p> --target inference_count.
+add_executable(inference_count EXCLUDE_FROM_ALL bench/inference_count.cpp)
+target_link_libraries(inference_count PRIVATE gyrogate_model gyrogate_protocol)
 
 if(GYROGATE_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(GYROGATE_BUILD_BENCH)
+if(GYROGATE_BUILD_BENCH AND NOT GYROGATE_TARGET_ONLY)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()

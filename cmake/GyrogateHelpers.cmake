@@ -9,16 +9,35 @@
 #   ONE_PROCESS suites...: the TESTs of these suites (whose SetUpTestSuite computes an expensive
 #   fixture: a whole training, a whole report) run as one ctest entry per suite, named after the
 #   suite, in one process, so that the fixture is computed once and not once per TEST.
+#   With GYROGATE_TARGET_ONLY, a test of a folder or library this build does not have (calib/,
+#   the Ceres part of model/training listed in GYROGATE_HOST_ONLY_TESTS) is left out: the
+#   tests of what runs on the gateway are what remains (docs/testing.md, the arm64 phase).
+#   In a cross build the tests run under CMAKE_CROSSCOMPILING_EMULATOR, which they get as
+#   GYROGATE_TEST_EMULATOR (its words joined by spaces) to run the programs of the build they start (tests/gateway/daemon_process.hpp).
 function(gyrogate_test path)
   cmake_parse_arguments(ARG "" "" "LIBS;ONE_PROCESS" ${ARGN})
   get_filename_component(dir "${path}" DIRECTORY)
   get_filename_component(name "${path}" NAME)
   string(REPLACE "/" "_" folder "${dir}")
   set(target "${folder}_${name}_test")
+  if(GYROGATE_TARGET_ONLY)
+    if(NOT TARGET gyrogate_${folder} OR path IN_LIST GYROGATE_HOST_ONLY_TESTS)
+      return()
+    endif()
+    foreach(lib IN LISTS ARG_LIBS)
+      if(lib MATCHES "^gyrogate_" AND NOT TARGET ${lib})
+        return()
+      endif()
+    endforeach()
+  endif()
   add_executable(${target} "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${name}_test.cpp")
   target_link_libraries(${target} PRIVATE gyrogate_${folder} ${ARG_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${target} PRIVATE
     GYROGATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GYROGATE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " emulator)  # words without spaces
+    target_compile_definitions(${target} PRIVATE GYROGATE_TEST_EMULATOR="${emulator}")
+  endif()
   set(filter "")
   foreach(suite IN LISTS ARG_ONE_PROCESS)
     add_test(NAME ${suite} COMMAND ${target} --gtest_filter=${suite}.*)
@@ -70,8 +89,12 @@ endfunction()
 #   user-mode-linux (or when the guest cannot run) the entry fails, and says what to install.
 #   On a host whose own kernel has vcan, the binary can also be run directly (as root, with
 #   vcan0 and vcan1 up, mtu 72, and the sch_tbf qdisc available).
+#   Not with GYROGATE_TARGET_ONLY (the arm64 build): User-Mode Linux is an amd64 program.
 function(gyrogate_vcan_test path)
   cmake_parse_arguments(ARG "" "TIMEOUT" "LIBS" ${ARGN})
+  if(GYROGATE_TARGET_ONLY)
+    return()
+  endif()
   if(NOT ARG_LIBS)
     set(ARG_LIBS gyrogate_gateway)
   endif()

@@ -60,9 +60,11 @@ inline double activate(const Activation& act, double z) {
 
 // z[i] <- g(z[i]) for every i: the ELM's hidden layer, in training and in inference alike. An
 // exp() of our own, accurate to about 1 ulp on the clamped range, written so the loop vectorises;
-// the AVX-512, AVX2 or SSE2 version is picked at run time for the CPU. All three do the same
-// IEEE operations in the same order (no fused multiply-add: the project builds in ISO C++ mode,
-// which turns contraction off), so a model computes the same bits on every x86-64 machine.
+// on x86-64 the AVX-512, AVX2 or SSE2 version is picked at run time for the CPU, elsewhere
+// (aarch64: NEON) the target's baseline is vectorised. All of them do the same IEEE operations in
+// the same order (no fused multiply-add: the project compiles with -ffp-contract=off, see
+// CMakeLists.txt), so a model computes the same bits on every x86-64 and arm64 machine
+// (tests/model/cross_arch_test.cpp).
 // Agrees with activate() (std::exp) to within a few ulp.
 void activate_in_place(const Activation& act, std::span<double> z);
 

@@ -1,4 +1,19 @@
 include(GoogleTest)
+# The tests a build with GYROGATE_TARGET_ONLY (the arm64 preset) leaves out besides those of
+# calib/ and the vcan tests (User-Mode Linux): they need the Ceres part of model/training.
+set(GYROGATE_HOST_ONLY_TESTS model/training/refine model/training/linear_stage_fit
+    model/training/gyro_training model/training/trainer)
+# The daemon as the tests that are not C++ start it: in a cross build through the emulator
+# (qemu-user does not emulate what its guest executes), as a script that execs it.
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " emulator)
+  file(GENERATE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/gyrogate-emulated"
+       CONTENT "#!/bin/sh\nexec ${emulator} $<TARGET_FILE:gyrogate> \"$@\"\n"
+       FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+  set(gyrogate_program "${CMAKE_CURRENT_BINARY_DIR}/gyrogate-emulated")
+else()
+  set(gyrogate_program $<TARGET_FILE:gyrogate>)
+endif()
 # One line per test file: gyrogate_test(<folder>/<name>) builds tests/<folder>/<name>_test.cpp.
 # Link gyrogate_test_allocation_counter (tests/support/allocation_counter.hpp) to count mallocs.
 add_library(gyrogate_test_allocation_counter OBJECT support/allocation_counter.cpp)
@@ -54,7 +69,9 @@ gyrogate_test(calib/experiment_axes)
 gyrogate_test(calib/demo)
 gyrogate_test(calib/gyro_model_accuracy)
 gyrogate_test(calib/gyrocal_cli)
-add_dependencies(calib_gyrocal_cli_test gyrocal)  # the test runs the real binary
+if(TARGET calib_gyrocal_cli_test)
+  add_dependencies(calib_gyrocal_cli_test gyrocal)  # the test runs the real binary
+endif()
 gyrogate_vcan_test(integration/can_socket)
 gyrogate_test(gateway/model_store LIBS gyrogate_model_training)
 gyrogate_test(gateway/serial_port)
@@ -72,7 +89,9 @@ add_dependencies(gateway_gyrogate_cli_test gyrogate)  # the test runs the real b
 gyrogate_test(calib/frame_stream)
 gyrogate_test(config/modbus_settings)
 gyrogate_vcan_test(integration/gateway LIBS gyrogate_gateway gyrogate_model_training nlohmann_json::nlohmann_json PkgConfig::MODBUS TIMEOUT 240)
-add_dependencies(integration_gateway_test gyrogate)  # the test runs the real binary
+if(TARGET integration_gateway_test)
+  add_dependencies(integration_gateway_test gyrogate)  # the test runs the real binary
+endif()
 gyrogate_test(gateway/can_monitor)
 gyrogate_test(protocol/modbus_adu)
 gyrogate_test(config/settings_file)
@@ -83,18 +102,22 @@ add_dependencies(gateway_gyrogate_modbus_test gyrogate)  # the test runs the rea
 gyrogate_test(protocol/fuzz_regressions LIBS gyrogate_config gyrogate_model)
 gyrogate_test(calib/progress_bar)
 gyrogate_vcan_test(integration/soak LIBS gyrogate_gateway gyrogate_model_training nlohmann_json::nlohmann_json PkgConfig::MODBUS TIMEOUT 200)
-add_dependencies(integration_soak_test gyrogate)
+if(TARGET integration_soak_test)
+  add_dependencies(integration_soak_test gyrogate)
+endif()
 gyrogate_test(config/settings_file_kill)
 # Installation and the Debian package (tests/install; label "install", run as root).
-include(GNUInstallDirs)
-add_executable(install_apply_model install/consumer/apply_model.cpp)  # the consumer, in-tree
-target_link_libraries(install_apply_model PRIVATE gyrogate_model)
-add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer -DMODEL_SOURCE=${PROJECT_SOURCE_DIR}/model -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DGYROCAL=$<TARGET_FILE:gyrocal> -DREFERENCE=$<TARGET_FILE:install_apply_model> -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_TYPE=$<CONFIG> -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.cmake)
-add_test(NAME install_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_package)
-set_tests_properties(install_consumer install_package PROPERTIES LABELS install RESOURCE_LOCK gyrogate_install TIMEOUT 300 COST 200)
+if(NOT GYROGATE_TARGET_ONLY)  # they package, install and run gyrocal
+  include(GNUInstallDirs)
+  add_executable(install_apply_model install/consumer/apply_model.cpp)  # the consumer, in-tree
+  target_link_libraries(install_apply_model PRIVATE gyrogate_model)
+  add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer -DMODEL_SOURCE=${PROJECT_SOURCE_DIR}/model -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DGYROCAL=$<TARGET_FILE:gyrocal> -DREFERENCE=$<TARGET_FILE:install_apply_model> -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_TYPE=$<CONFIG> -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.cmake)
+  add_test(NAME install_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_package)
+  set_tests_properties(install_consumer install_package PROPERTIES LABELS install RESOURCE_LOCK gyrogate_install TIMEOUT 300 COST 200)
+endif()
 gyrogate_test(protocol/modbus_rtu_framer)
 gyrogate_test(config/configuration_doc)
-add_test(NAME config_systemd_unit COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/config/systemd_unit_test.sh ${CMAKE_SOURCE_DIR}/config/gyrogate.service $<TARGET_FILE:gyrogate>)
+add_test(NAME config_systemd_unit COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/config/systemd_unit_test.sh ${CMAKE_SOURCE_DIR}/config/gyrogate.service ${gyrogate_program})
 gyrogate_test(gateway/unprivileged LIBS gyrogate_model_training nlohmann_json::nlohmann_json PkgConfig::MODBUS)
 add_dependencies(gateway_unprivileged_test gyrogate)  # the test runs the real binary
 gyrogate_test(gateway/concurrency)
@@ -109,20 +132,24 @@ gyrogate_test(protocol/canopen_nmt)
 gyrogate_test(protocol/canopen_sdo)
 gyrogate_test(protocol/canopen_pdo_mapping)
 gyrogate_test(protocol/modbus_device_id)
-# gyrogate, gyrogate-view and the installed consumer apply model files: none of them links Ceres.
-add_test(NAME install_runtime_deps COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/runtime_deps_test.sh $<TARGET_FILE:gyrocal> $<TARGET_FILE:gyrogate> $<TARGET_FILE:gyrogate-view> $<TARGET_FILE:install_apply_model>)
-set_tests_properties(install_runtime_deps PROPERTIES LABELS install)
+if(NOT GYROGATE_TARGET_ONLY)
+  # gyrogate, gyrogate-view and the installed consumer apply model files: none of them links Ceres.
+  add_test(NAME install_runtime_deps COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/runtime_deps_test.sh $<TARGET_FILE:gyrocal> $<TARGET_FILE:gyrogate> $<TARGET_FILE:gyrogate-view> $<TARGET_FILE:install_apply_model>)
+  set_tests_properties(install_runtime_deps PROPERTIES LABELS install)
+endif()
 # The include rules of docs/architecture.md (who may include whom), on the source tree.
 add_test(NAME architecture_include_rules COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/architecture/include_rules_test.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(architecture_include_rules PROPERTIES LABELS architecture)
 # Modbus device identification read by pymodbus (Debian python3-pymodbus) from the real binary.
-add_test(NAME gateway_modbus_device_id_pymodbus COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/gateway/modbus_device_id_pymodbus.py $<TARGET_FILE:gyrogate>)
+add_test(NAME gateway_modbus_device_id_pymodbus COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/gateway/modbus_device_id_pymodbus.py ${gyrogate_program})
 set_tests_properties(gateway_modbus_device_id_pymodbus PROPERTIES LABELS gateway TIMEOUT 60)
-# The scripted CANopen master (python-can, Debian python3-can) against the real binary on vcan0,
-# inside User-Mode Linux (tests/integration/canopen_master.py).
-add_test(NAME integration_canopen_master_vcan
-         COMMAND "${PROJECT_SOURCE_DIR}/tests/integration/uml/run-in-uml.sh" --timeout 150 --
-                 /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/integration/canopen_master.py"
-                 $<TARGET_FILE:gyrogate> $<TARGET_FILE:gyrocal> "${CMAKE_CURRENT_BINARY_DIR}/canopen_master")
-set_tests_properties(integration_canopen_master_vcan PROPERTIES
-  LABELS "vcan;integration" TIMEOUT 180 COST 1000 RESOURCE_LOCK uml_guest)
+if(NOT GYROGATE_TARGET_ONLY)  # User-Mode Linux
+  # The scripted CANopen master (python-can, Debian python3-can) against the real binary on vcan0,
+  # inside User-Mode Linux (tests/integration/canopen_master.py).
+  add_test(NAME integration_canopen_master_vcan
+           COMMAND "${PROJECT_SOURCE_DIR}/tests/integration/uml/run-in-uml.sh" --timeout 150 --
+                   /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/integration/canopen_master.py"
+                   $<TARGET_FILE:gyrogate> $<TARGET_FILE:gyrocal> "${CMAKE_CURRENT_BINARY_DIR}/canopen_master")
+  set_tests_properties(integration_canopen_master_vcan PROPERTIES
+    LABELS "vcan;integration" TIMEOUT 180 COST 1000 RESOURCE_LOCK uml_guest)
+endif()

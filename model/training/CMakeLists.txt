@@ -1,6 +1,16 @@
 # Training of the model: datasets, ELM training, particle swarm, Ceres refinement, search,
 # trainer. Links the runtime (model/) and Ceres; used by calib/ (gyrocal), never by gateway/.
-gyrogate_library(model_training DEPS gyrogate_model Ceres::ceres)
+# With GYROGATE_TARGET_ONLY (a gateway board's build) only the part without Ceres: datasets, the
+# ELM's least squares, the particle swarm, the lead filter's fit and the search over L (what the
+# tests train their small models with).
+if(GYROGATE_TARGET_ONLY)
+  add_library(gyrogate_model_training STATIC dataset.cpp elm_search.cpp elm_training.cpp
+                                             lead_filter_fit.cpp normal_equations.cpp pso.cpp)
+  target_include_directories(gyrogate_model_training PUBLIC "${PROJECT_SOURCE_DIR}")
+  target_link_libraries(gyrogate_model_training PUBLIC gyrogate_model)
+else()
+  gyrogate_library(model_training DEPS gyrogate_model Ceres::ceres)
+endif()
 # The normal equations' loops must vectorise (see model/CMakeLists.txt).
 set_source_files_properties(normal_equations.cpp TARGET_DIRECTORY gyrogate_model_training
                             PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")

@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -51,6 +52,24 @@ inline void write_text(const std::filesystem::path& p, const std::string& text) 
 
 inline std::filesystem::path gyrogate_binary() {
   return std::filesystem::path(GYROGATE_BINARY_DIR) / "gateway" / "gyrogate";
+}
+
+// The command line that runs a program of this build: in a cross build (the arm64 preset) the
+// emulator that ctest runs the tests with (CMAKE_CROSSCOMPILING_EMULATOR, passed as
+// GYROGATE_TEST_EMULATOR, its words separated by spaces), since qemu-user does not emulate the
+// programs its guest executes; nothing in a native build.
+inline std::vector<std::string> emulator_prefix() {
+  std::vector<std::string> prefix;
+#if defined(GYROGATE_TEST_EMULATOR)
+  const std::string list = GYROGATE_TEST_EMULATOR;
+  std::size_t begin = 0;
+  while (begin <= list.size()) {
+    const std::size_t end = std::min(list.find(' ', begin), list.size());
+    if (end > begin) prefix.push_back(list.substr(begin, end - begin));
+    begin = end + 1;
+  }
+#endif
+  return prefix;
 }
 
 // Credentials the daemon runs with instead of the test's (the test must be root to switch).
@@ -97,6 +116,8 @@ class Daemon {
                                                  const std::filesystem::path& log,
                                                  std::optional<RunAs> run_as) {
     args.insert(args.begin(), gyrogate_binary().string());
+    const std::vector<std::string> emulator = emulator_prefix();
+    args.insert(args.begin(), emulator.begin(), emulator.end());
     posix::ChildOptions options;
     options.run_as = run_as;
     auto child = posix::LoggedChild::start(args, log, options);

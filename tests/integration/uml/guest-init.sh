@@ -59,8 +59,10 @@ fi
 # mount(8) is set-uid root. When the caller is not root, linux.uml runs in a user namespace in
 # which the host's root owns nothing: the guest sees root's files as owned by the overflow user
 # 65534, and exec'ing mount would turn the guest's root into that user ("must be superuser to
-# use mount"). Started through the dynamic loader, the set-uid bit does not apply.
-loader=/lib64/ld-linux-x86-64.so.2
+# use mount"). Started through the dynamic loader, the set-uid bit does not apply. The loader is
+# the one mount(8) names as its interpreter (ldd's line with an absolute path: x86-64's
+# /lib64/ld-linux-x86-64.so.2 here), not one spelled for one architecture.
+loader=$(ldd /usr/bin/mount 2>/dev/null | awk '$1 ~ /^\// { print $1; exit }')
 mnt() {
   if [ -u /usr/bin/mount ] && [ "$(stat -c %u /usr/bin/mount)" != 0 ] && [ -x "$loader" ]; then
     "$loader" /usr/bin/mount "$@"
