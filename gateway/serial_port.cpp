@@ -239,7 +239,9 @@ Expected<SerialPort> SerialPort::open(const SerialOptions& options) {
     const int e = termios2::set_speed(fd.get(), options.baud);
     if (e == 0) {
       via_termios2 = true;
-    } else if (e != ENOTTY && e != EINVAL) {
+    } else if (e != ENOTTY && e != EINVAL && e != ENOSYS) {
+      // ENOSYS: no termios2 at all; Linux has it since 2.6.20, but qemu-user 7.2 (the arm64
+      // suite's emulator) answers the ioctl so. Like ENOTTY: the nearest standard rate.
       return syscall_error(
           path, "ioctl(TCSETS2) with BOTHER at " + std::to_string(options.baud) + " bit/s", e);
     }

@@ -26,7 +26,8 @@ struct Speeds {
 
 // TCGETS2, then TCSETS2 with CBAUD and CIBAUD set to BOTHER and c_ispeed = c_ospeed = `baud`;
 // every other field is kept. Takes effect at once (TCSANOW semantics). Returns 0 or the errno
-// (ENOTTY: not a tty or no termios2 support; EINVAL: the driver refused the request). A driver
+// (ENOTTY: not a tty or no termios2 support; ENOSYS: an emulator without termios2, qemu-user
+// 7.2; EINVAL: the driver refused the request). A driver
 // may round the rate to what its clock divider can make: read it back with get_speeds().
 // `baud` must be > 0 (0 would mean "hang up"): 0 returns EINVAL without an ioctl.
 [[nodiscard]] int set_speed(int fd, std::uint32_t baud) noexcept;

@@ -108,6 +108,10 @@ class SerialPortRate : public ::testing::TestWithParam<std::uint32_t> {};
 
 TEST_P(SerialPortRate, NonStandardAndHighRatesAreSetWithTermios2AndReadBack) {
   posix::PtyPair pty = make_pty();
+  if (termios2::Speeds probe; termios2::get_speeds(pty.master_fd(), probe) == ENOSYS) {
+    // Only under an emulator: Linux has termios2 since 2.6.20 (docs/testing.md, the arm64 phase).
+    GTEST_SKIP() << "TCGETS2 answers ENOSYS: qemu-user does not emulate termios2";
+  }
   SerialOptions options;
   options.path = pty.device_path();
   options.baud = GetParam();
