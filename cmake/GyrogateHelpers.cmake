@@ -12,8 +12,10 @@
 #   With GYROGATE_TARGET_ONLY, a test of a folder or library this build does not have (calib/,
 #   the Ceres part of model/training listed in GYROGATE_HOST_ONLY_TESTS) is left out: the
 #   tests of what runs on the gateway are what remains (docs/testing.md, the arm64 phase).
-#   In a cross build the tests run under CMAKE_CROSSCOMPILING_EMULATOR, which they get as
-#   GYROGATE_TEST_EMULATOR (its words joined by spaces) to run the programs of the build they start (tests/gateway/daemon_process.hpp).
+#   In a cross build the tests run under CMAKE_CROSSCOMPILING_EMULATOR (one ctest entry per
+#   program, named after its target), which they get in the environment variable
+#   GYROGATE_TEST_EMULATOR (its words joined by spaces) to run the programs of the build they
+#   start (tests/gateway/daemon_process.hpp).
 function(gyrogate_test path)
   cmake_parse_arguments(ARG "" "" "LIBS;ONE_PROCESS" ${ARGN})
   get_filename_component(dir "${path}" DIRECTORY)
@@ -34,9 +36,15 @@ function(gyrogate_test path)
   target_link_libraries(${target} PRIVATE gyrogate_${folder} ${ARG_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${target} PRIVATE
     GYROGATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GYROGATE_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  if(CMAKE_CROSSCOMPILING)
+    # Under the emulator each process start costs (qemu-user loads and translates the program and
+    # its libraries): one ctest entry per test program, all of its TESTs in that one process, and
+    # no listing of the TESTs at build time (docs/testing.md, the arm64 phase).
+    add_test(NAME ${target} COMMAND ${target} --gtest_color=no)
     list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " emulator)  # words without spaces
-    target_compile_definitions(${target} PRIVATE GYROGATE_TEST_EMULATOR="${emulator}")
+    set_tests_properties(${target} PROPERTIES LABELS "${folder}"
+                         ENVIRONMENT "GYROGATE_TEST_EMULATOR=${emulator}")
+    return()
   endif()
   set(filter "")
   foreach(suite IN LISTS ARG_ONE_PROCESS)

@@ -3,7 +3,7 @@
 #   crossbuild-essential-arm64              aarch64-linux-gnu-gcc/g++, binutils, libc6-dev:arm64
 #   libmodbus-dev:arm64 libspdlog-dev:arm64 libfmt-dev:arm64 libtomlplusplus-dev:arm64
 #   libgtest-dev:arm64 libgmock-dev:arm64   the target's libraries (Multi-Arch: same)
-#   qemu-user                               runs the tests (qemu-aarch64, sysroot /usr/aarch64-linux-gnu)
+#   qemu-user                               runs the tests (qemu-aarch64 -L /, below)
 # Header-only packages of architecture "all" (Eigen, nlohmann-json, CLI11) are shared with the
 # native build in /usr/include and /usr/share.
 set(CMAKE_SYSTEM_NAME Linux)
@@ -26,9 +26,13 @@ set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE BOTH)
 set(ENV{PKG_CONFIG_LIBDIR} /usr/lib/${GYROGATE_TRIPLET}/pkgconfig:/usr/share/pkgconfig)
 set(ENV{PKG_CONFIG_PATH} "")
 
-# ctest (and gtest_discover_tests at build time) run the test programs under qemu-user, with the
-# target's loader and libraries from the multiarch tree.
-set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64 -L /usr/${GYROGATE_TRIPLET})
+# ctest runs the test programs under qemu-user, with the target's loader and libraries of
+# Debian's multiarch packages (libc6:arm64: /lib/ld-linux-aarch64.so.1, /lib/aarch64-linux-gnu,
+# /usr/lib/aarch64-linux-gnu), as on a board: "-L /". Not "-L /usr/aarch64-linux-gnu": that
+# loader is the cross toolchain's copy of glibc (libc6-arm64-cross 2.36-8cross1), which then
+# loads libc6:arm64's libc.so.6 (2.36-9+deb12u15), and with the two mixed a fork() in the guest
+# never returns in the child (glibc's stack list walk after fork loops).
+set(CMAKE_CROSSCOMPILING_EMULATOR qemu-aarch64 -L /)
 
 # The Debian package: arm64, its Depends from the ELF files by dpkg-shlibdeps, which reads them
 # with the cross objdump (it picks it from the package's architecture when dpkg-architecture is

@@ -55,20 +55,20 @@ inline std::filesystem::path gyrogate_binary() {
 }
 
 // The command line that runs a program of this build: in a cross build (the arm64 preset) the
-// emulator that ctest runs the tests with (CMAKE_CROSSCOMPILING_EMULATOR, passed as
-// GYROGATE_TEST_EMULATOR, its words separated by spaces), since qemu-user does not emulate the
-// programs its guest executes; nothing in a native build.
+// emulator that ctest runs the tests with (CMAKE_CROSSCOMPILING_EMULATOR, given by ctest in the
+// environment variable GYROGATE_TEST_EMULATOR, its words separated by spaces), since qemu-user
+// does not emulate the programs its guest executes; nothing when the variable is unset (a native
+// build). By hand under qemu: GYROGATE_TEST_EMULATOR="qemu-aarch64 -L /" qemu-aarch64 -L / TEST.
 inline std::vector<std::string> emulator_prefix() {
   std::vector<std::string> prefix;
-#if defined(GYROGATE_TEST_EMULATOR)
-  const std::string list = GYROGATE_TEST_EMULATOR;
+  const char* value = std::getenv("GYROGATE_TEST_EMULATOR");
+  const std::string list = value != nullptr ? value : "";
   std::size_t begin = 0;
-  while (begin <= list.size()) {
+  while (begin < list.size()) {
     const std::size_t end = std::min(list.find(' ', begin), list.size());
     if (end > begin) prefix.push_back(list.substr(begin, end - begin));
     begin = end + 1;
   }
-#endif
   return prefix;
 }
 

@@ -52,6 +52,21 @@ posix::PtyPair make_pty() {
   return pty;
 }
 
+// qemu-user 7.2 (the arm64 suite's emulator, docs/testing.md) translates the termios bit rates
+// only up to 460 800 bit/s: B500000 and above read back as B0 there. True when this process
+// runs under such an emulator: `code` set on a fresh pty does not read back. Never on Linux.
+bool rate_lost_by_emulator(speed_t code) {
+  auto pty = posix::PtyPair::open();
+  if (!pty.ok()) return false;
+  termios t{};
+  if (::tcgetattr(pty.value().master_fd(), &t) != 0) return false;
+  ::cfsetospeed(&t, code);
+  ::cfsetispeed(&t, code);
+  if (::tcsetattr(pty.value().master_fd(), TCSANOW, &t) != 0) return false;
+  termios back{};
+  return ::tcgetattr(pty.value().master_fd(), &back) == 0 && ::cfgetospeed(&back) != code;
+}
+
 SerialPort open_port(const SerialOptions& options) {
   auto port = SerialPort::open(options);
   EXPECT_TRUE(port.ok()) << port.error().message();
@@ -189,6 +204,10 @@ TEST(SerialPortSettings, NoParityOneStopBitReadsBackAsRequested) {
 }
 
 TEST(SerialPortSettings, WithoutTermios2TheNearestStandardRateIsUsedAndFlagged) {
+  if (rate_lost_by_emulator(B2000000)) {
+    GTEST_SKIP()
+        << "B2000000 and B921600 read back as B0: qemu-user translates rates up to B460800";
+  }
   posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
@@ -448,7 +467,8 @@ TEST(SerialPortOwnership, MovingTransfersTheDescriptorAndClosesItOnce) {
   posix::PtyPair pty = make_pty();
   SerialOptions options;
   options.path = pty.device_path();
-  options.baud = 921'600;
+  // The STIM300's rate; under qemu-user, which loses it (rate_lost_by_emulator), one it keeps.
+  options.baud = rate_lost_by_emulator(B921600) ? 460'800 : 921'600;
   SerialPort first = open_port(options);
   const int fd = first.fd();
   ASSERT_GE(fd, 0);
@@ -456,7 +476,7 @@ TEST(SerialPortOwnership, MovingTransfersTheDescriptorAndClosesItOnce) {
     SerialPort second(std::move(first));
     EXPECT_EQ(second.fd(), fd);
     EXPECT_EQ(second.path(), pty.slave_path());
-    EXPECT_EQ(second.applied().baud, 921'600u);
+    EXPECT_EQ(second.applied().baud, options.baud);
     EXPECT_EQ(first.fd(), -1);  // NOLINT(bugprone-use-after-move): the moved-from state
     EXPECT_FALSE(first.is_open());
     std::array<std::uint8_t, 4> buffer{};
