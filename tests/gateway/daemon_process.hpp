@@ -120,6 +120,7 @@ class Daemon {
     args.insert(args.begin(), emulator.begin(), emulator.end());
     posix::ChildOptions options;
     options.run_as = run_as;
+    options.search_path = !emulator.empty();  // "qemu-aarch64": found in PATH
     auto child = posix::LoggedChild::start(args, log, options);
     if (!child) {
       ADD_FAILURE() << "cannot start the daemon: " << child.error().message();
