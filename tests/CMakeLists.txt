@@ -1,8 +1,9 @@
 include(GoogleTest)
 # The tests a build with GYROGATE_TARGET_ONLY (the arm64 preset) leaves out besides those of
-# calib/ and the vcan tests (User-Mode Linux): they need the Ceres part of model/training.
+# calib/ and the vcan tests (User-Mode Linux): they need the Ceres part of model/training, or
+# (lead_filter_fit: 5 s natively, designs on 60 000-row runs) take minutes under the emulator.
 set(GYROGATE_HOST_ONLY_TESTS model/training/refine model/training/linear_stage_fit
-    model/training/gyro_training model/training/trainer)
+    model/training/gyro_training model/training/trainer model/training/lead_filter_fit)
 # The daemon as the tests that are not C++ start it: in a cross build through the emulator
 # (qemu-user does not emulate what its guest executes), as a script that execs it.
 if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)

@@ -1,11 +1,14 @@
 # Training of the model: datasets, ELM training, particle swarm, Ceres refinement, search,
 # trainer. Links the runtime (model/) and Ceres; used by calib/ (gyrocal), never by gateway/.
 # With GYROGATE_TARGET_ONLY (a gateway board's build) only the part without Ceres: datasets, the
-# ELM's least squares, the particle swarm, the lead filter's fit and the search over L (what the
-# tests train their small models with).
+# ELM's least squares, the particle swarm, the lead filter's identification, design and response
+# (with its barrier solver and the stage's inverse) and the search over L (what the tests train
+# their small models with).
 if(GYROGATE_TARGET_ONLY)
-  add_library(gyrogate_model_training STATIC dataset.cpp elm_search.cpp elm_training.cpp
-                                             lead_filter_fit.cpp normal_equations.cpp pso.cpp)
+  add_library(gyrogate_model_training STATIC
+              barrier_solver.cpp dataset.cpp elm_search.cpp elm_training.cpp lead_filter_fit.cpp
+              lead_response.cpp normal_equations.cpp pso.cpp sensor_identification.cpp
+              stage_inverse.cpp)
   target_include_directories(gyrogate_model_training PUBLIC "${PROJECT_SOURCE_DIR}")
   target_link_libraries(gyrogate_model_training PUBLIC gyrogate_model)
 else()
