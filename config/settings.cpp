@@ -419,6 +419,10 @@ void read_can(const Table& t, CanSettings* c) {
   t.get("aux_period_ms", &c->aux_period_ms, kPeriodMsRange);
   t.get("heartbeat_period_ms", &c->heartbeat_period_ms, kPeriodMsRange);
   t.get("fd", &c->fd);
+  t.get("bitrate_bps", &c->bitrate_bps, kCanBitrateRange);
+  t.get("gyro_rate_hz", &c->gyro_rate_hz, kBudgetRateHzRange);
+  t.get("sync_rate_hz", &c->sync_rate_hz, kBudgetRateHzRange);
+  t.get("allow_bus_load_over_90_percent", &c->allow_bus_load_over_90_percent);
 }
 
 void read_modbus(const Table& t, ModbusSettings* m) {
@@ -452,12 +456,29 @@ Settings read_settings(const toml::table& root) {
                &s.model);
   }
   if (const toml::table* t = top.table("can")) {
-    read_can(
-        Table(*t, "can",
-              {"interface", "node_id", "rate_id", "z_frame", "rate_z_id", "aux_id", "heartbeat_id",
-               "error_id", "diagnostic_id", "start_operational", "extended_ids", "sync_id", "mode",
-               "decimation", "aux_period_ms", "heartbeat_period_ms", "fd"}),
-        &s.can);
+    read_can(Table(*t, "can",
+                   {"interface",
+                    "node_id",
+                    "rate_id",
+                    "z_frame",
+                    "rate_z_id",
+                    "aux_id",
+                    "heartbeat_id",
+                    "error_id",
+                    "diagnostic_id",
+                    "start_operational",
+                    "extended_ids",
+                    "sync_id",
+                    "mode",
+                    "decimation",
+                    "aux_period_ms",
+                    "heartbeat_period_ms",
+                    "fd",
+                    "bitrate_bps",
+                    "gyro_rate_hz",
+                    "sync_rate_hz",
+                    "allow_bus_load_over_90_percent"}),
+             &s.can);
   }
   if (const toml::table* t = top.table("modbus")) {
     read_modbus(Table(*t, "modbus",
@@ -603,6 +624,9 @@ std::optional<Error> validate_all(const Settings& s) {
   if (auto e = check_range("can.heartbeat_period_ms", c.heartbeat_period_ms, kPeriodMsRange)) {
     return e;
   }
+  if (auto e = check_range("can.bitrate_bps", c.bitrate_bps, kCanBitrateRange)) return e;
+  if (auto e = check_range("can.gyro_rate_hz", c.gyro_rate_hz, kBudgetRateHzRange)) return e;
+  if (auto e = check_range("can.sync_rate_hz", c.sync_rate_hz, kBudgetRateHzRange)) return e;
   const double record_rate = s.record.sample_rate_hz;
   if (!(record_rate == 0.0 ||
         (std::isfinite(record_rate) && record_rate >= 1.0 && record_rate <= 100000.0))) {
@@ -731,7 +755,11 @@ toml::table settings_table(const Settings& s) {
                           {"decimation", std::int64_t{c.decimation}},
                           {"aux_period_ms", std::int64_t{c.aux_period_ms}},
                           {"heartbeat_period_ms", std::int64_t{c.heartbeat_period_ms}},
-                          {"fd", c.fd}}},
+                          {"fd", c.fd},
+                          {"bitrate_bps", std::int64_t{c.bitrate_bps}},
+                          {"gyro_rate_hz", std::int64_t{c.gyro_rate_hz}},
+                          {"sync_rate_hz", std::int64_t{c.sync_rate_hz}},
+                          {"allow_bus_load_over_90_percent", c.allow_bus_load_over_90_percent}}},
       {"modbus", toml::table{{"tcp_enabled", m.tcp_enabled},
                              {"tcp_bind", m.tcp_bind},
                              {"tcp_port", std::int64_t{m.tcp_port}},

@@ -52,6 +52,14 @@
 //             aux_period_ms = 100       [0, 65535]; 0 = no aux frame
 //             heartbeat_period_ms = 1000  [0, 65535]; 0 = no heartbeat
 //             fd = false                send the frames as CAN FD frames
+//             bitrate_bps = 0           [0, 1000000]: the bus's bit rate for the bus budget
+//                                       (config/can_bus_budget.hpp) when the kernel reports
+//                                       none (vcan); 0 = unknown; the kernel's wins
+//             gyro_rate_hz = 2000       [1, 100000]: the gyro's output rate the budget assumes
+//             sync_rate_hz = 1000       [1, 100000]: SYNC frames a second the budget assumes
+//                                       in mode "sync"
+//             allow_bus_load_over_90_percent = false  true: start (and accept settings) with
+//                                       a worst-case bus load above 90 % (a warning only)
 //   [modbus]  tcp_enabled = true        serve Modbus TCP
 //             tcp_bind = "127.0.0.1"    IPv4 address a.b.c.d to listen on (no leading zeros);
 //                                       "0.0.0.0" = every interface; no other 0.x.x.x
@@ -117,6 +125,8 @@ inline constexpr IntRange kStandardIdRange{0, protocol::kCanMaxStandardId};
 inline constexpr IntRange kExtendedIdRange{0, protocol::kCanMaxExtendedId};
 inline constexpr IntRange kDecimationRange{1, 65535};
 inline constexpr IntRange kPeriodMsRange{0, protocol::kCanMaxPeriodMs};
+inline constexpr IntRange kCanBitrateRange{0, 1'000'000};  // classic / FD nominal, bit/s
+inline constexpr IntRange kBudgetRateHzRange{1, 100'000};
 inline constexpr std::size_t kMaxInterfaceNameLength = 15;  // IFNAMSIZ - 1
 inline constexpr IntRange kTcpPortRange{1, 65535};
 inline constexpr IntRange kMaxClientsRange{1, 64};
@@ -196,6 +206,11 @@ struct CanSettings {
   std::uint32_t aux_period_ms = 100;         // kPeriodMsRange
   std::uint32_t heartbeat_period_ms = 1000;  // kPeriodMsRange
   bool fd = false;
+  // The bus budget (config/can_bus_budget.hpp).
+  std::uint32_t bitrate_bps = 0;      // kCanBitrateRange; 0 = unknown (the kernel's wins)
+  std::uint32_t gyro_rate_hz = 2000;  // kBudgetRateHzRange
+  std::uint32_t sync_rate_hz = 1000;  // kBudgetRateHzRange
+  bool allow_bus_load_over_90_percent = false;
 
   friend bool operator==(const CanSettings&, const CanSettings&) = default;
 };

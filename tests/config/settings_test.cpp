@@ -119,7 +119,7 @@ TEST(SettingsTest, ExampleFileListsEveryKey) {
     ++keys;
   }
   // tables + serial, frame, model, can, modbus, record, log
-  EXPECT_EQ(keys, 7 + 5 + 1 + 7 + 17 + 11 + 2 + 1);
+  EXPECT_EQ(keys, 7 + 5 + 1 + 7 + 21 + 11 + 2 + 1);
 }
 
 // The commented-out [frame.layout] block of the example, uncommented in place of the preset,
@@ -421,7 +421,8 @@ TEST(SettingsTest, UnknownKeysAreErrors) {
             "t.toml:2: can.node: unknown key (known keys here: interface, node_id, rate_id, "
             "z_frame, rate_z_id, aux_id, heartbeat_id, error_id, diagnostic_id, "
             "start_operational, extended_ids, sync_id, mode, decimation, "
-            "aux_period_ms, heartbeat_period_ms, fd)");
+            "aux_period_ms, heartbeat_period_ms, fd, bitrate_bps, gyro_rate_hz, sync_rate_hz, "
+            "allow_bus_load_over_90_percent)");
   EXPECT_EQ(load_error("[model]\npath = \"\"\ncompensate = false\n"),
             "t.toml:3: model.compensate: unknown key (known keys here: path, compensation, "
             "bias_trim_x_dps, bias_trim_y_dps, bias_trim_z_dps, bias_capture_s, "
