@@ -20,6 +20,7 @@
 #include "gateway/can_frame_bytes.hpp"
 #include "gateway/log_level.hpp"
 #include "gateway/period_schedule.hpp"
+#include "posix/can_link_info.hpp"
 #include "posix/errno_text.hpp"
 #include "protocol/canopen_pdo_mapping.hpp"
 
@@ -112,6 +113,10 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
   std::unique_ptr<Gateway> g(new Gateway(
       settings, options, std::move(path).value(), std::move(signals), std::move(epoll).value(),
       std::move(timer).value(), backoff.value(), posix::UniqueFd(wake)));
+  g->budget_ = g->evaluate_budget(settings, /*query=*/true);
+  if (g->budget_.verdict == config::BusBudgetVerdict::kRefused) {
+    return Error{"can", g->budget_.summary};
+  }
   if (Status s = g->epoll_.add(g->signals_.fd(), EPOLLIN, kTagSignals); !s) return s.error();
   if (Status s = g->epoll_.add(g->timer_.fd(), EPOLLIN, kTagTimer); !s) return s.error();
   if (Status s = g->epoll_.add(g->wake_.get(), EPOLLIN, kTagWake); !s) return s.error();
@@ -215,6 +220,10 @@ GatewaySnapshot Gateway::snapshot() const {
   s.bias_trim_z_dps = cp.bias_trim_z_dps;
   s.heartbeat_period_ms = cp.heartbeat_period_ms;
   s.sync_mode = cp.sync_mode;
+  s.can_bus_load_permille = cp.can_bus_load_permille;
+  s.can_frames_per_s = cp.can_frames_per_s;
+  s.can_bitrate_bps = cp.can_bitrate_bps;
+  s.can_queue_full_drops = can_queue_full_.load(std::memory_order_relaxed);
   return s;
 }
 
@@ -237,7 +246,9 @@ void Gateway::send_on(CanSocket* socket, const protocol::CanFrameBytes& frame, b
     return;
   }
   can_dropped_.fetch_add(1, std::memory_order_relaxed);
-  if (r.status == SendStatus::kInterfaceDown) {
+  if (r.status == SendStatus::kQueueFull) {
+    can_queue_full_.fetch_add(1, std::memory_order_relaxed);  // logged by check_serial
+  } else if (r.status == SendStatus::kInterfaceDown) {
     can_down_.store(true, std::memory_order_relaxed);
   } else if (r.status == SendStatus::kError) {
     can_last_errno_.store(r.error_number, std::memory_order_relaxed);
@@ -546,6 +557,12 @@ void Gateway::apply_settings(const config::Settings& next, Clock::time_point now
     spdlog::error("new settings refused: {}", ok.error().message());
     return;
   }
+  config::BusBudget budget = evaluate_budget(applied, /*query=*/false);
+  if (budget.verdict == config::BusBudgetVerdict::kRefused) {
+    spdlog::error("new settings refused: {}", budget.summary);
+    return;
+  }
+  budget_ = std::move(budget);
   path_options_ = options;
   pending().options = std::move(options);
   const bool reopen_can = applied.can.interface != settings_.can.interface ||
@@ -584,6 +601,8 @@ void Gateway::reset_counters() {
   pending().reset_counters = true;
   can_sent_.store(0, std::memory_order_relaxed);
   can_dropped_.store(0, std::memory_order_relaxed);
+  can_queue_full_.store(0, std::memory_order_relaxed);
+  queue_full_reported_ = 0;
   dropped_seen_ = 0;
   errors_seen_ = 0;
   sync_frames_ = 0;
@@ -691,6 +710,16 @@ void Gateway::try_open_can(Clock::time_point now) {
                  canopen_.pdo_allowed() ? "operational" : "pre-operational");
   }
   report_can_back();
+  if (budget_query_failed_) {
+    // The interface was missing when the budget was evaluated: now the kernel can say.
+    budget_ = evaluate_budget(settings_, /*query=*/true);
+    if (budget_.verdict == config::BusBudgetVerdict::kRefused) {
+      spdlog::error(
+          "{} (the interface appeared after the start: the output goes on; change the "
+          "settings)",
+          budget_.summary);
+    }
+  }
   PathCommand& c = pending();
   c.set_can = true;
   c.can = std::move(opened);
@@ -698,6 +727,33 @@ void Gateway::try_open_can(Clock::time_point now) {
   can_failure_logged_ = false;
   spdlog::info("CAN interface {} open ({}, mode {})", can_->interface_name(),
                can_->can_fd() ? "CAN FD" : "classic frames", config::to_string(settings_.can.mode));
+}
+
+config::BusBudget Gateway::evaluate_budget(const config::Settings& settings, bool query) {
+  if (query || settings.can.interface != budget_interface_) {
+    budget_interface_ = settings.can.interface;
+    kernel_bitrates_.reset();
+    const auto info = posix::query_can_link(settings.can.interface);
+    budget_query_failed_ = !info;
+    if (!info) {
+      spdlog::info("{}: the bus budget has no bit rate from the kernel", info.error().message());
+    } else if (const auto& rates = info.value().bitrates) {
+      kernel_bitrates_ = config::CanBitrates{rates->nominal_bps, rates->data_bps};
+    }
+  }
+  if (kernel_bitrates_ && settings.can.bitrate_bps != 0 &&
+      settings.can.bitrate_bps != kernel_bitrates_->nominal_bps) {
+    spdlog::warn("can.bitrate_bps {} is not the bit rate of {}, {} bit/s: the kernel's is used",
+                 settings.can.bitrate_bps, settings.can.interface, kernel_bitrates_->nominal_bps);
+  }
+  config::BusBudget b = config::evaluate_bus_budget(settings, kernel_bitrates_);
+  if (b.verdict == config::BusBudgetVerdict::kHigh ||
+      b.verdict == config::BusBudgetVerdict::kForced) {
+    spdlog::warn("{}", b.summary);
+  } else if (b.verdict != config::BusBudgetVerdict::kRefused) {  // the caller says "refused"
+    spdlog::info("{}", b.summary);
+  }
+  return b;
 }
 
 void Gateway::close_can() {
@@ -1020,6 +1076,19 @@ void Gateway::check_serial(Clock::time_point now) {
                               : std::string());
     }
   }
+  const std::uint64_t queue_full = can_queue_full_.load(std::memory_order_relaxed);
+  if (queue_full > queue_full_reported_) {
+    if (const auto d = queue_full_log_.allow(now); d.log) {
+      spdlog::warn(
+          "CAN transmit queue of {} full: {} frames dropped since the last report, {} in all "
+          "(the bus or the queue cannot carry the output: {} frames/s configured, worst case "
+          "{:.1f} % of the bus; see can.mode, can.decimation, txqueuelen)",
+          can_ ? can_->interface_name() : settings_.can.interface,
+          queue_full - queue_full_reported_, queue_full, budget_.load.frames_per_s,
+          100.0 * budget_.load.load);
+      queue_full_reported_ = queue_full;
+    }
+  }
   if (recorder_) {
     const std::uint64_t dropped_rows = recorder_->dropped();
     if (dropped_rows > record_dropped_seen_) {
@@ -1141,6 +1210,9 @@ void Gateway::publish_control_state() {
   s.bias_trim_z_dps = settings_.model.bias_trim_z_dps;
   s.heartbeat_period_ms = settings_.can.heartbeat_period_ms;
   s.sync_mode = settings_.can.mode == config::CanTxMode::kSync;
+  s.can_bus_load_permille = budget_.load_permille();
+  s.can_frames_per_s = budget_.load.frames_per_s;
+  s.can_bitrate_bps = budget_.bitrates.nominal_bps;
   const std::string& id = models_.identity();
   std::memcpy(s.model_identity.data(), id.data(), std::min(id.size(), s.model_identity.size() - 1));
   control_state_.store(s);

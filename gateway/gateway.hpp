@@ -96,6 +96,7 @@
 #include <thread>
 
 #include "base/expected.hpp"
+#include "config/can_bus_budget.hpp"
 #include "config/settings.hpp"
 #include "gateway/can_socket.hpp"
 #include "gateway/canopen_node.hpp"
@@ -164,6 +165,9 @@ struct GatewayControlState {
   double bias_trim_x_dps = 0.0, bias_trim_y_dps = 0.0, bias_trim_z_dps = 0.0;
   std::uint32_t heartbeat_period_ms = 1000;
   bool sync_mode = false;
+  std::uint16_t can_bus_load_permille = 0;
+  double can_frames_per_s = 0.0;
+  std::uint32_t can_bitrate_bps = 0;
 };
 
 class Gateway final : private DataPathOutput {
@@ -184,9 +188,12 @@ class Gateway final : private DataPathOutput {
   // Rate-limited reports: lines a second (and burst).
   static constexpr double kCanErrorLogsPerSecond = 2.0;
   static constexpr double kRecordDropLogsPerSecond = 1.0;
+  static constexpr double kQueueFullLogsPerSecond = 1.0;
 
-  // Validates the settings, builds the data path, loads the model (a model that fails to load
-  // is not fatal: see above), opens the recorder (fatal when it cannot be created: the user
+  // Validates the settings, evaluates the CAN bus budget (config/can_bus_budget.hpp: the
+  // interface's bit rate asked of the kernel, logged; above 90 % an Error unless
+  // can.allow_bus_load_over_90_percent), builds the data path, loads the model (a model that fails
+  // to load is not fatal: see above), opens the recorder (fatal when it cannot be created: the user
   // asked for a recording). The devices are opened by run(). `signals` must watch SIGTERM,
   // SIGINT and SIGHUP.
   [[nodiscard]] static Expected<std::unique_ptr<Gateway>> create(const config::Settings& settings,
@@ -201,8 +208,9 @@ class Gateway final : private DataPathOutput {
   // run()). New settings are applied between two serial reads: the data path is reconfigured
   // (mode, decimation, compensation, bias trims, CAN ids), the aux and heartbeat periods change,
   // and the CAN socket is reopened when its filter or kind changes (mode sync, sync id, FD,
-  // interface). Settings that need a restart (serial line, frame format) are logged and kept
-  // as they were.
+  // interface); new settings whose bus budget is above 90 % are refused as a whole (logged), and
+  // the budget of accepted ones is logged. Settings that need a restart (serial line, frame format)
+  // are logged and kept as they were.
   [[nodiscard]] Status attach_control(ControlMailbox& mailbox);
 
   // Runs until SIGTERM or SIGINT (Done; the bytes already in the serial buffer are processed,
@@ -289,6 +297,9 @@ class Gateway final : private DataPathOutput {
   void collect_returned();
   void load_model(bool at_start);
   void try_open_can(Clock::time_point now);
+  // The bus budget of `settings` with the kernel's bit rate of its interface (asked again when
+  // `query` or the interface changed), logged unless refused.
+  [[nodiscard]] config::BusBudget evaluate_budget(const config::Settings& settings, bool query);
   void close_can();
   void read_can(Clock::time_point now);
   // A received frame that is not SYNC or an error frame: NMT and SDO for the CANopen node.
@@ -336,6 +347,7 @@ class Gateway final : private DataPathOutput {
   std::atomic<std::uint64_t> can_sent_{0};
   std::atomic<std::uint64_t> can_dropped_{0};
   std::atomic<std::uint64_t> can_send_errors_{0};  // kError sends of the serial thread
+  std::atomic<std::uint64_t> can_queue_full_{0};   // kQueueFull sends (either thread)
   std::atomic<int> can_last_errno_{0};
   std::atomic<bool> can_down_{false};
   std::atomic<bool> fault_active_{false};
@@ -409,6 +421,13 @@ class Gateway final : private DataPathOutput {
   std::uint32_t uptime_s_ = 0;
   LogThrottle can_error_log_{kCanErrorLogsPerSecond, kCanErrorLogsPerSecond};
   LogThrottle record_drop_log_{kRecordDropLogsPerSecond, kRecordDropLogsPerSecond};
+  LogThrottle queue_full_log_{kQueueFullLogsPerSecond, kQueueFullLogsPerSecond};
+  std::uint64_t queue_full_reported_ = 0;  // can_queue_full_ at the last log line
+  // The kernel's bit rates of budget_interface_ (none: it has none, or the query failed).
+  std::optional<config::CanBitrates> kernel_bitrates_;
+  std::string budget_interface_;
+  config::BusBudget budget_;          // of settings_
+  bool budget_query_failed_ = false;  // the kernel could not be asked (interface missing, ...)
   bool can_down_logged_ = false;
   bool emcy_held_ = false;  // an EMCY was not sent because the node was stopped
   bool stop_ = false;

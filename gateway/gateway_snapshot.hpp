@@ -67,6 +67,11 @@ struct GatewaySnapshot {
   double bias_trim_z_dps = 0.0;
   std::uint32_t heartbeat_period_ms = 1000;
   bool sync_mode = false;
+  // The CAN bus budget of the settings in force (config/can_bus_budget.hpp).
+  std::uint16_t can_bus_load_permille = 0;  // 0: bit rate unknown
+  double can_frames_per_s = 0.0;
+  std::uint32_t can_bitrate_bps = 0;       // 0: unknown
+  std::uint64_t can_queue_full_drops = 0;  // ENOBUFS / EAGAIN drops (in can_frames_dropped too)
 };
 
 }  // namespace gyrogate::gateway

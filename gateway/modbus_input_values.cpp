@@ -1,5 +1,7 @@
 #include "gateway/modbus_input_values.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <string_view>
@@ -55,6 +57,11 @@ protocol::ModbusInputValues modbus_input_values(const GatewaySnapshot& snapshot,
     v.bias_capture_u_dps = snapshot.bias_capture_u_dps;
   }
   v.bias_capture_s = snapshot.bias_capture_s;
+  v.can_bus_load_permille = snapshot.can_bus_load_permille;
+  v.can_frames_per_s =
+      static_cast<std::uint16_t>(std::min(std::round(snapshot.can_frames_per_s), 65535.0));
+  v.can_bitrate_bps = snapshot.can_bitrate_bps;
+  v.can_queue_full_drops = snapshot.can_queue_full_drops;
   const char* id = snapshot.model_identity.data();
   protocol::set_model_identity(v,
                                std::string_view(id, ::strnlen(id, snapshot.model_identity.size())));

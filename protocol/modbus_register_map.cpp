@@ -221,6 +221,24 @@ constexpr std::array kInputTable = {
         "out_of_envelope_samples", 80, "", [](V v, O) { return v.out_of_envelope_samples; },
         "Gyro samples outside the model's trained envelope (their rates are the model's lead "
         "filter and linear stage alone) since start or the last counter reset"),
+    u16(
+        "can_bus_load_permille", 82,
+        [](V v, O) -> std::uint64_t { return v.can_bus_load_permille; },
+        "Worst-case CAN bus load of the configured output (bit stuffing included), in tenths of "
+        "a percent of can_bitrate_bps (542 = 54.2 %); 0 when the bit rate is unknown. Above 500 "
+        "the gateway warns; above 900 it refuses unless can.allow_bus_load_over_90_percent"),
+    u16(
+        "can_frames_per_s", 83, [](V v, O) -> std::uint64_t { return v.can_frames_per_s; },
+        "CAN frames a second the configured output sends (rate, z, aux, heartbeat, diagnostic, "
+        "and in mode sync the SYNC frames), saturated at 65535"),
+    u32(
+        "can_bitrate_bps", 84, "bit/s", [](V v, O) { return v.can_bitrate_bps; },
+        "Bit rate of the CAN interface the budget used: the kernel's, else can.bitrate_bps; 0 = "
+        "unknown (a vcan)"),
+    u32(
+        "can_queue_full_drops", 86, "", [](V v, O) { return v.can_queue_full_drops; },
+        "CAN frames dropped because the interface's queue was full (ENOBUFS) or the socket's "
+        "buffer (EAGAIN); also counted in can_frames_dropped"),
 };
 
 // ---- the holding table ----------------------------------------------------------------------

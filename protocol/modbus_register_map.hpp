@@ -79,9 +79,10 @@ namespace gyrogate::protocol {
 // 2: the z axis (input registers 56..63, holding registers 22..25) and status bit 11; CANopen
 // and bias capture (input registers 64..79, holding registers 32..36, status bits 9 and 10).
 // 3: the trained envelope (status bits 7 and 12, input registers 80..81).
-inline constexpr std::uint16_t kModbusMapVersion = 3;
+// 4: the CAN bus budget and queue-full drops (input registers 82..87).
+inline constexpr std::uint16_t kModbusMapVersion = 4;
 
-inline constexpr std::uint16_t kModbusInputRegisterCount = 82;    // addresses 0..81
+inline constexpr std::uint16_t kModbusInputRegisterCount = 88;    // addresses 0..87
 inline constexpr std::uint16_t kModbusHoldingRegisterCount = 37;  // addresses 0..36
 
 // Holding registers with rules of their own in validate_holding_write().
@@ -215,6 +216,11 @@ struct ModbusInputValues {
                                               std::numeric_limits<double>::quiet_NaN()};
   double bias_capture_s = 0.0;
   std::uint64_t out_of_envelope_samples = 0;  // samples outside the trained envelope
+  // The CAN bus budget (config/can_bus_budget.hpp) of the settings in force.
+  std::uint16_t can_bus_load_permille = 0;  // worst case, 0.1 % steps; 0 = bit rate unknown
+  std::uint16_t can_frames_per_s = 0;       // configured frames a second, saturated at 65535
+  std::uint64_t can_bitrate_bps = 0;        // the bit rate the budget used; 0 = unknown
+  std::uint64_t can_queue_full_drops = 0;   // frames dropped on a full queue (ENOBUFS, EAGAIN)
 };
 
 // Stores `identity` in values.model_identity: the first 32 characters, every character

@@ -314,7 +314,7 @@ TEST_F(ModbusServerTest, IllegalAddresses) {
   start();
   ModbusClient c = tcp_client(port());
   EXPECT_EQ(read_input_error(c.get(), protocol::kModbusInputRegisterCount, 1), EMBXILADD);
-  EXPECT_EQ(read_input_error(c.get(), 75, 10), EMBXILADD);
+  EXPECT_EQ(read_input_error(c.get(), 81, 10), EMBXILADD);
   EXPECT_EQ(read_holding_error(c.get(), protocol::kModbusHoldingRegisterCount, 1), EMBXILADD);
   EXPECT_EQ(read_holding_error(c.get(), 0xFFFF, 1), EMBXILADD);
   write_ok(c.get(), protocol::kModbusHoldingUnlock, {kKey});
@@ -642,7 +642,7 @@ TEST_F(ModbusServerTest, RequestsLibmodbusWouldMishandleAreAnsweredByOurExceptio
   send_all(raw.get(), {0x00, 0x0E, 0x00, 0x00, 0x00, 0x06, 0x00, 0x04, 0x00, 0x00, 0x00, 0x01,
                        0x00, 0x0F, 0x00, 0x00, 0x00, 0x06, 0x00, 0x03, 0x00, 0x02, 0x00, 0x01});
   EXPECT_THAT(receive(raw.get(), 22),
-              ElementsAre(0x00, 0x0E, 0x00, 0x00, 0x00, 0x05, 0x00, 0x04, 0x02, 0x00, 0x03,  //
+              ElementsAre(0x00, 0x0E, 0x00, 0x00, 0x00, 0x05, 0x00, 0x04, 0x02, 0x00, 0x04,  //
                           0x00, 0x0F, 0x00, 0x00, 0x00, 0x05, 0x00, 0x03, 0x02, 0x00, 0x01));
   EXPECT_EQ(server_->counters().exceptions, 5U);
 }

@@ -352,6 +352,10 @@ ModbusInputValues sample_values() {
   v.bias_capture_u_dps = {0.001953125, 0.0009765625, 0.00048828125};
   v.bias_capture_s = 5.0;
   v.out_of_envelope_samples = 0x1'0002'0003ULL;  // the low 32 bits go out
+  v.can_bus_load_permille = 1083;
+  v.can_frames_per_s = 4012;
+  v.can_bitrate_bps = 500000;
+  v.can_queue_full_drops = 0x2'0000'0009ULL;
   return v;
 }
 
@@ -378,6 +382,13 @@ TEST(ModbusInputRegistersTest, EveryValueInEveryWordOrder) {
     EXPECT_EQ(input_at(regs, "rate_axes"), 3);
     EXPECT_EQ(input_at(regs, "compensated_axes"), 7);
     EXPECT_EQ(input_uint32(regs, "out_of_envelope_samples", o), 0x0002'0003U);
+    EXPECT_EQ(input_at(regs, "can_bus_load_permille"), 1083);
+    EXPECT_EQ(input_at(regs, "can_frames_per_s"), 4012);
+    EXPECT_EQ(input_uint32(regs, "can_bitrate_bps", o), 500000U);
+    EXPECT_EQ(input_uint32(regs, "can_queue_full_drops", o), 9U);
+    // The bus budget comes after every address of map version 3.
+    EXPECT_EQ(find_modbus_register(ModbusTable::kInputRegisters, "can_bus_load_permille")->address,
+              82);
     // The envelope's counter comes after every address of map version 2.
     EXPECT_EQ(
         find_modbus_register(ModbusTable::kInputRegisters, "out_of_envelope_samples")->address, 80);
@@ -918,8 +929,8 @@ TEST(ModbusHoldingValuesTest, ValidationMessages) {
 
 TEST(ModbusReadTest, Ranges) {
   using T = ModbusTable;
-  EXPECT_EQ(validate_read(T::kInputRegisters, 0, 82), std::nullopt);
-  EXPECT_EQ(validate_read(T::kInputRegisters, 81, 1), std::nullopt);
+  EXPECT_EQ(validate_read(T::kInputRegisters, 0, 88), std::nullopt);
+  EXPECT_EQ(validate_read(T::kInputRegisters, 87, 1), std::nullopt);
   EXPECT_EQ(validate_read(T::kInputRegisters, 11, 1), std::nullopt);  // half a float: allowed
   EXPECT_EQ(validate_read(T::kHoldingRegisters, 0, 37), std::nullopt);
   EXPECT_EQ(validate_read(T::kHoldingRegisters, 36, 1), std::nullopt);
@@ -928,12 +939,12 @@ TEST(ModbusReadTest, Ranges) {
     EXPECT_TRUE(r.has_value());
     return r.value_or(ModbusRejection{});
   };
-  ModbusRejection r = rejected(validate_read(T::kInputRegisters, 82, 1));
+  ModbusRejection r = rejected(validate_read(T::kInputRegisters, 88, 1));
   EXPECT_EQ(r.code, ModbusExceptionCode::kIllegalDataAddress);
-  EXPECT_EQ(r.reason, "input register 82 does not exist (input registers are 0 to 81)");
-  r = rejected(validate_read(T::kInputRegisters, 77, 10));
+  EXPECT_EQ(r.reason, "input register 88 does not exist (input registers are 0 to 87)");
+  r = rejected(validate_read(T::kInputRegisters, 83, 10));
   EXPECT_EQ(r.code, ModbusExceptionCode::kIllegalDataAddress);
-  EXPECT_EQ(r.reason, "input register 82 does not exist (input registers are 0 to 81)");
+  EXPECT_EQ(r.reason, "input register 88 does not exist (input registers are 0 to 87)");
   r = rejected(validate_read(T::kHoldingRegisters, 65535, 125));
   EXPECT_EQ(r.code, ModbusExceptionCode::kIllegalDataAddress);
   EXPECT_EQ(r.reason, "holding register 65535 does not exist (holding registers are 0 to 36)");
