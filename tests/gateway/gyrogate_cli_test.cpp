@@ -112,6 +112,40 @@ TEST_F(GyrogateCli, AnInvalidOverrideIsNamedToo) {
   EXPECT_THAT(usage.output, HasSubstr("every_sample"));
 }
 
+// The bus budget: the default output (every sample of a three-axis gyro at 2 kHz: 4000 rate
+// frames a second) is refused on a 500 kbit/s bus and accepted, with a warning, on 1 Mbit/s. The
+// interface does not exist here: the kernel has no bit rate, can.bitrate_bps stands in.
+TEST_F(GyrogateCli, TheBusBudgetRefusesTheDefaultOn500kAndAcceptsItOn1M) {
+  const auto slow = dir_ / "slow.toml";
+  write_text(slow, "[serial]\ndevice = \"" + (dir_ / "no-gyro").string() +
+                       "\"\n[can]\ninterface = \"gyrogate-none\"\nbitrate_bps = 500000\n"
+                       "[modbus]\ntcp_enabled = false\n");
+  const RunResult refused = run_gyrogate({"--config", slow.string()}, dir_.path());
+  EXPECT_EQ(refused.exit_code, 1) << refused.output;
+  EXPECT_THAT(refused.output, HasSubstr("CAN bus budget on gyrogate-none: 4012 frames/s"));
+  EXPECT_THAT(refused.output, HasSubstr("of 500000 bit/s (can.bitrate_bps); above 90 %: refused"));
+
+  const auto fast = dir_ / "fast.toml";
+  write_text(fast, "[serial]\ndevice = \"" + (dir_ / "no-gyro").string() +
+                       "\"\n[can]\ninterface = \"gyrogate-none\"\nbitrate_bps = 1000000\n"
+                       "[modbus]\ntcp_enabled = false\n");
+  Daemon d({"--config", fast.string()}, dir_ / "fast.log");
+  ASSERT_TRUE(d.wait_for_log("at most 54.2 % of 1000000 bit/s (can.bitrate_bps); above 50 %"))
+      << d.log();
+  EXPECT_EQ(d.stop(), 0) << d.log();
+
+  // Forced: started, with the warning.
+  const auto forced_cfg = dir_ / "forced.toml";
+  write_text(forced_cfg,
+             "[serial]\ndevice = \"" + (dir_ / "no-gyro").string() +
+                 "\"\n[can]\ninterface = \"gyrogate-none\"\nbitrate_bps = 500000\n"
+                 "allow_bus_load_over_90_percent = true\n[modbus]\ntcp_enabled = false\n");
+  Daemon forced({"--config", forced_cfg.string()}, dir_ / "forced.log");
+  ASSERT_TRUE(forced.wait_for_log("above 90 %, allowed by can.allow_bus_load_over_90_percent"))
+      << forced.log();
+  EXPECT_EQ(forced.stop(), 0) << forced.log();
+}
+
 TEST_F(GyrogateCli, PrintConfigLoadsBackAsTheSameSettings) {
   const RunResult r =
       run_gyrogate({"--print-config", "--baud", "460800", "--can-mode", "sync"}, dir_.path());

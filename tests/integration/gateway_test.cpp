@@ -450,6 +450,14 @@ TEST_F(GatewayOnVcan, AFullQueueOrADownInterfaceDropsAndCountsWithoutStallingThe
   const auto sent = stats["can_frames_sent"].get<std::uint64_t>();
   EXPECT_GT(dropped, 1000U);  // the queue overflowed and the interface was down
   EXPECT_GT(sent, 1000U);
+  // The drops on the full queue are counted apart and logged (rate-limited).
+  const auto queue_full = stats["can_queue_full_drops"].get<std::uint64_t>();
+  EXPECT_GT(queue_full, 0U);
+  EXPECT_LE(queue_full, dropped);
+  EXPECT_THAT(d.log(), ::testing::HasSubstr("CAN transmit queue of vcan1 full: "));
+  // A vcan has no bit rate: the budget is logged, not judged.
+  EXPECT_THAT(d.log(), ::testing::HasSubstr("CAN bus budget on vcan1: 4012 frames/s"));
+  EXPECT_THAT(d.log(), ::testing::HasSubstr("the bit rate is unknown"));
   // Output resumed when the bus was back: the last rate frame (gyro frame 3999) arrived.
   const auto end = std::chrono::steady_clock::now() + 5s;
   std::vector<CanFrameBytes> got;
