@@ -285,6 +285,9 @@ void Gateway::serial_loop() {
   const bool stamp = options_.measure_processing_time || recorder_ != nullptr;
   const auto read_time = [stamp] { return stamp ? Clock::now() : Clock::time_point{}; };
   while (!stopping_.load(std::memory_order_acquire)) {
+    // One writer: a plain increment, no read-modify-write on the bus.
+    serial_progress_.store(serial_progress_.load(std::memory_order_relaxed) + 1,
+                           std::memory_order_relaxed);
     apply_commands();
     if (!serial_) {
       if (!wait_for_serial_retry()) break;
@@ -1161,6 +1164,24 @@ void Gateway::on_timers(Clock::time_point now) {
   check_serial(now);
   check_bias_capture(now);
   while (const auto values = faults_.tick(now)) emit_fault(values);
+  feed_watchdog(now);
+}
+
+void Gateway::feed_watchdog(Clock::time_point now) {
+  if (!watchdog_) return;
+  const std::uint64_t withheld = watchdog_->withheld();
+  if (watchdog_->check(now, serial_progress_.load(std::memory_order_relaxed))) {
+    if (Status s = options_.notifier->send("WATCHDOG=1"); !s) {
+      spdlog::error("systemd watchdog: {}", s.error().message());
+    }
+    if (watchdog_withheld_logged_) spdlog::info("systemd watchdog: the serial thread runs again");
+    watchdog_withheld_logged_ = false;
+  } else if (watchdog_->withheld() != withheld && !watchdog_withheld_logged_) {
+    spdlog::error(
+        "systemd watchdog: the serial thread made no progress since the last WATCHDOG=1: not "
+        "feeding the watchdog (systemd restarts the unit after WatchdogSec=)");
+    watchdog_withheld_logged_ = true;
+  }
 }
 
 Gateway::Clock::time_point Gateway::next_deadline(Clock::time_point now) const {
@@ -1171,6 +1192,7 @@ Gateway::Clock::time_point Gateway::next_deadline(Clock::time_point now) const {
   if (!can_) t = std::min(t, can_retry_at_);
   if (!faults_.active(CanFaultCode::kGyroTimeout)) t = std::min(t, next_progress_check_);
   if (bias_running_) t = std::min(t, bias_stopping_ ? now + kProgressCheckPeriod : bias_end_);
+  if (watchdog_) t = std::min(t, watchdog_->next_check());
   // A change waiting for a free slot, a held event fault: look again soon.
   if (pending_ || in_flight_ > 0 || faults_.any_active()) {
     t = std::min(t, now + kProgressCheckPeriod);
@@ -1218,6 +1240,22 @@ void Gateway::publish_control_state() {
   control_state_.store(s);
 }
 
+void Gateway::notify_ready(Clock::time_point now) {
+  const posix::SystemdNotifier* n = options_.notifier;
+  if (n == nullptr || !n->enabled()) return;
+  if (Status s = n->send("READY=1"); !s) {
+    spdlog::error("systemd notification: {}", s.error().message());
+  }
+  if (const auto interval = n->watchdog_interval()) {
+    watchdog_.emplace(*interval, now);
+    spdlog::info(
+        "systemd watchdog: WatchdogSec {} ms, WATCHDOG=1 every {} ms while the serial "
+        "thread runs",
+        std::chrono::duration_cast<std::chrono::milliseconds>(*interval).count(),
+        std::chrono::duration_cast<std::chrono::milliseconds>(*interval / 2).count());
+  }
+}
+
 Status Gateway::run() {
   Clock::time_point now = Clock::now();
   next_aux_ = now + std::chrono::milliseconds(settings_.can.aux_period_ms);
@@ -1227,6 +1265,7 @@ Status Gateway::run() {
   serial_retry_at_ = now;
   if (recorder_) recorder_->start();
   serial_thread_ = std::thread([this] { serial_loop(); });
+  notify_ready(now);
   std::array<epoll_event, 8> events;
   Status result = Done{};
   while (!stop_) {
@@ -1269,6 +1308,7 @@ Status Gateway::run() {
   }
   // Shutdown: the serial thread processes what the gyro already sent; then this thread owns the
   // data path: the changes still queued are applied, the recording is drained and flushed.
+  if (options_.notifier != nullptr) (void)options_.notifier->send("STOPPING=1");
   join_serial_thread();
   push_pending();
   apply_commands();

@@ -116,6 +116,8 @@
 #include "gateway/signal_fd.hpp"
 #include "gateway/spsc_queue.hpp"
 #include "gateway/timer_fd.hpp"
+#include "gateway/watchdog_feed.hpp"
+#include "posix/systemd_notify.hpp"
 
 namespace gyrogate::gateway {
 
@@ -133,6 +135,11 @@ struct GatewayOptions {
   // When the program started (main's first line); the boot-up's log line says how long after it
   // the boot-up message went out. Default: when the Gateway is created.
   std::optional<std::chrono::steady_clock::time_point> program_start;
+  // The service manager's notification socket (posix/systemd_notify.hpp; owned by the caller,
+  // outlives run(); null or disabled: nothing is sent). run() sends READY=1 once the serial
+  // thread runs and the CAN interface was tried, STOPPING=1 at shutdown, and with a watchdog
+  // WATCHDOG=1 every half WatchdogSec= while the serial thread's loop turns (WatchdogFeed).
+  const posix::SystemdNotifier* notifier = nullptr;
 };
 
 // Gateway's own (snapshot()): the serial thread's part of the snapshot (its Seqlock's only writer).
@@ -315,6 +322,9 @@ class Gateway final : private DataPathOutput {
   void check_bias_capture(Clock::time_point now);
   void handle_signals();
   void on_timers(Clock::time_point now);
+  // READY=1 and the watchdog's start (GatewayOptions::notifier); WATCHDOG=1 when due.
+  void notify_ready(Clock::time_point now);
+  void feed_watchdog(Clock::time_point now);
   // Looks at what the serial thread published: faults to raise or clear, lines to log.
   void check_serial(Clock::time_point now);
   void check_gyro_progress(Clock::time_point now, const SerialState& s);
@@ -356,6 +366,8 @@ class Gateway final : private DataPathOutput {
   // thread gets the CAN socket only after the boot-up frame went out on it.
   std::atomic<bool> pdo_enabled_{false};
   std::atomic<bool> wake_pending_{false};
+  // serial -> control: +1 per turn of the serial loop (the watchdog's sign of life).
+  std::atomic<std::uint64_t> serial_progress_{0};
   posix::UniqueFd wake_;  // eventfd: serial -> control
 
   // Serial thread only (the control thread's after join_serial_thread()).
@@ -426,8 +438,10 @@ class Gateway final : private DataPathOutput {
   // The kernel's bit rates of budget_interface_ (none: it has none, or the query failed).
   std::optional<config::CanBitrates> kernel_bitrates_;
   std::string budget_interface_;
-  config::BusBudget budget_;          // of settings_
-  bool budget_query_failed_ = false;  // the kernel could not be asked (interface missing, ...)
+  config::BusBudget budget_;  // of settings_
+  bool budget_query_failed_ = false;
+  std::optional<WatchdogFeed> watchdog_;   // with a notifier that has a watchdog
+  bool watchdog_withheld_logged_ = false;  // the kernel could not be asked (interface missing, ...)
   bool can_down_logged_ = false;
   bool emcy_held_ = false;  // an EMCY was not sent because the node was stopped
   bool stop_ = false;

@@ -31,6 +31,7 @@
 #include "gateway/log_level.hpp"
 #include "gateway/modbus_server.hpp"
 #include "gateway/signal_fd.hpp"
+#include "posix/systemd_notify.hpp"
 #include "protocol/can_layout.hpp"
 #include "protocol/canopen_object_dictionary.hpp"
 #include "protocol/frame_presets.hpp"
@@ -262,6 +263,13 @@ int main(int argc, char** argv) {
   gateway_options.realtime_priority = rt_priority;
   gateway_options.program_start = program_start;
   gateway_options.config_path = config_path;
+  // Type=notify (config/gyrogate.service): READY=1, WATCHDOG=1 on $NOTIFY_SOCKET.
+  auto notifier = posix::SystemdNotifier::from_environment();
+  if (!notifier) {
+    spdlog::warn("{}: no notifications to the service manager", notifier.error().message());
+    notifier = posix::SystemdNotifier{};
+  }
+  gateway_options.notifier = &notifier.value();
   auto gw = gateway::Gateway::create(settings, std::move(signals).value(), gateway_options);
   if (!gw) return fail(gw.error().message());
   if (Status s = gw.value()->attach_control(*mailbox.value()); !s) {

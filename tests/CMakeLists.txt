@@ -69,9 +69,12 @@ gyrogate_test(config/can_bus_budget)
 gyrogate_test(gateway/data_path LIBS gyrogate_model_training gyrogate_test_allocation_counter)
 gyrogate_test(gateway/fault_monitor)
 gyrogate_test(gateway/period_schedule)
+gyrogate_test(gateway/watchdog_feed)
 gyrogate_test(protocol/modbus_register_map LIBS modbus)
 gyrogate_test(gateway/gyrogate_cli LIBS gyrogate_model_training nlohmann_json::nlohmann_json)
 add_dependencies(gateway_gyrogate_cli_test gyrogate)  # the test runs the real binary
+gyrogate_test(gateway/systemd_notify LIBS gyrogate_model_training nlohmann_json::nlohmann_json)
+add_dependencies(gateway_systemd_notify_test gyrogate)  # the test runs the real binary
 gyrogate_test(calib/frame_stream)
 gyrogate_test(config/modbus_settings)
 gyrogate_vcan_test(integration/gateway LIBS gyrogate_gateway gyrogate_model_training nlohmann_json::nlohmann_json PkgConfig::MODBUS TIMEOUT 240)

@@ -51,13 +51,18 @@ $report"
 for setting in 'NoNewPrivileges=yes' 'ProtectSystem=strict' 'CapabilityBoundingSet=' \
   'DevicePolicy=closed' 'DeviceAllow=char-ttyUSB rw' 'DeviceAllow=char-ttyS rw' \
   'DeviceAllow=char-ttyACM rw' 'ReadWritePaths=/etc/gyrogate /var/lib/gyrogate' \
-  'RestrictAddressFamilies=AF_UNIX AF_INET AF_CAN' 'SystemCallFilter=@system-service' \
-  'UMask=0027' 'RestrictRealtime=no' 'LimitRTPRIO=50'; do
+  'DeviceAllow=char-ttySC rw' 'RestrictAddressFamilies=AF_UNIX AF_INET AF_CAN AF_NETLINK' \
+  'SystemCallFilter=@system-service' 'UMask=0027' 'RestrictRealtime=no' 'LimitRTPRIO=50' \
+  'Type=notify' 'NotifyAccess=main'; do
   [ "$(grep -c -x -F "$setting" "$unit")" -eq 1 ] || fail "$unit: expected the line '$setting' once"
 done
 # The serial-to-CAN thread under SCHED_FIFO by default, at the priority RLIMIT_RTPRIO allows.
 grep -q '^ExecStart=/usr/bin/gyrogate .*--realtime-priority 50\( \|$\)' "$unit" ||
   fail "$unit: ExecStart should start the daemon with --realtime-priority 50 (LimitRTPRIO=50)"
+# Supervision: a watchdog the daemon feeds (WatchdogSec= of a few seconds: long enough for a
+# loaded box, short enough to restart a hung serial thread soon), and a restart when it fires.
+grep -q '^WatchdogSec=[1-9][0-9]*s$' "$unit" || fail "$unit: expected WatchdogSec=<seconds>s"
+grep -q '^Restart=on-failure$' "$unit" || fail "$unit: expected Restart=on-failure (watchdog restarts)"
 # PrivateDevices=yes would hide /dev/ttyUSB0: the serial port would be gone.
 ! grep -q '^PrivateDevices=yes' "$unit" || fail "$unit: PrivateDevices=yes hides the serial ports"
 echo "PASS"
