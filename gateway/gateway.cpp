@@ -278,6 +278,22 @@ void Gateway::apply_realtime_priority() const {
   }
 }
 
+void Gateway::apply_control_priority() const {
+  const int priority = options_.realtime_priority - 1;
+  if (priority <= 0) return;
+  sched_param param{};
+  param.sched_priority = priority;
+  if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); e != 0) {
+    spdlog::warn(
+        "control thread: SCHED_FIFO priority {} refused ({}); NMT and SYNC are handled at the "
+        "normal policy (late on a loaded box)",
+        priority, std::strerror(e));
+  } else {
+    spdlog::info("control thread (NMT, SYNC, SDO, timers) runs with SCHED_FIFO priority {}",
+                 priority);
+  }
+}
+
 void Gateway::serial_loop() {
   apply_realtime_priority();
   std::array<std::uint8_t, 4096> buffer;
@@ -1265,6 +1281,8 @@ Status Gateway::run() {
   serial_retry_at_ = now;
   if (recorder_) recorder_->start();
   serial_thread_ = std::thread([this] { serial_loop(); });
+  // After the threads that must not inherit it started (the Modbus thread before run()).
+  apply_control_priority();
   notify_ready(now);
   std::array<epoll_event, 8> events;
   Status result = Done{};

@@ -79,11 +79,11 @@
 //
 // Threads: run() runs the control thread on the calling thread and starts and joins the serial
 // thread and the recording writer (GatewayOptions::realtime_priority applies to the serial
-// thread only). snapshot() may be read from any thread at any time; everything else belongs to
-// the run() threads as the members below say.
-// Ownership: the Gateway owns every handle it opens (move-only RAII members; the CAN socket is
-// shared by the two threads through shared_ptr and closed on the control thread); it is neither
-// copyable nor movable (readers hold references to its snapshot), hence created on the heap.
+// thread, realtime_priority - 1 to the control thread). snapshot() may be read from any thread at
+// any time; everything else belongs to the run() threads as the members below say. Ownership: the
+// Gateway owns every handle it opens (move-only RAII members; the CAN socket is shared by the two
+// threads through shared_ptr and closed on the control thread); it is neither copyable nor movable
+// (readers hold references to its snapshot), hence created on the heap.
 #pragma once
 
 #include <atomic>
@@ -128,9 +128,15 @@ struct GatewayOptions {
   // vDSO call of some 20 ns each; inside User-Mode Linux a system call of some 65 us each).
   bool measure_processing_time = false;
   // > 0: the serial thread asks for SCHED_FIFO at this priority (1..99) when it starts; refused
-  // (no CAP_SYS_NICE / RLIMIT_RTPRIO) it logs a warning and runs with the normal policy. The
-  // control thread and the Modbus thread keep the normal policy, so that neither can delay the
-  // serial-to-CAN path.
+  // (no CAP_SYS_NICE / RLIMIT_RTPRIO) it logs a warning and runs with the normal policy. With a
+  // priority of 2 or more the control thread (run()'s caller) asks for SCHED_FIFO one below,
+  // once it has started the serial thread and the recording writer (which keep their own
+  // policies): NMT commands and SYNC frames from the bus are then obeyed within a wake-up
+  // however loaded the box is (issue 24: at the normal policy, rate frames kept coming 23-59 ms
+  // after an NMT stop with both cores busy), and the serial thread still preempts it. The Modbus
+  // thread and the recording writer keep the normal policy. The control thread's slow work (a
+  // model reload, a settings save) then runs at that priority too; it is bounded, and the kernel's
+  // real-time throttling (sched_rt_runtime_us) leaves the rest of the box 5 % of each second.
   int realtime_priority = 0;
   // When the program started (main's first line); the boot-up's log line says how long after it
   // the boot-up message went out. Default: when the Gateway is created.
@@ -282,6 +288,8 @@ class Gateway final : private DataPathOutput {
   // --- serial thread ---
   void serial_loop();
   void apply_realtime_priority() const;
+  // The control thread's SCHED_FIFO at realtime_priority - 1 (see GatewayOptions).
+  void apply_control_priority() const;
   void try_open_serial();
   void close_serial(const std::string& why);
   // Feeds one read's bytes to the data path; `read_done` is the clock after the read (epoch
