@@ -29,3 +29,10 @@ add_executable(data_path_cold data_path_cold.cpp gateway_scenarios.cpp bench_rep
 target_link_libraries(data_path_cold PRIVATE gyrogate_gateway gyrogate_model_training
                       nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::MODBUS Threads::Threads)
 target_compile_definitions(data_path_cold PRIVATE GYROGATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# nmt_sync_bench: NMT and SYNC latency of gyrogate under load beside minimal_node, its reference
+# (inside User-Mode Linux; docs/performance.md). Not a Google Benchmark program.
+add_executable(minimal_node minimal_node.cpp)
+add_executable(nmt_sync_bench nmt_sync_bench.cpp gyro_feeder.cpp)
+target_link_libraries(nmt_sync_bench PRIVATE gyrogate_gateway nlohmann_json::nlohmann_json
+                      CLI11::CLI11 Threads::Threads)
+add_dependencies(nmt_sync_bench gyrogate minimal_node)  # it runs both
