@@ -87,8 +87,13 @@ class Bus {
     const int one = 1;
     ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &one, sizeof one);
     ::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one);
-    const int rcvbuf = 4 << 20;
-    ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+    ::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one);
+    // Room for seconds of frames while this process waits behind the load (root inside UML:
+    // SO_RCVBUFFORCE passes net.core.rmem_max); a frame dropped here would spoil a window.
+    const int rcvbuf = 16 << 20;
+    if (::setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &rcvbuf, sizeof rcvbuf) != 0) {
+      ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+    }
     sockaddr_can a{};
     a.can_family = AF_CAN;
     a.can_ifindex = static_cast<int>(::if_nametoindex(ifname.c_str()));
@@ -107,7 +112,29 @@ class Bus {
     f.can_id = id;
     f.len = static_cast<std::uint8_t>(data.size());
     std::copy(data.begin(), data.end(), f.data);
-    (void)!::write(fd_, &f, sizeof f);
+    // A full queue (ENOBUFS, the programs' frames ahead): try again shortly, the command must go.
+    for (int tries = 0; tries < 1000; ++tries) {
+      if (::write(fd_, &f, sizeof f) == static_cast<ssize_t>(sizeof f)) return;
+      if (errno != ENOBUFS && errno != EAGAIN && errno != EINTR) break;
+      ++send_retries_;
+      ::usleep(100);
+    }
+    std::fprintf(stderr, "nmt_sync_bench: send of id 0x%03X failed: %s\n", id,
+                 std::strerror(errno));
+  }
+  // Frames the kernel dropped on this socket's full receive queue (SO_RXQ_OVFL), so far.
+  [[nodiscard]] std::uint32_t dropped() const { return dropped_; }
+  [[nodiscard]] std::uint64_t send_retries() const { return send_retries_; }
+  // Waits until nothing was received for 300 ms (at most 60 s): the reader, which runs at the
+  // normal policy behind the load, has caught up with the bus.
+  void wait_idle() const {
+    const auto end = std::chrono::steady_clock::now() + 60s;
+    while (std::chrono::steady_clock::now() < end) {
+      const auto idle = std::chrono::steady_clock::now().time_since_epoch() -
+                        std::chrono::steady_clock::duration(last_rx_.load());
+      if (idle > 300ms) return;
+      std::this_thread::sleep_for(50ms);
+    }
   }
   std::vector<Record> take() {
     const std::lock_guard<std::mutex> lock(mutex_);
@@ -121,7 +148,8 @@ class Bus {
       if (::poll(&p, 1, 50) <= 0) continue;
       can_frame f{};
       iovec io{&f, sizeof f};
-      alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+      alignas(
+          cmsghdr) char control[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))];
       msghdr m{};
       m.msg_iov = &io;
       m.msg_iovlen = 1;
@@ -137,15 +165,23 @@ class Bus {
           timespec ts{};
           std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
           r.t_ns = ts.tv_sec * 1'000'000'000LL + ts.tv_nsec;
+        } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+          std::uint32_t dropped = 0;
+          std::memcpy(&dropped, CMSG_DATA(c), sizeof dropped);
+          dropped_ = dropped;
         }
       }
       const std::lock_guard<std::mutex> lock(mutex_);
       records_.push_back(r);
+      last_rx_ = std::chrono::steady_clock::now().time_since_epoch().count();
     }
   }
 
   int fd_ = -1;
   std::atomic<bool> stop_{false};
+  std::atomic<std::uint32_t> dropped_{0};
+  std::atomic<std::chrono::steady_clock::rep> last_rx_{0};
+  mutable std::atomic<std::uint64_t> send_retries_{0};
   std::mutex mutex_;
   std::vector<Record> records_;
   std::thread reader_;
@@ -211,6 +247,7 @@ json sync_figures(const std::vector<Record>& r) {
 struct Env {
   fs::path gyrogate, node, work;
   std::string can;
+  double rate_hz = 2000.0;
 };
 
 // One program, one mode ("nmt" or "sync"), `events` commands; the records of the run.
@@ -248,13 +285,12 @@ std::vector<Record> run_one(const Env& env, Bus& bus, const std::string& program
     throw std::runtime_error(program + " did not start: " + child.value().log());
   }
   const double seconds = mode == "nmt" ? 0.3 * events + 1.0 : 0.005 * events + 1.0;
-  const auto stream = bench::stim300_stream(0, static_cast<std::uint32_t>(2000 * seconds));
+  const auto stream = bench::stim300_stream(0, static_cast<std::uint32_t>(env.rate_hz * seconds));
   std::atomic<bool> stop{false};
   bench::PacedFeed feed;
   std::thread feeder(
       [&] { feed = bench::feed_paced(pty.value(), stream, 2000.0, CLOCK_REALTIME, true, stop); });
   std::this_thread::sleep_for(300ms);
-  (void)bus.take();
   for (int e = 0; e < events; ++e) {
     if (mode == "nmt") {
       bus.send(kNmtId, {0x02, 0x00});
@@ -267,10 +303,15 @@ std::vector<Record> run_one(const Env& env, Bus& bus, const std::string& program
     }
   }
   std::this_thread::sleep_for(50ms);
-  std::vector<Record> records = bus.take();
   stop = true;
   feeder.join();
   (void)child.value().stop(10s);
+  bus.wait_idle();
+  std::vector<Record> records = bus.take();
+  std::size_t own = 0, rate = 0;
+  for (const Record& r : records) (r.own ? own : rate) += r.id == kRateId ? (r.own ? 0 : 1) : 1;
+  std::fprintf(stderr, "nmt_sync_bench: %s %s: %zu own commands, %zu rate frames recorded\n",
+               program.c_str(), mode.c_str(), own, rate);
   return records;
 }
 
@@ -293,6 +334,7 @@ int main(int argc, char** argv) {
   app.add_option("--stops", stops, "NMT stops per program (default 100)");
   app.add_option("--syncs", syncs, "SYNC frames per program (default 2000)");
   app.add_option("--rounds", rounds, "interleaved rounds (default 2)");
+  app.add_option("--rate-hz", env.rate_hz, "gyro frame rate (default 2000)");
   app.add_option("--load", load, "spinning processes at the normal policy (default 2)");
   app.add_option("--out", out, "result JSON");
   CLI11_PARSE(app, argc, argv);
@@ -315,7 +357,8 @@ int main(int argc, char** argv) {
   json result;
   result["load_processes"] = load;
   result["command"] = "nmt_sync_bench --stops " + std::to_string(stops) + " --syncs " +
-                      std::to_string(syncs) + " --rounds " + std::to_string(rounds) + " --load " +
+                      std::to_string(syncs) + " --rounds " + std::to_string(rounds) +
+                      " --rate-hz " + std::to_string(static_cast<int>(env.rate_hz)) + " --load " +
                       std::to_string(load);
   int status = 0;
   try {
@@ -335,6 +378,8 @@ int main(int argc, char** argv) {
       result["nmt_stop_to_last_frame"][p] = nmt_figures(nmt[p]);
       result["sync_to_tpdo"][p] = sync_figures(sync[p]);
     }
+    result["bench_socket_drops"] = bus.dropped();
+    result["bench_send_retries"] = bus.send_retries();
     for (const char* k : {"nmt_stop_to_last_frame", "sync_to_tpdo"}) {
       json& j = result[k];
       const double ref = j["reference"].value("p99_us", 0.0);
