@@ -834,12 +834,14 @@ void Gateway::on_canopen_frame(const canfd_frame& f, Clock::time_point now) {
       [this](const protocol::SdoWrite& w) { return check_sdo_write(w); });
   for (const protocol::CanFrameBytes& frame : e.frames) control_frames_.send_frame(frame);
   if (e.nmt) {
-    spdlog::info("CANopen NMT: state {}{}", static_cast<int>(e.nmt->state),
-                 e.nmt->reset_communication ? " (reset, boot-up sent)" : "");
+    // Obeyed first (the serial thread's next read sees it), logged after: a log line may wait
+    // for the journal.
+    set_nmt_state_effects();
     if (e.nmt->reset_communication) {
       next_heartbeat_ = now + std::chrono::milliseconds(settings_.can.heartbeat_period_ms);
     }
-    set_nmt_state_effects();
+    spdlog::info("CANopen NMT: state {}{}", static_cast<int>(e.nmt->state),
+                 e.nmt->reset_communication ? " (reset, boot-up sent)" : "");
   }
   if (e.write) apply_sdo_write(*e.write, now);
 }

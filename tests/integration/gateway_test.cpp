@@ -604,6 +604,45 @@ TEST_F(GatewayOnVcan, AStoppedNodeHoldsItsEmcyUntilItIsStarted) {
   EXPECT_EQ(d->stop(), 0) << d->log();
 }
 
+// Issue 24: NMT on time, under the shipped unit's priorities (serial thread SCHED_FIFO 50, the
+// control thread that reads NMT 49). Behaviour, not durations: the frames the gyro sent before the
+// stop are all published, none of those it sent after the stop was obeyed (the log line comes
+// after the serial thread was told), and publishing resumes with the first frame after NMT start.
+TEST_F(GatewayOnVcan, AfterAnNmtStopNoRateFrameCarriesALaterSample) {
+  auto d = start({"--realtime-priority", "50"});
+  ASSERT_TRUE(
+      d->wait_for_log("control thread (NMT, SYNC, SDO, timers) runs with SCHED_FIFO "
+                      "priority 49"))
+      << d->log();
+  gateway::CanSocketOptions o;
+  auto master = gateway::CanSocket::open("vcan0", o);
+  ASSERT_TRUE(master.ok()) << master.error().message();
+  const auto nmt = [&](std::uint8_t command) {
+    can_frame f{};
+    f.can_id = 0x000;
+    f.len = 2;
+    f.data[0] = command;
+    f.data[1] = 0;  // every node
+    ASSERT_TRUE(master.value().send(f).ok());
+  };
+  stream_paced(encode(0, 400), 18);
+  ASSERT_TRUE(wait_until_read(*pty_));
+  nmt(0x02);  // stop
+  ASSERT_TRUE(d->wait_for_log("CANopen NMT: state 4")) << d->log();
+  stream_paced(encode(400, 400), 18);
+  ASSERT_TRUE(wait_until_read(*pty_));
+  nmt(0x01);  // start
+  ASSERT_TRUE(d->wait_for_log("CANopen NMT: state 5")) << d->log();
+  stream_paced(encode(800, 400), 18);
+  ASSERT_TRUE(wait_until_read(*pty_));
+  EXPECT_EQ(d->stop(), 0) << d->log();
+  const auto stats = read_json(dir_ / "stats.json");
+  EXPECT_EQ(stats["decoder"]["good_frames"], 1200);
+  EXPECT_EQ(stats["decoder"]["lost_frames"], 0);
+  // 400 before the stop and 400 after the start; none of the 400 while stopped.
+  EXPECT_EQ(stats["rate_frames"], 800);
+}
+
 // Isolation of the real-time path from the Modbus side: 8 clients poll at 100 Hz while a 9th
 // holds a half-sent request for 5 s. Asserted: every gyro frame comes out on CAN in order, and
 // every poller keeps getting answers while the 9th stalls (the server never waits for it).
