@@ -66,6 +66,7 @@ using namespace gyrogate;
 constexpr canid_t kRateId = 0x181;
 constexpr canid_t kNmtId = 0x000;
 constexpr canid_t kSyncId = 0x080;
+constexpr canid_t kMarkerId = 0x7E5;  // the bench's own end-of-run marker
 
 struct Record {
   canid_t id = 0;
@@ -82,7 +83,7 @@ class Bus {
     fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
     if (fd_ < 0) throw std::runtime_error("socket(PF_CAN): " + std::string(std::strerror(errno)));
     const canid_t mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
-    const can_filter f[3] = {{kNmtId, mask}, {kSyncId, mask}, {kRateId, mask}};
+    const can_filter f[4] = {{kNmtId, mask}, {kSyncId, mask}, {kRateId, mask}, {kMarkerId, mask}};
     ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, f, sizeof f);
     const int one = 1;
     ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &one, sizeof one);
@@ -125,15 +126,15 @@ class Bus {
   // Frames the kernel dropped on this socket's full receive queue (SO_RXQ_OVFL), so far.
   [[nodiscard]] std::uint32_t dropped() const { return dropped_; }
   [[nodiscard]] std::uint64_t send_retries() const { return send_retries_; }
-  // Waits until nothing was received for 300 ms (at most 60 s): the reader, which runs at the
-  // normal policy behind the load, has caught up with the bus.
-  void wait_idle() const {
-    const auto end = std::chrono::steady_clock::now() + 60s;
-    while (std::chrono::steady_clock::now() < end) {
-      const auto idle = std::chrono::steady_clock::now().time_since_epoch() -
-                        std::chrono::steady_clock::duration(last_rx_.load());
-      if (idle > 300ms) return;
-      std::this_thread::sleep_for(50ms);
+  // Sends a marker frame and waits (at most 120 s) until the reader has read it back: every
+  // frame before it is recorded then (one socket, one queue, in order), however far behind the
+  // load kept the reader, which runs at the normal policy.
+  void wait_caught_up() {
+    const std::uint64_t before = markers_.load();
+    send(kMarkerId, {});
+    const auto end = std::chrono::steady_clock::now() + 120s;
+    while (markers_.load() == before && std::chrono::steady_clock::now() < end) {
+      std::this_thread::sleep_for(20ms);
     }
   }
   std::vector<Record> take() {
@@ -171,16 +172,19 @@ class Bus {
           dropped_ = dropped;
         }
       }
+      if (r.id == kMarkerId) {
+        ++markers_;
+        continue;
+      }
       const std::lock_guard<std::mutex> lock(mutex_);
       records_.push_back(r);
-      last_rx_ = std::chrono::steady_clock::now().time_since_epoch().count();
     }
   }
 
   int fd_ = -1;
   std::atomic<bool> stop_{false};
   std::atomic<std::uint32_t> dropped_{0};
-  std::atomic<std::chrono::steady_clock::rep> last_rx_{0};
+  std::atomic<std::uint64_t> markers_{0};
   mutable std::atomic<std::uint64_t> send_retries_{0};
   std::mutex mutex_;
   std::vector<Record> records_;
@@ -306,7 +310,7 @@ std::vector<Record> run_one(const Env& env, Bus& bus, const std::string& program
   stop = true;
   feeder.join();
   (void)child.value().stop(10s);
-  bus.wait_idle();
+  bus.wait_caught_up();
   std::vector<Record> records = bus.take();
   std::size_t own = 0, rate = 0;
   for (const Record& r : records) (r.own ? own : rate) += r.id == kRateId ? (r.own ? 0 : 1) : 1;
