@@ -202,8 +202,18 @@ json summary(std::vector<double> us, std::size_t missing) {
                        static_cast<std::size_t>(q * static_cast<double>(us.size())))];
   };
   j["p50_us"] = at(0.5);
+  j["p90_us"] = at(0.9);
+  j["p95_us"] = at(0.95);
   j["p99_us"] = at(0.99);
   j["max_us"] = us.back();
+  double sum = 0.0;
+  std::size_t over = 0;
+  for (const double v : us) {
+    sum += v;
+    over += v > 2000.0 ? 1 : 0;
+  }
+  j["mean_us"] = sum / static_cast<double>(us.size());
+  j["over_2ms"] = over;
   return j;
 }
 
