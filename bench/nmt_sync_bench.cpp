@@ -217,8 +217,17 @@ json summary(std::vector<double> us, std::size_t missing) {
   return j;
 }
 
+// The records in kernel time-stamp order: the socket's queue need not be (the bench's own
+// echoes and the programs' frames reach it by different paths).
+std::vector<Record> by_time(std::vector<Record> r) {
+  std::stable_sort(r.begin(), r.end(),
+                   [](const Record& a, const Record& b) { return a.t_ns < b.t_ns; });
+  return r;
+}
+
 // NMT: stop -> last rate frame before the next start.
-json nmt_figures(const std::vector<Record>& r) {
+json nmt_figures(const std::vector<Record>& unordered) {
+  const std::vector<Record> r = by_time(unordered);
   std::vector<double> us;
   std::size_t frames_after = 0;
   for (std::size_t i = 0; i < r.size(); ++i) {
@@ -239,7 +248,8 @@ json nmt_figures(const std::vector<Record>& r) {
 }
 
 // SYNC: SYNC -> first rate frame after it, before the next SYNC.
-json sync_figures(const std::vector<Record>& r) {
+json sync_figures(const std::vector<Record>& unordered) {
+  const std::vector<Record> r = by_time(unordered);
   std::vector<double> us;
   std::size_t missing = 0;
   for (std::size_t i = 0; i < r.size(); ++i) {
