@@ -421,6 +421,10 @@ void read_can(const Table& t, CanSettings* c) {
   t.get("fd", &c->fd);
   t.get("sync_every", &c->sync_every, kSyncEveryRange);
   t.get("inhibit_time_100us", &c->inhibit_time_100us, kInhibitTimeRange);
+  t.get("bitrate_bps", &c->bitrate_bps, kCanBitrateRange);
+  t.get("gyro_rate_hz", &c->gyro_rate_hz, kBudgetRateHzRange);
+  t.get("sync_rate_hz", &c->sync_rate_hz, kBudgetRateHzRange);
+  t.get("allow_bus_load_over_90_percent", &c->allow_bus_load_over_90_percent);
 }
 
 void read_identity(const Table& t, IdentitySettings* i) {
@@ -469,10 +473,29 @@ Settings read_settings(const toml::table& root) {
   }
   if (const toml::table* t = top.table("can")) {
     read_can(Table(*t, "can",
-                   {"interface", "node_id", "rate_id", "z_frame", "rate_z_id", "aux_id",
-                    "heartbeat_id", "error_id", "diagnostic_id", "start_operational",
-                    "extended_ids", "sync_id", "mode", "decimation", "aux_period_ms",
-                    "heartbeat_period_ms", "fd", "sync_every", "inhibit_time_100us"}),
+                   {"interface",
+                    "node_id",
+                    "rate_id",
+                    "z_frame",
+                    "rate_z_id",
+                    "aux_id",
+                    "heartbeat_id",
+                    "error_id",
+                    "diagnostic_id",
+                    "start_operational",
+                    "extended_ids",
+                    "sync_id",
+                    "mode",
+                    "decimation",
+                    "aux_period_ms",
+                    "heartbeat_period_ms",
+                    "fd",
+                    "sync_every",
+                    "inhibit_time_100us",
+                    "bitrate_bps",
+                    "gyro_rate_hz",
+                    "sync_rate_hz",
+                    "allow_bus_load_over_90_percent"}),
              &s.can);
   }
   if (const toml::table* t = top.table("modbus")) {
@@ -657,6 +680,9 @@ std::optional<Error> validate_all(const Settings& s) {
   if (auto e = check_range("can.inhibit_time_100us", c.inhibit_time_100us, kInhibitTimeRange)) {
     return e;
   }
+  if (auto e = check_range("can.bitrate_bps", c.bitrate_bps, kCanBitrateRange)) return e;
+  if (auto e = check_range("can.gyro_rate_hz", c.gyro_rate_hz, kBudgetRateHzRange)) return e;
+  if (auto e = check_range("can.sync_rate_hz", c.sync_rate_hz, kBudgetRateHzRange)) return e;
   if (auto e = validate_identity(s.identity)) return e;
   const double record_rate = s.record.sample_rate_hz;
   if (!(record_rate == 0.0 ||
@@ -788,7 +814,11 @@ toml::table settings_table(const Settings& s) {
                           {"heartbeat_period_ms", std::int64_t{c.heartbeat_period_ms}},
                           {"fd", c.fd},
                           {"sync_every", std::int64_t{c.sync_every}},
-                          {"inhibit_time_100us", std::int64_t{c.inhibit_time_100us}}}},
+                          {"inhibit_time_100us", std::int64_t{c.inhibit_time_100us}},
+                          {"bitrate_bps", std::int64_t{c.bitrate_bps}},
+                          {"gyro_rate_hz", std::int64_t{c.gyro_rate_hz}},
+                          {"sync_rate_hz", std::int64_t{c.sync_rate_hz}},
+                          {"allow_bus_load_over_90_percent", c.allow_bus_load_over_90_percent}}},
       {"modbus", toml::table{{"tcp_enabled", m.tcp_enabled},
                              {"tcp_bind", m.tcp_bind},
                              {"tcp_port", std::int64_t{m.tcp_port}},

@@ -69,6 +69,14 @@
 //             revision_number = 0       0x1018 sub 3; 0 = the build's major << 16 | minor
 //             serial_number = 0         0x1018 sub 4; 0 = not set (warned at start)
 //             hardware_version = "RS422 + SocketCAN host"  0x1009
+//             bitrate_bps = 0           [0, 1000000]: the bus's bit rate for the bus budget
+//                                       (config/can_bus_budget.hpp) when the kernel reports
+//                                       none (vcan); 0 = unknown; the kernel's wins
+//             gyro_rate_hz = 2000       [1, 100000]: the gyro's output rate the budget assumes
+//             sync_rate_hz = 1000       [1, 100000]: SYNC frames a second the budget assumes
+//                                       in mode "sync"
+//             allow_bus_load_over_90_percent = false  true: start (and accept settings) with
+//                                       a worst-case bus load above 90 % (a warning only)
 //   [modbus]  tcp_enabled = true        serve Modbus TCP
 //             tcp_bind = "127.0.0.1"    IPv4 address a.b.c.d to listen on (no leading zeros);
 //                                       "0.0.0.0" = every interface; no other 0.x.x.x
@@ -134,6 +142,8 @@ inline constexpr IntRange kStandardIdRange{0, protocol::kCanMaxStandardId};
 inline constexpr IntRange kExtendedIdRange{0, protocol::kCanMaxExtendedId};
 inline constexpr IntRange kDecimationRange{1, 65535};
 inline constexpr IntRange kPeriodMsRange{0, protocol::kCanMaxPeriodMs};
+inline constexpr IntRange kCanBitrateRange{0, 1'000'000};  // classic / FD nominal, bit/s
+inline constexpr IntRange kBudgetRateHzRange{1, 100'000};
 inline constexpr std::size_t kMaxInterfaceNameLength = 15;  // IFNAMSIZ - 1
 inline constexpr IntRange kTcpPortRange{1, 65535};
 inline constexpr IntRange kMaxClientsRange{1, 64};
@@ -221,6 +231,11 @@ struct CanSettings {
   bool fd = false;
   std::uint32_t sync_every = 1;          // kSyncEveryRange: mode sync answers every n-th SYNC
   std::uint32_t inhibit_time_100us = 0;  // kInhibitTimeRange: least time between rate frames
+  // The bus budget (config/can_bus_budget.hpp).
+  std::uint32_t bitrate_bps = 0;      // kCanBitrateRange; 0 = unknown (the kernel's wins)
+  std::uint32_t gyro_rate_hz = 2000;  // kBudgetRateHzRange
+  std::uint32_t sync_rate_hz = 1000;  // kBudgetRateHzRange
+  bool allow_bus_load_over_90_percent = false;
 
   friend bool operator==(const CanSettings&, const CanSettings&) = default;
 };

@@ -21,6 +21,7 @@
 #include "gateway/can_frame_bytes.hpp"
 #include "gateway/log_level.hpp"
 #include "gateway/period_schedule.hpp"
+#include "posix/can_link_info.hpp"
 #include "posix/errno_text.hpp"
 #include "protocol/canopen_pdo_mapping.hpp"
 #include "protocol/frame_presets.hpp"
@@ -118,6 +119,10 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
   std::unique_ptr<Gateway> g(new Gateway(
       settings, options, std::move(path).value(), std::move(signals), std::move(epoll).value(),
       std::move(timer).value(), backoff.value(), posix::UniqueFd(wake)));
+  g->budget_ = g->evaluate_budget(settings, /*query=*/true);
+  if (g->budget_.verdict == config::BusBudgetVerdict::kRefused) {
+    return Error{"can", g->budget_.summary};
+  }
   if (Status s = g->epoll_.add(g->signals_.fd(), EPOLLIN, kTagSignals); !s) return s.error();
   if (Status s = g->epoll_.add(g->timer_.fd(), EPOLLIN, kTagTimer); !s) return s.error();
   if (Status s = g->epoll_.add(g->wake_.get(), EPOLLIN, kTagWake); !s) return s.error();
@@ -228,6 +233,10 @@ GatewaySnapshot Gateway::snapshot() const {
   s.bias_capture_duration_s = cp.bias_capture_duration_s;
   s.sync_id = cp.sync_id;
   s.error_id = cp.error_id;
+  s.can_bus_load_permille = cp.can_bus_load_permille;
+  s.can_frames_per_s = cp.can_frames_per_s;
+  s.can_bitrate_bps = cp.can_bitrate_bps;
+  s.can_queue_full_drops = can_queue_full_.load(std::memory_order_relaxed);
   return s;
 }
 
@@ -250,7 +259,9 @@ void Gateway::send_on(CanSocket* socket, const protocol::CanFrameBytes& frame, b
     return;
   }
   can_dropped_.fetch_add(1, std::memory_order_relaxed);
-  if (r.status == SendStatus::kInterfaceDown) {
+  if (r.status == SendStatus::kQueueFull) {
+    can_queue_full_.fetch_add(1, std::memory_order_relaxed);  // logged by check_serial
+  } else if (r.status == SendStatus::kInterfaceDown) {
     can_down_.store(true, std::memory_order_relaxed);
   } else if (r.status == SendStatus::kError) {
     can_last_errno_.store(r.error_number, std::memory_order_relaxed);
@@ -280,6 +291,22 @@ void Gateway::apply_realtime_priority() const {
   }
 }
 
+void Gateway::apply_control_priority() const {
+  const int priority = options_.realtime_priority - 1;
+  if (priority <= 0) return;
+  sched_param param{};
+  param.sched_priority = priority;
+  if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); e != 0) {
+    spdlog::warn(
+        "control thread: SCHED_FIFO priority {} refused ({}); NMT and SYNC are handled at the "
+        "normal policy (late on a loaded box)",
+        priority, std::strerror(e));
+  } else {
+    spdlog::info("control thread (NMT, SYNC, SDO, timers) runs with SCHED_FIFO priority {}",
+                 priority);
+  }
+}
+
 void Gateway::serial_loop() {
   apply_realtime_priority();
   std::array<std::uint8_t, 4096> buffer;
@@ -291,6 +318,9 @@ void Gateway::serial_loop() {
                                                                 : Clock::time_point{};
   };
   while (!stopping_.load(std::memory_order_acquire)) {
+    // One writer: a plain increment, no read-modify-write on the bus.
+    serial_progress_.store(serial_progress_.load(std::memory_order_relaxed) + 1,
+                           std::memory_order_relaxed);
     apply_commands();
     if (!serial_) {
       if (!wait_for_serial_retry()) break;
@@ -564,15 +594,16 @@ config::Settings Gateway::intended_settings() const {
 }
 
 void Gateway::on_canopen_reset(const CanopenEvent& e, Clock::time_point now) {
-  spdlog::info("CANopen NMT: state {} (reset, boot-up sent, node id {})",
-               static_cast<int>(e.nmt->state), canopen_.node_id());
   next_heartbeat_ = now + std::chrono::milliseconds(settings_.can.heartbeat_period_ms);
   if (pending_node_id_) {
     spdlog::info("CANopen node id {} applies now (was {})", *pending_node_id_,
                  settings_.can.node_id);
     apply_settings(intended_settings(), now, /*apply_node_id=*/true);
   }
+  // Obeyed before its log line (a log line may wait for the journal).
   set_nmt_state_effects();
+  spdlog::info("CANopen NMT: state {} (reset, boot-up sent, node id {})",
+               static_cast<int>(e.nmt->state), canopen_.node_id());
 }
 
 void Gateway::apply_settings(const config::Settings& next, Clock::time_point now,
@@ -613,6 +644,12 @@ void Gateway::apply_settings(const config::Settings& next, Clock::time_point now
     spdlog::error("new settings refused: {}", ok.error().message());
     return;
   }
+  config::BusBudget budget = evaluate_budget(applied, /*query=*/false);
+  if (budget.verdict == config::BusBudgetVerdict::kRefused) {
+    spdlog::error("new settings refused: {}", budget.summary);
+    return;
+  }
+  budget_ = std::move(budget);
   path_options_ = options;
   pending().options = std::move(options);
   const bool reopen_can = applied.can.node_id != settings_.can.node_id ||
@@ -647,6 +684,8 @@ void Gateway::reset_counters() {
   pending().reset_counters = true;
   can_sent_.store(0, std::memory_order_relaxed);
   can_dropped_.store(0, std::memory_order_relaxed);
+  can_queue_full_.store(0, std::memory_order_relaxed);
+  queue_full_reported_ = 0;
   dropped_seen_ = 0;
   errors_seen_ = 0;
   sync_frames_ = 0;
@@ -755,6 +794,16 @@ void Gateway::try_open_can(Clock::time_point now) {
                  canopen_.pdo_allowed() ? "operational" : "pre-operational");
   }
   report_can_back();
+  if (budget_query_failed_) {
+    // The interface was missing when the budget was evaluated: now the kernel can say.
+    budget_ = evaluate_budget(settings_, /*query=*/true);
+    if (budget_.verdict == config::BusBudgetVerdict::kRefused) {
+      spdlog::error(
+          "{} (the interface appeared after the start: the output goes on; change the "
+          "settings)",
+          budget_.summary);
+    }
+  }
   PathCommand& c = pending();
   c.set_can = true;
   c.can = std::move(opened);
@@ -762,6 +811,33 @@ void Gateway::try_open_can(Clock::time_point now) {
   can_failure_logged_ = false;
   spdlog::info("CAN interface {} open ({}, mode {})", can_->interface_name(),
                can_->can_fd() ? "CAN FD" : "classic frames", config::to_string(settings_.can.mode));
+}
+
+config::BusBudget Gateway::evaluate_budget(const config::Settings& settings, bool query) {
+  if (query || settings.can.interface != budget_interface_) {
+    budget_interface_ = settings.can.interface;
+    kernel_bitrates_.reset();
+    const auto info = posix::query_can_link(settings.can.interface);
+    budget_query_failed_ = !info;
+    if (!info) {
+      spdlog::info("{}: the bus budget has no bit rate from the kernel", info.error().message());
+    } else if (const auto& rates = info.value().bitrates) {
+      kernel_bitrates_ = config::CanBitrates{rates->nominal_bps, rates->data_bps};
+    }
+  }
+  if (kernel_bitrates_ && settings.can.bitrate_bps != 0 &&
+      settings.can.bitrate_bps != kernel_bitrates_->nominal_bps) {
+    spdlog::warn("can.bitrate_bps {} is not the bit rate of {}, {} bit/s: the kernel's is used",
+                 settings.can.bitrate_bps, settings.can.interface, kernel_bitrates_->nominal_bps);
+  }
+  config::BusBudget b = config::evaluate_bus_budget(settings, kernel_bitrates_);
+  if (b.verdict == config::BusBudgetVerdict::kHigh ||
+      b.verdict == config::BusBudgetVerdict::kForced) {
+    spdlog::warn("{}", b.summary);
+  } else if (b.verdict != config::BusBudgetVerdict::kRefused) {  // the caller says "refused"
+    spdlog::info("{}", b.summary);
+  }
+  return b;
 }
 
 void Gateway::close_can() {
@@ -828,8 +904,10 @@ void Gateway::on_canopen_frame(const canfd_frame& f, Clock::time_point now) {
   if (e.nmt && e.nmt->reset_communication) {
     on_canopen_reset(e, now);
   } else if (e.nmt) {
-    spdlog::info("CANopen NMT: state {}", static_cast<int>(e.nmt->state));
+    // Obeyed first (the serial thread's next read sees it), logged after: a log line may wait
+    // for the journal.
     set_nmt_state_effects();
+    spdlog::info("CANopen NMT: state {}", static_cast<int>(e.nmt->state));
   }
   if (e.write) apply_sdo_write(*e.write, now);
 }
@@ -1158,6 +1236,19 @@ void Gateway::check_serial(Clock::time_point now) {
                               : std::string());
     }
   }
+  const std::uint64_t queue_full = can_queue_full_.load(std::memory_order_relaxed);
+  if (queue_full > queue_full_reported_) {
+    if (const auto d = queue_full_log_.allow(now); d.log) {
+      spdlog::warn(
+          "CAN transmit queue of {} full: {} frames dropped since the last report, {} in all "
+          "(the bus or the queue cannot carry the output: {} frames/s configured, worst case "
+          "{:.1f} % of the bus; see can.mode, can.decimation, txqueuelen)",
+          can_ ? can_->interface_name() : settings_.can.interface,
+          queue_full - queue_full_reported_, queue_full, budget_.load.frames_per_s,
+          100.0 * budget_.load.load);
+      queue_full_reported_ = queue_full;
+    }
+  }
   if (recorder_) {
     const std::uint64_t dropped_rows = recorder_->dropped();
     if (dropped_rows > record_dropped_seen_) {
@@ -1240,6 +1331,24 @@ void Gateway::on_timers(Clock::time_point now) {
   check_serial(now);
   check_bias_capture(now);
   while (const auto values = faults_.tick(now)) emit_fault(values);
+  feed_watchdog(now);
+}
+
+void Gateway::feed_watchdog(Clock::time_point now) {
+  if (!watchdog_) return;
+  const std::uint64_t withheld = watchdog_->withheld();
+  if (watchdog_->check(now, serial_progress_.load(std::memory_order_relaxed))) {
+    if (Status s = options_.notifier->send("WATCHDOG=1"); !s) {
+      spdlog::error("systemd watchdog: {}", s.error().message());
+    }
+    if (watchdog_withheld_logged_) spdlog::info("systemd watchdog: the serial thread runs again");
+    watchdog_withheld_logged_ = false;
+  } else if (watchdog_->withheld() != withheld && !watchdog_withheld_logged_) {
+    spdlog::error(
+        "systemd watchdog: the serial thread made no progress since the last WATCHDOG=1: not "
+        "feeding the watchdog (systemd restarts the unit after WatchdogSec=)");
+    watchdog_withheld_logged_ = true;
+  }
 }
 
 Gateway::Clock::time_point Gateway::next_deadline(Clock::time_point now) const {
@@ -1250,6 +1359,7 @@ Gateway::Clock::time_point Gateway::next_deadline(Clock::time_point now) const {
   if (!can_) t = std::min(t, can_retry_at_);
   if (!faults_.active(CanFaultCode::kGyroTimeout)) t = std::min(t, next_progress_check_);
   if (bias_running_) t = std::min(t, bias_stopping_ ? now + kProgressCheckPeriod : bias_end_);
+  if (watchdog_) t = std::min(t, watchdog_->next_check());
   // A change waiting for a free slot, a held event fault: look again soon.
   if (pending_ || in_flight_ > 0 || faults_.any_active()) {
     t = std::min(t, now + kProgressCheckPeriod);
@@ -1300,9 +1410,28 @@ void Gateway::publish_control_state() {
       s.error_id == 0x080U + settings_.can.node_id) {
     s.error_id = 0x080U + *pending_node_id_;
   }
+  s.can_bus_load_permille = budget_.load_permille();
+  s.can_frames_per_s = budget_.load.frames_per_s;
+  s.can_bitrate_bps = budget_.bitrates.nominal_bps;
   const std::string& id = models_.identity();
   std::memcpy(s.model_identity.data(), id.data(), std::min(id.size(), s.model_identity.size() - 1));
   control_state_.store(s);
+}
+
+void Gateway::notify_ready(Clock::time_point now) {
+  const posix::SystemdNotifier* n = options_.notifier;
+  if (n == nullptr || !n->enabled()) return;
+  if (Status s = n->send("READY=1"); !s) {
+    spdlog::error("systemd notification: {}", s.error().message());
+  }
+  if (const auto interval = n->watchdog_interval()) {
+    watchdog_.emplace(*interval, now);
+    spdlog::info(
+        "systemd watchdog: WatchdogSec {} ms, WATCHDOG=1 every {} ms while the serial "
+        "thread runs",
+        std::chrono::duration_cast<std::chrono::milliseconds>(*interval).count(),
+        std::chrono::duration_cast<std::chrono::milliseconds>(*interval / 2).count());
+  }
 }
 
 Status Gateway::run() {
@@ -1314,6 +1443,9 @@ Status Gateway::run() {
   serial_retry_at_ = now;
   if (recorder_) recorder_->start();
   serial_thread_ = std::thread([this] { serial_loop(); });
+  // After the threads that must not inherit it started (the Modbus thread before run()).
+  apply_control_priority();
+  notify_ready(now);
   std::array<epoll_event, 8> events;
   Status result = Done{};
   while (!stop_) {
@@ -1356,6 +1488,7 @@ Status Gateway::run() {
   }
   // Shutdown: the serial thread processes what the gyro already sent; then this thread owns the
   // data path: the changes still queued are applied, the recording is drained and flushed.
+  if (options_.notifier != nullptr) (void)options_.notifier->send("STOPPING=1");
   join_serial_thread();
   push_pending();
   apply_commands();

@@ -94,11 +94,11 @@
 //
 // Threads: run() runs the control thread on the calling thread and starts and joins the serial
 // thread and the recording writer (GatewayOptions::realtime_priority applies to the serial
-// thread only). snapshot() may be read from any thread at any time; everything else belongs to
-// the run() threads as the members below say.
-// Ownership: the Gateway owns every handle it opens (move-only RAII members; the CAN socket is
-// shared by the two threads through shared_ptr and closed on the control thread); it is neither
-// copyable nor movable (readers hold references to its snapshot), hence created on the heap.
+// thread, realtime_priority - 1 to the control thread). snapshot() may be read from any thread at
+// any time; everything else belongs to the run() threads as the members below say. Ownership: the
+// Gateway owns every handle it opens (move-only RAII members; the CAN socket is shared by the two
+// threads through shared_ptr and closed on the control thread); it is neither copyable nor movable
+// (readers hold references to its snapshot), hence created on the heap.
 #pragma once
 
 #include <atomic>
@@ -111,6 +111,7 @@
 #include <thread>
 
 #include "base/expected.hpp"
+#include "config/can_bus_budget.hpp"
 #include "config/settings.hpp"
 #include "gateway/can_socket.hpp"
 #include "gateway/canopen_node.hpp"
@@ -130,6 +131,8 @@
 #include "gateway/signal_fd.hpp"
 #include "gateway/spsc_queue.hpp"
 #include "gateway/timer_fd.hpp"
+#include "gateway/watchdog_feed.hpp"
+#include "posix/systemd_notify.hpp"
 #include "protocol/frame_preset_detector.hpp"
 
 namespace gyrogate::gateway {
@@ -141,13 +144,24 @@ struct GatewayOptions {
   // vDSO call of some 20 ns each; inside User-Mode Linux a system call of some 65 us each).
   bool measure_processing_time = false;
   // > 0: the serial thread asks for SCHED_FIFO at this priority (1..99) when it starts; refused
-  // (no CAP_SYS_NICE / RLIMIT_RTPRIO) it logs a warning and runs with the normal policy. The
-  // control thread and the Modbus thread keep the normal policy, so that neither can delay the
-  // serial-to-CAN path.
+  // (no CAP_SYS_NICE / RLIMIT_RTPRIO) it logs a warning and runs with the normal policy. With a
+  // priority of 2 or more the control thread (run()'s caller) asks for SCHED_FIFO one below,
+  // once it has started the serial thread and the recording writer (which keep their own
+  // policies): NMT commands and SYNC frames from the bus are then obeyed within a wake-up
+  // however loaded the box is (issue 24: at the normal policy, rate frames kept coming 23-59 ms
+  // after an NMT stop with both cores busy), and the serial thread still preempts it. The Modbus
+  // thread and the recording writer keep the normal policy. The control thread's slow work (a
+  // model reload, a settings save) then runs at that priority too; it is bounded, and the kernel's
+  // real-time throttling (sched_rt_runtime_us) leaves the rest of the box 5 % of each second.
   int realtime_priority = 0;
   // When the program started (main's first line); the boot-up's log line says how long after it
   // the boot-up message went out. Default: when the Gateway is created.
   std::optional<std::chrono::steady_clock::time_point> program_start;
+  // The service manager's notification socket (posix/systemd_notify.hpp; owned by the caller,
+  // outlives run(); null or disabled: nothing is sent). run() sends READY=1 once the serial
+  // thread runs and the CAN interface was tried, STOPPING=1 at shutdown, and with a watchdog
+  // WATCHDOG=1 every half WatchdogSec= while the serial thread's loop turns (WatchdogFeed).
+  const posix::SystemdNotifier* notifier = nullptr;
 };
 
 // Gateway's own (snapshot()): the serial thread's part of the snapshot (its Seqlock's only writer).
@@ -189,6 +203,9 @@ struct GatewayControlState {
   std::uint32_t bias_capture_duration_s = 5;
   std::uint32_t sync_id = 0x080;
   std::uint32_t error_id = 0x081;
+  std::uint16_t can_bus_load_permille = 0;
+  double can_frames_per_s = 0.0;
+  std::uint32_t can_bitrate_bps = 0;
 };
 
 class Gateway final : private DataPathOutput {
@@ -212,9 +229,12 @@ class Gateway final : private DataPathOutput {
   // Rate-limited reports: lines a second (and burst).
   static constexpr double kCanErrorLogsPerSecond = 2.0;
   static constexpr double kRecordDropLogsPerSecond = 1.0;
+  static constexpr double kQueueFullLogsPerSecond = 1.0;
 
-  // Validates the settings, builds the data path, loads the model (a model that fails to load
-  // is not fatal: see above), opens the recorder (fatal when it cannot be created: the user
+  // Validates the settings, evaluates the CAN bus budget (config/can_bus_budget.hpp: the
+  // interface's bit rate asked of the kernel, logged; above 90 % an Error unless
+  // can.allow_bus_load_over_90_percent), builds the data path, loads the model (a model that fails
+  // to load is not fatal: see above), opens the recorder (fatal when it cannot be created: the user
   // asked for a recording). The devices are opened by run(). `signals` must watch SIGTERM,
   // SIGINT and SIGHUP.
   [[nodiscard]] static Expected<std::unique_ptr<Gateway>> create(const config::Settings& settings,
@@ -229,8 +249,9 @@ class Gateway final : private DataPathOutput {
   // run()). New settings are applied between two serial reads: the data path is reconfigured
   // (mode, decimation, compensation, bias trims, CAN ids), the aux and heartbeat periods change,
   // and the CAN socket is reopened when its filter or kind changes (mode sync, sync id, FD,
-  // interface). Settings that need a restart (serial line, frame format) are logged and kept
-  // as they were.
+  // interface); new settings whose bus budget is above 90 % are refused as a whole (logged), and
+  // the budget of accepted ones is logged. Settings that need a restart (serial line, frame format)
+  // are logged and kept as they were.
   [[nodiscard]] Status attach_control(ControlMailbox& mailbox);
 
   // Runs until SIGTERM or SIGINT (Done; the bytes already in the serial buffer are processed,
@@ -295,6 +316,8 @@ class Gateway final : private DataPathOutput {
   // --- serial thread ---
   void serial_loop();
   void apply_realtime_priority() const;
+  // The control thread's SCHED_FIFO at realtime_priority - 1 (see GatewayOptions).
+  void apply_control_priority() const;
   void try_open_serial();
   void close_serial(const std::string& why);
   // Feeds one read's bytes to the data path; `read_done` is the clock after the read (epoch
@@ -317,6 +340,9 @@ class Gateway final : private DataPathOutput {
   void collect_returned();
   void load_model(bool at_start);
   void try_open_can(Clock::time_point now);
+  // The bus budget of `settings` with the kernel's bit rate of its interface (asked again when
+  // `query` or the interface changed), logged unless refused.
+  [[nodiscard]] config::BusBudget evaluate_budget(const config::Settings& settings, bool query);
   void close_can();
   void read_can(Clock::time_point now);
   // A received frame that is not SYNC or an error frame: NMT and SDO for the CANopen node.
@@ -342,6 +368,9 @@ class Gateway final : private DataPathOutput {
   void check_bias_capture(Clock::time_point now);
   void handle_signals();
   void on_timers(Clock::time_point now);
+  // READY=1 and the watchdog's start (GatewayOptions::notifier); WATCHDOG=1 when due.
+  void notify_ready(Clock::time_point now);
+  void feed_watchdog(Clock::time_point now);
   // Looks at what the serial thread published: faults to raise or clear, lines to log.
   void check_serial(Clock::time_point now);
   void check_gyro_progress(Clock::time_point now, const SerialState& s);
@@ -377,6 +406,7 @@ class Gateway final : private DataPathOutput {
   std::atomic<std::uint64_t> can_sent_{0};
   std::atomic<std::uint64_t> can_dropped_{0};
   std::atomic<std::uint64_t> can_send_errors_{0};  // kError sends of the serial thread
+  std::atomic<std::uint64_t> can_queue_full_{0};   // kQueueFull sends (either thread)
   std::atomic<int> can_last_errno_{0};
   std::atomic<bool> can_down_{false};
   std::atomic<bool> fault_active_{false};
@@ -385,6 +415,8 @@ class Gateway final : private DataPathOutput {
   // thread gets the CAN socket only after the boot-up frame went out on it.
   std::atomic<bool> pdo_enabled_{false};
   std::atomic<bool> wake_pending_{false};
+  // serial -> control: +1 per turn of the serial loop (the watchdog's sign of life).
+  std::atomic<std::uint64_t> serial_progress_{0};
   posix::UniqueFd wake_;  // eventfd: serial -> control
 
   // Serial thread only (the control thread's after join_serial_thread()).
@@ -453,6 +485,15 @@ class Gateway final : private DataPathOutput {
   std::uint32_t uptime_s_ = 0;
   LogThrottle can_error_log_{kCanErrorLogsPerSecond, kCanErrorLogsPerSecond};
   LogThrottle record_drop_log_{kRecordDropLogsPerSecond, kRecordDropLogsPerSecond};
+  LogThrottle queue_full_log_{kQueueFullLogsPerSecond, kQueueFullLogsPerSecond};
+  std::uint64_t queue_full_reported_ = 0;  // can_queue_full_ at the last log line
+  // The kernel's bit rates of budget_interface_ (none: it has none, or the query failed).
+  std::optional<config::CanBitrates> kernel_bitrates_;
+  std::string budget_interface_;
+  config::BusBudget budget_;  // of settings_
+  bool budget_query_failed_ = false;
+  std::optional<WatchdogFeed> watchdog_;   // with a notifier that has a watchdog
+  bool watchdog_withheld_logged_ = false;  // the kernel could not be asked (interface missing, ...)
   bool can_down_logged_ = false;
   std::string_view preset_hinted_;        // the preset the last hint named
   Clock::time_point next_preset_hint_{};  // no repeat of the same hint before this

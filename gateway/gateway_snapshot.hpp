@@ -74,6 +74,11 @@ struct GatewaySnapshot {
   std::uint32_t bias_capture_duration_s = 5;  // model.bias_capture_s
   std::uint32_t sync_id = 0x080;              // can.sync_id (0x1005)
   std::uint32_t error_id = 0x081;             // can.error_id (0x1014)
+  // The CAN bus budget of the settings in force (config/can_bus_budget.hpp).
+  std::uint16_t can_bus_load_permille = 0;  // 0: bit rate unknown
+  double can_frames_per_s = 0.0;
+  std::uint32_t can_bitrate_bps = 0;       // 0: unknown
+  std::uint64_t can_queue_full_drops = 0;  // ENOBUFS / EAGAIN drops (in can_frames_dropped too)
 };
 
 }  // namespace gyrogate::gateway

@@ -32,6 +32,7 @@
 #include "gateway/log_level.hpp"
 #include "gateway/modbus_server.hpp"
 #include "gateway/signal_fd.hpp"
+#include "posix/systemd_notify.hpp"
 #include "protocol/can_layout.hpp"
 #include "protocol/canopen_object_dictionary.hpp"
 #include "protocol/frame_presets.hpp"
@@ -105,6 +106,8 @@ nlohmann::json stats_json(const gateway::GatewaySnapshot& s,
       {"out_of_envelope_samples", s.out_of_envelope_samples},
       {"can_frames_sent", s.can_frames_sent},
       {"can_frames_dropped", s.can_frames_dropped},
+      {"can_queue_full_drops", s.can_queue_full_drops},
+      {"can_bus_load_permille", s.can_bus_load_permille},
       {"serial_opens", s.serial_opens},
       {"serial_losses", s.serial_losses},
       {"sync_frames", s.sync_frames},
@@ -156,7 +159,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 127));
   app.add_option("--modbus-port", modbus_port, "modbus.tcp_port: Modbus TCP port");
   app.add_option("--realtime-priority", rt_priority,
-                 "run the serial-to-CAN thread with SCHED_FIFO at this priority (1-99; needs "
+                 "run the serial-to-CAN thread with SCHED_FIFO at this priority and the control "
+                 "thread (NMT, SYNC) one below (1-99; needs "
                  "CAP_SYS_NICE, e.g. systemd's CPUSchedulingPolicy or root); 0 = normal")
       ->check(CLI::Range(0, 99));
   app.add_flag("--no-modbus", no_modbus,
@@ -261,6 +265,13 @@ int main(int argc, char** argv) {
   gateway_options.realtime_priority = rt_priority;
   gateway_options.program_start = program_start;
   gateway_options.config_path = config_path;
+  // Type=notify (config/gyrogate.service): READY=1, WATCHDOG=1 on $NOTIFY_SOCKET.
+  auto notifier = posix::SystemdNotifier::from_environment();
+  if (!notifier) {
+    spdlog::warn("{}: no notifications to the service manager", notifier.error().message());
+    notifier = posix::SystemdNotifier{};
+  }
+  gateway_options.notifier = &notifier.value();
   auto gw = gateway::Gateway::create(settings, std::move(signals).value(), gateway_options);
   if (!gw) return fail(gw.error().message());
   if (Status s = gw.value()->attach_control(*mailbox.value()); !s) {

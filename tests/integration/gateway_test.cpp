@@ -450,6 +450,14 @@ TEST_F(GatewayOnVcan, AFullQueueOrADownInterfaceDropsAndCountsWithoutStallingThe
   const auto sent = stats["can_frames_sent"].get<std::uint64_t>();
   EXPECT_GT(dropped, 1000U);  // the queue overflowed and the interface was down
   EXPECT_GT(sent, 1000U);
+  // The drops on the full queue are counted apart and logged (rate-limited).
+  const auto queue_full = stats["can_queue_full_drops"].get<std::uint64_t>();
+  EXPECT_GT(queue_full, 0U);
+  EXPECT_LE(queue_full, dropped);
+  EXPECT_THAT(d.log(), ::testing::HasSubstr("CAN transmit queue of vcan1 full: "));
+  // A vcan has no bit rate: the budget is logged, not judged.
+  EXPECT_THAT(d.log(), ::testing::HasSubstr("CAN bus budget on vcan1: 4012 frames/s"));
+  EXPECT_THAT(d.log(), ::testing::HasSubstr("the bit rate is unknown"));
   // Output resumed when the bus was back: the last rate frame (gyro frame 3999) arrived.
   const auto end = std::chrono::steady_clock::now() + 5s;
   std::vector<CanFrameBytes> got;
@@ -594,6 +602,45 @@ TEST_F(GatewayOnVcan, AStoppedNodeHoldsItsEmcyUntilItIsStarted) {
   }
   EXPECT_TRUE(sent) << d->log();
   EXPECT_EQ(d->stop(), 0) << d->log();
+}
+
+// Issue 24: NMT on time, under the shipped unit's priorities (serial thread SCHED_FIFO 50, the
+// control thread that reads NMT 49). Behaviour, not durations: the frames the gyro sent before the
+// stop are all published, none of those it sent after the stop was obeyed (the log line comes
+// after the serial thread was told), and publishing resumes with the first frame after NMT start.
+TEST_F(GatewayOnVcan, AfterAnNmtStopNoRateFrameCarriesALaterSample) {
+  auto d = start({"--realtime-priority", "50"});
+  ASSERT_TRUE(
+      d->wait_for_log("control thread (NMT, SYNC, SDO, timers) runs with SCHED_FIFO "
+                      "priority 49"))
+      << d->log();
+  gateway::CanSocketOptions o;
+  auto master = gateway::CanSocket::open("vcan0", o);
+  ASSERT_TRUE(master.ok()) << master.error().message();
+  const auto nmt = [&](std::uint8_t command) {
+    can_frame f{};
+    f.can_id = 0x000;
+    f.len = 2;
+    f.data[0] = command;
+    f.data[1] = 0;  // every node
+    ASSERT_TRUE(master.value().send(f).ok());
+  };
+  stream_paced(encode(0, 400), 18);
+  ASSERT_TRUE(wait_until_read(*pty_));
+  nmt(0x02);  // stop
+  ASSERT_TRUE(d->wait_for_log("CANopen NMT: state 4")) << d->log();
+  stream_paced(encode(400, 400), 18);
+  ASSERT_TRUE(wait_until_read(*pty_));
+  nmt(0x01);  // start
+  ASSERT_TRUE(d->wait_for_log("CANopen NMT: state 5")) << d->log();
+  stream_paced(encode(800, 400), 18);
+  ASSERT_TRUE(wait_until_read(*pty_));
+  EXPECT_EQ(d->stop(), 0) << d->log();
+  const auto stats = read_json(dir_ / "stats.json");
+  EXPECT_EQ(stats["decoder"]["good_frames"], 1200);
+  EXPECT_EQ(stats["decoder"]["lost_frames"], 0);
+  // 400 before the stop and 400 after the start; none of the 400 while stopped.
+  EXPECT_EQ(stats["rate_frames"], 800);
 }
 
 // Isolation of the real-time path from the Modbus side: 8 clients poll at 100 Hz while a 9th
