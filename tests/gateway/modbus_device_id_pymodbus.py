@@ -80,7 +80,8 @@ def main():
             if extended.information[0x80].decode() != "none":
                 fail("model identity %r without a model, want 'none'" % extended.information[0x80])
             one = client.execute(ReadDeviceInformationRequest(read_code=4, object_id=3, unit=1))
-            if one.isError() or list(one.information) != [3] or not one.information[3].startswith(b"http"):
+            # VendorUrl: the settings' identity.vendor_url, by default the note that it is not set.
+            if one.isError() or list(one.information) != [3] or one.information[3] != b"not set: identity.vendor_url":
                 fail("object 3 alone: %s" % getattr(one, "information", one))
             client.close()
             print("device identification read with pymodbus: %s" %
