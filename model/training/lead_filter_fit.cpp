@@ -129,9 +129,10 @@ ConvexProblem contract_constraints(const SensorDynamics& sensor, const LeadFitOp
   const int g = o.taps - 1;
   const Biquad q = sensor.biquad();
   ConvexProblem p;
-  // Gain disks at frequency_grid frequencies in (0, Nyquist), each scaled to radius 1:
-  // |C| / max_gain <= 1 with C = S + sum_k g_k S E_k, E_k = e^{-j 2 pi f k} - 1. (At Nyquist S =
-  // 0.)
+  // Gain and error disks at frequency_grid frequencies in (0, Nyquist), each scaled to radius 1:
+  // |C| / max_gain <= 1 (rows [0, m)) and |C - 1| / (error_bound |S - 1|) <= 1 (rows [m, 2m)),
+  // with C = S + sum_k g_k S E_k, E_k = e^{-j 2 pi f k} - 1. (At Nyquist S = 0: both hold for
+  // every g.)
   const int m = o.frequency_grid - 1;
   p.disk_u.resize(2 * m, g);
   p.disk_v.resize(2 * m, g);
