@@ -1,5 +1,6 @@
 #include "calib/kalman_filter.hpp"
 
+#include "base/golden_section.hpp"
 #include "base/number_text.hpp"
 
 #include <algorithm>
@@ -285,28 +286,9 @@ Expected<KalmanTuning> tune_kalman(std::span<const double> raw_dps,
   for (int i = 0; i <= steps; ++i) evaluate(std::min(hi, lo + i * o.grid_step_log10));
 
   // Golden section on [best - step, best + step], clipped to the range.
-  double a = std::max(lo, best_log10_q - o.grid_step_log10);
-  double b = std::min(hi, best_log10_q + o.grid_step_log10);
-  const double inv_phi = (std::sqrt(5.0) - 1.0) / 2.0;
-  double c = b - inv_phi * (b - a);
-  double d = a + inv_phi * (b - a);
-  double fc = evaluate(c);
-  double fd = evaluate(d);
-  for (int it = 0; it < o.max_golden_iterations && (b - a) > o.tolerance_log10; ++it) {
-    if (fc <= fd) {
-      b = d;
-      d = c;
-      fd = fc;
-      c = b - inv_phi * (b - a);
-      fc = evaluate(c);
-    } else {
-      a = c;
-      c = d;
-      fc = fd;
-      d = a + inv_phi * (b - a);
-      fd = evaluate(d);
-    }
-  }
+  (void)golden_section(evaluate, std::max(lo, best_log10_q - o.grid_step_log10),
+                       std::min(hi, best_log10_q + o.grid_step_log10), o.max_golden_iterations,
+                       o.tolerance_log10);
 
   result.noise = KalmanNoise{std::pow(10.0, best_log10_q), r, KalmanNoiseSource::kTrained};
   result.training_mse_dps2 = best_mse;

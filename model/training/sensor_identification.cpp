@@ -4,6 +4,8 @@
 #include <limits>
 #include <string>
 
+#include "base/golden_section.hpp"
+
 namespace gyrogate::model {
 
 namespace {
@@ -53,25 +55,8 @@ Best best_cutoff(std::span<const LeadFitSeries> series, int axis, int order) {
     }
   }
   // Golden section on [best - 1, best + 1] scan points.
-  double a = lo + step * std::max(best - 1, 0), b = lo + step * std::min(best + 1, kScan - 1);
-  const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
-  double c = b - phi * (b - a), d = a + phi * (b - a);
-  double fc = at(c), fd = at(d);
-  for (int k = 0; k < 40 && b - a > 1e-5; ++k) {
-    if (fc < fd) {
-      b = d;
-      d = c;
-      fd = fc;
-      c = b - phi * (b - a);
-      fc = at(c);
-    } else {
-      a = c;
-      c = d;
-      fc = fd;
-      d = a + phi * (b - a);
-      fd = at(d);
-    }
-  }
+  const auto [a, b] = golden_section(at, lo + step * std::max(best - 1, 0),
+                                     lo + step * std::min(best + 1, kScan - 1), 40, 1e-5);
   const double x = 0.5 * (a + b);
   const double fx = at(x);
   if (fx <= best_sse) return {std::exp(x), fx};
