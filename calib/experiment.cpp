@@ -192,11 +192,6 @@ model::ErrorStats score_series(std::span<const double> estimate,
   return s;
 }
 
-std::string_view axis_name(std::size_t axis) {
-  static constexpr std::array<std::string_view, 3> kNames = {"x", "y", "z"};
-  return axis < kNames.size() ? kNames[axis] : std::string_view("?");
-}
-
 Expected<ExperimentResult> run_experiment(const std::vector<ConditionInput>& conditions,
                                           const ExperimentOptions& options) {
   bool any_training = false;

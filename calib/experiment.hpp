@@ -34,6 +34,7 @@
 #include <string_view>
 #include <vector>
 
+#include "base/axes.hpp"
 #include "base/expected.hpp"
 #include "calib/kalman_filter.hpp"
 #include "calib/wavelet_denoise.hpp"
@@ -124,9 +125,6 @@ struct ExperimentResult {
 // MAE and MSE of estimate against reference, element by element (equal sizes, at least one).
 [[nodiscard]] model::ErrorStats score_series(std::span<const double> estimate,
                                              std::span<const double> reference);
-
-// "x", "y", "z" for axis 0, 1, 2.
-[[nodiscard]] std::string_view axis_name(std::size_t axis);
 
 // Errors: no condition with training rows, a recording without reference, recordings with
 // different axes (two and three), a range beyond its recording, or a failing method (named).

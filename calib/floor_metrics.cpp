@@ -1,5 +1,7 @@
 #include "calib/floor_metrics.hpp"
 
+#include "base/axes.hpp"
+
 #include <string>
 
 namespace gyrogate::calib {
@@ -56,12 +58,11 @@ Expected<std::vector<FloorComparison>> compare_recording_to_floor(
     return Error{"outputs", std::to_string(outputs.size()) + " axes for a recording of " +
                                 std::to_string(recording.axis_count())};
   }
-  static constexpr const char* kAxes[] = {"x", "y", "z"};
   std::vector<FloorComparison> out;
   for (std::size_t a = 0; a < recording.axis_count(); ++a) {
     Expected<FloorComparison> c =
         compare_to_floor(recording.floor_dps(a), recording.ref_dps(a), outputs[a]);
-    if (!c.ok()) return Error{std::string(kAxes[a]) + "." + c.error().where, c.error().what};
+    if (!c.ok()) return Error{std::string(axis_name(a)) + "." + c.error().where, c.error().what};
     out.push_back(c.value());
   }
   return out;

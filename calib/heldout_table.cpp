@@ -1,5 +1,7 @@
 #include "calib/heldout_table.hpp"
 
+#include "base/axes.hpp"
+
 #include <algorithm>
 
 #include "base/number_text.hpp"
@@ -20,8 +22,6 @@ double sample_rate_hz(const protocol::Recording& r) {
   if (r.size() < 2) return 0.0;
   return static_cast<double>(r.size() - 1) / (r.time_s.back() - r.time_s.front());
 }
-
-constexpr const char* kAxisNames[] = {"x", "y", "z"};
 
 // Mean of (out - ref) over [begin, end).
 double mean_error(std::span<const double> out, std::span<const double> ref, std::size_t begin,
@@ -58,7 +58,7 @@ Expected<std::vector<HeldOutRow>> held_out_table(const std::vector<HeldOutRecord
         const std::vector<double>& out = outputs[k][axis];
         auto c = compare_to_floor(r.floor_dps(axis), r.ref_dps(axis), out);
         if (!c) {
-          return Error{h.name + ": " + methods[k].name + ": " + kAxisNames[axis],
+          return Error{h.name + ": " + methods[k].name + ": " + std::string(axis_name(axis)),
                        c.error().message()};
         }
         HeldOutRow row;
@@ -101,7 +101,7 @@ std::string held_out_markdown(const std::vector<HeldOutRow>& rows) {
     for (std::size_t a = 0; a < axes; ++a) {
       for (std::size_t k = i; k < end; ++k) {
         if (rows[k].axis == a) {
-          out += std::string(a == 0 ? " " : ", ") + kAxisNames[a] + " " +
+          out += std::string(a == 0 ? " " : ", ") + std::string(axis_name(a)) + " " +
                  format_number("%.3g", rows[k].floor_mse_dps2) + " (deg/s)^2";
           break;
         }
@@ -109,9 +109,10 @@ std::string held_out_markdown(const std::vector<HeldOutRow>& rows) {
     }
     out += ")\n\n| method |";
     for (std::size_t a = 0; a < axes; ++a) {
-      out += std::string(" ") + kAxisNames[a] + ": MSE / floor |";
-      if (lag) out += std::string(" ") + kAxisNames[a] + ": lag [samples] |";
-      if (drift) out += std::string(" ") + kAxisNames[a] + ": mean error drift [deg/s] |";
+      out += std::string(" ") + std::string(axis_name(a)) + ": MSE / floor |";
+      if (lag) out += std::string(" ") + std::string(axis_name(a)) + ": lag [samples] |";
+      if (drift)
+        out += std::string(" ") + std::string(axis_name(a)) + ": mean error drift [deg/s] |";
     }
     out += "\n|---|";
     for (std::size_t a = 0; a < axes * (lag || drift ? 2 : 1); ++a) out += "---|";
@@ -146,7 +147,7 @@ std::string held_out_ratio_markdown(const std::vector<HeldOutRow>& rows,
     axes = std::max(axes, r.axis + 1);
   }
   std::string out = "| recording |";
-  for (std::size_t a = 0; a < axes; ++a) out += std::string(" ") + kAxisNames[a] + " |";
+  for (std::size_t a = 0; a < axes; ++a) out += std::string(" ") + std::string(axis_name(a)) + " |";
   out += "\n|---|";
   for (std::size_t a = 0; a < axes; ++a) out += "---|";
   out += "\n";

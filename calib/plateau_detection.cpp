@@ -1,5 +1,7 @@
 #include "calib/plateau_detection.hpp"
 
+#include "base/axes.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -82,7 +84,6 @@ std::string plateaus_as_plan(const std::vector<Plateau>& plateaus, double settle
   char line[160];
   std::snprintf(line, sizeof line, "settle_s = %g\n", settle_s);
   text += line;
-  static constexpr std::array<const char*, 3> kNames = {"x", "y", "z"};
   for (const Plateau& p : plateaus) {
     std::snprintf(line, sizeof line, "\n[[segment]]\nstart_s = %.3f\nend_s = %.3f\n", p.start_s,
                   p.end_s);
@@ -90,7 +91,7 @@ std::string plateaus_as_plan(const std::vector<Plateau>& plateaus, double settle
     for (std::size_t a = 0; a < 3; ++a) {
       if (!p.mean_dps[a]) continue;
       std::snprintf(line, sizeof line, "%s_dps = %.4f  # measured raw mean, %zu samples\n",
-                    kNames[a], *p.mean_dps[a], p.samples);
+                    axis_name(a).data(), *p.mean_dps[a], p.samples);
       text += line;
     }
   }

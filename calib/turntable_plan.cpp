@@ -1,5 +1,7 @@
 #include "calib/turntable_plan.hpp"
 
+#include "base/axes.hpp"
+
 #include "base/number_text.hpp"
 
 #include <cmath>
@@ -72,7 +74,6 @@ Expected<std::vector<PlannedRun>> apply_turntable_plan(const protocol::Recording
   if (r.has_reference) {
     return Error{std::string(source), "has reference columns and a plan was given too"};
   }
-  static constexpr std::array<const char*, 3> kNames = {"x", "y", "z"};
   std::vector<PlannedRun> runs;
   const double t0 = r.time_s.empty() ? 0.0 : r.time_s.front();
   for (std::size_t i = 0; i < plan.segments.size(); ++i) {
@@ -86,10 +87,11 @@ Expected<std::vector<PlannedRun>> apply_turntable_plan(const protocol::Recording
     run.end_s = s.end_s;
     for (std::size_t a = 0; a < r.axis_count(); ++a) {
       if (!s.rate_dps[a]) {
-        return Error{
-            where, std::string("gives no rate for axis ") + kNames[a] + " (" + kNames[a] + "_dps)"};
+        return Error{where, std::string("gives no rate for axis ") + std::string(axis_name(a)) +
+                                " (" + std::string(axis_name(a)) + "_dps)"};
       }
-      run.name += std::string("_") + kNames[a] + format_number("%g", *s.rate_dps[a]);
+      run.name +=
+          std::string("_") + std::string(axis_name(a)) + format_number("%g", *s.rate_dps[a]);
     }
     protocol::Recording& out = run.recording;
     out.has_z = r.has_z;

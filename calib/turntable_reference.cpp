@@ -1,5 +1,7 @@
 #include "calib/turntable_reference.hpp"
 
+#include "base/axes.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <string>
@@ -69,12 +71,11 @@ Status apply_constant_reference(protocol::Recording& r, const AxisRates& rates,
     return Error{std::string(source),
                  "has reference columns and a reference rate was given too: use one of them"};
   }
-  static constexpr std::array<const char*, 3> kNames = {"x", "y", "z"};
   for (std::size_t a = 0; a < r.axis_count(); ++a) {
     if (!rates.dps[a]) {
-      return Error{std::string(source), std::string("has axis ") + kNames[a] +
+      return Error{std::string(source), std::string("has axis ") + std::string(axis_name(a)) +
                                             " but the reference gives it no rate (add " +
-                                            kNames[a] + "=RATE)"};
+                                            std::string(axis_name(a)) + "=RATE)"};
     }
   }
   for (std::size_t a = 0; a < r.axis_count(); ++a) r.ref_dps(a).assign(r.size(), *rates.dps[a]);

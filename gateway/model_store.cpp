@@ -1,5 +1,7 @@
 #include "gateway/model_store.hpp"
 
+#include "base/axes.hpp"
+
 #include <array>
 #include <fstream>
 #include <sstream>
@@ -7,8 +9,6 @@
 namespace gyrogate::gateway {
 
 namespace {
-
-constexpr std::array<std::string_view, 3> kFrameAxes = {"x", "y", "z"};
 
 // The schema-2 model's axes are the frame's first ones, in order.
 Status check_gyro_axes(const model::GyroModelFile& file, std::size_t frame_axes) {
@@ -18,9 +18,9 @@ Status check_gyro_axes(const model::GyroModelFile& file, std::size_t frame_axes)
                                   " axes, the gyro's frame only " + std::to_string(frame_axes)};
   }
   for (std::size_t a = 0; a < n; ++a) {
-    if (file.axis_names[a] != kFrameAxes[a]) {
+    if (file.axis_names[a] != axis_name(a)) {
       return Error{"gyro.axes[" + std::to_string(a) + "]",
-                   "must be '" + std::string(kFrameAxes[a]) +
+                   "must be '" + std::string(axis_name(a)) +
                        "' (the gateway applies a gyro model to the frame's axes x, y, z in this "
                        "order), got '" +
                        file.axis_names[a] + "'"};
