@@ -859,6 +859,9 @@ void Gateway::load_model(bool at_start) {
   }
   if (const model::GyroModelFile* g = models_.gyro_file(); g != nullptr) {
     // What each axis' residual network takes (the residuals at work on the data path).
+    if (g->model.linear.uses_acceleration()) {
+      spdlog::info("model: linear stage with an acceleration sensitivity (on acc_x, acc_y, acc_z)");
+    }
     for (std::size_t a = 0; a < g->axis_names.size(); ++a) {
       const auto& r = g->model.residual[a];
       spdlog::info("model axis {}: {}", g->axis_names[a],
@@ -875,6 +878,16 @@ void Gateway::load_model(bool at_start) {
         "take them: those are skipped and the output is the lead filter and linear stage's (as "
         "outside the trained envelope; Modbus status bit 9); use a frame layout with the "
         "accelerometer (e.g. stim300_rate_acc_temp)",
+        file);
+  }
+  if (const model::GyroModelFile* g = models_.gyro_file();
+      g != nullptr && g->model.linear.uses_acceleration() &&
+      path_options_.frame.field_for(protocol::FrameFieldRole::kAccX) == nullptr) {
+    spdlog::warn(
+        "the gyro's frames carry no accelerations, but model file {}'s linear stage has an "
+        "acceleration sensitivity: it is left out and the stage is the one at its calibration's "
+        "rest attitude (a tilted or shaken gyro keeps that part of its bias); use a frame layout "
+        "with the accelerometer (e.g. stim300_rate_acc_temp)",
         file);
   }
   if (path_options_.frame.field_for(protocol::FrameFieldRole::kRateZ) != nullptr &&

@@ -10,6 +10,7 @@ GyroCompensator::GyroCompensator(std::shared_ptr<const GyroModel> model)
                      ? TemperatureRateEstimator(model_->temperature_rate)
                      : TemperatureRateEstimator()),
       needs_acc_(model_ && model_->needs_acceleration()),
+      linear_acc_(model_ && model_->linear.uses_acceleration()),
       needs_temp_rate_(model_ && model_->needs_temperature_rate()) {}
 
 GyroOutput GyroCompensator::correct(std::span<const double, GyroModel::kMaxAxes> raw_dps,
@@ -34,6 +35,7 @@ GyroOutput GyroCompensator::correct(std::span<const double, GyroModel::kMaxAxes>
   GyroOutput out{lead.is_identity() ? model_->linear.evaluate(current, temp_degC)
                                     : model_->linear.evaluate(lead.apply(history), temp_degC),
                  false};
+  if (linear_acc_ && given.has_acc) model_->linear.add_acceleration(given.acc_g, out.rate_dps);
   const TrainedEnvelope& envelope = model_->envelope;
   if (!envelope.has_temp_rate && !envelope.has_acceleration) {
     out.in_envelope = envelope.contains(current, temp_degC);  // the rates and the temperature

@@ -64,6 +64,7 @@ class GyroCompensator {
   bool filled_ = false;
   TemperatureRateEstimator temp_rate_;
   bool needs_acc_ = false;        // model_->needs_acceleration()
+  bool linear_acc_ = false;       // model_->linear.uses_acceleration()
   bool needs_temp_rate_ = false;  // model_->needs_temperature_rate()
 };
 

@@ -34,6 +34,8 @@ GyroOutput GyroModel::evaluate(std::span<const std::array<double, kMaxAxes>> his
     const std::array<double, kMaxAxes> deconvolved = lead.apply(history);
     out.rate_dps = linear.evaluate(deconvolved, temp_degC);
   }
+  if (context.has_acc && linear.uses_acceleration())
+    linear.add_acceleration(context.acc_g, out.rate_dps);
   out.in_envelope = envelope.contains(now, context) && (context.has_acc || !needs_acceleration());
   if (!out.in_envelope) return out;
   double x[ResidualInputs::kMaxDimension];  // stack: no heap allocation on this path

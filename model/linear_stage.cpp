@@ -37,6 +37,25 @@ std::array<double, LinearStage::kMaxAxes> LinearStage::evaluate(
   return out;
 }
 
+bool LinearStage::uses_acceleration() const noexcept {
+  for (const auto& row : acc_sensitivity_dps_per_g) {
+    for (const double h : row) {
+      if (h != 0.0) return true;
+    }
+  }
+  return false;
+}
+
+void LinearStage::add_acceleration(std::span<const double, 3> acc_g,
+                                   std::span<double, kMaxAxes> rate_dps) const noexcept {
+  for (int i = 0; i < axes; ++i) {
+    double y = 0.0;
+    for (int j = 0; j < 3; ++j)
+      y += acc_sensitivity_dps_per_g[i][j] * (acc_g[j] - acc_reference_g[j]);
+    rate_dps[i] += y;
+  }
+}
+
 namespace {
 
 std::string index2(const char* name, int i, int j) {
@@ -83,6 +102,18 @@ Status LinearStage::validate() const {
     }
     if (auto s = check_entry(scale_temp_per_degC[i], i < axes,
                              "scale_temp_per_degC[" + std::to_string(i) + "]");
+        !s) {
+      return s;
+    }
+    for (int j = 0; j < 3; ++j) {
+      if (auto s = check_entry(acc_sensitivity_dps_per_g[i][j], i < axes,
+                               index2("acc_sensitivity_dps_per_g", i, j));
+          !s) {
+        return s;
+      }
+    }
+    if (auto s =
+            check_entry(acc_reference_g[i], true, "acc_reference_g[" + std::to_string(i) + "]");
         !s) {
       return s;
     }

@@ -18,6 +18,15 @@
 //    bias-free one, so that the output stays linear in the unknowns (g_i (T - T_ref) b_i is a
 //    temperature polynomial, which c(T) takes up). 0 on a stage fitted at one temperature
 //    (model files without the key, docs/formats.md).
+//  - H: the acceleration sensitivity [deg/s per g], added to the output as
+//      corrected_i += sum_j H_ij (f_j - f0_j),
+//    f the specific force the accelerometer beside the gyro reads [g] and f0 the one at the
+//    calibration's rest attitude (acc_reference_g): the bias that g-sensitivity adds when the
+//    gyro is tilted, spun at an offset or shaken (calib/gyro_error_model.hpp, G). It is linear in
+//    f, so it belongs here with the other linear terms; what is not linear in f (rectification
+//    f^2) is the residual networks' work. A sample without accelerations gets no such term: the
+//    stage is then the one at f = f0, the attitude its bias was fitted at. 0 on a stage fitted
+//    without accelerations (model files without the key, docs/formats.md).
 // Why this form: with c(T) = K b(T) the output is linear in (K, c, q, g), so a closed-form
 // linear least-squares solution exists (the robust fit starts from it,
 // model/training/linear_stage_fit) and every parameter is identifiable from rates about each axis
@@ -51,6 +60,9 @@ struct LinearStage {
   std::array<double, kMaxAxes> quadratic_per_dps{};
   // scale_temp_per_degC[i] = g_i [1/degC].
   std::array<double, kMaxAxes> scale_temp_per_degC{};
+  // acc_sensitivity_dps_per_g[i][j] = H_ij [deg/s / g]; acc_reference_g[j] = f0_j [g].
+  std::array<std::array<double, 3>, kMaxAxes> acc_sensitivity_dps_per_g{};
+  std::array<double, 3> acc_reference_g{};
 
   // The identity stage of n axes (corrected = raw).
   [[nodiscard]] static LinearStage identity(int axes);
@@ -61,6 +73,14 @@ struct LinearStage {
   // corrected[0..n) for raw[0..n) [deg/s] at temp_degC; entries from n on are set to 0.
   [[nodiscard]] std::array<double, kMaxAxes> evaluate(std::span<const double, kMaxAxes> raw_dps,
                                                       double temp_degC) const noexcept;
+
+  // Whether any H_ij is non-zero (then a sample's accelerations change the output).
+  [[nodiscard]] bool uses_acceleration() const noexcept;
+
+  // rate_dps[i] += sum_j H_ij (acc_g[j] - f0_j) for i < axes: the term evaluate() leaves out,
+  // for a sample with accelerations (SensorContext::acc_g, x y z [g]).
+  void add_acceleration(std::span<const double, 3> acc_g,
+                        std::span<double, kMaxAxes> rate_dps) const noexcept;
 
   // axes and bias_degree in range, every value finite, unused entries zero. Errors name the
   // field, e.g. "scale_matrix[1][2]".

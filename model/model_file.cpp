@@ -315,6 +315,17 @@ Json linear_json(const LinearStage& s) {
     for (int i = 0; i < s.axes; ++i) g.push_back(s.scale_temp_per_degC[i]);
     j["scale_temp_per_degC"] = std::move(g);
   }
+  // H and f0: written only when fitted, likewise.
+  if (s.uses_acceleration()) {
+    Json h = Json::array();
+    for (int i = 0; i < s.axes; ++i) {
+      h.push_back(Json::array({s.acc_sensitivity_dps_per_g[i][0], s.acc_sensitivity_dps_per_g[i][1],
+                               s.acc_sensitivity_dps_per_g[i][2]}));
+    }
+    j["acc_sensitivity_dps_per_g"] = std::move(h);
+    j["acc_reference_g"] =
+        Json::array({s.acc_reference_g[0], s.acc_reference_g[1], s.acc_reference_g[2]});
+  }
   return j;
 }
 
@@ -407,6 +418,14 @@ Expected<LinearStage> read_linear(Reader& r, int axes) {
   if (r.has("scale_temp_per_degC")) {
     GYROGATE_READ(scale_temperature, r.vector("scale_temp_per_degC", axes));
   }
+  // H and f0: optional, together (0 without them).
+  const Json* acc_sensitivity = nullptr;
+  if (r.has("acc_sensitivity_dps_per_g") || r.has("acc_reference_g")) {
+    GYROGATE_READ(acc_sensitivity, rows_field(r, "acc_sensitivity_dps_per_g", n));
+    Eigen::VectorXd f0;
+    GYROGATE_READ(f0, r.vector("acc_reference_g", 3));
+    for (int j = 0; j < 3; ++j) s.acc_reference_g[static_cast<std::size_t>(j)] = f0(j);
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const std::string row = "[" + std::to_string(i) + "]";
     Eigen::VectorXd b, k;
@@ -416,6 +435,13 @@ Expected<LinearStage> read_linear(Reader& r, int axes) {
     for (int j = 0; j < axes; ++j) s.scale_matrix[i][j] = k(j);
     s.quadratic_per_dps[i] = quadratic(static_cast<Eigen::Index>(i));
     s.scale_temp_per_degC[i] = scale_temperature(static_cast<Eigen::Index>(i));
+    if (acc_sensitivity != nullptr) {
+      Eigen::VectorXd h;
+      GYROGATE_READ(h,
+                    vector_at((*acc_sensitivity)[i], r.at("acc_sensitivity_dps_per_g") + row, 3));
+      for (int j = 0; j < 3; ++j)
+        s.acc_sensitivity_dps_per_g[i][static_cast<std::size_t>(j)] = h(j);
+    }
   }
   if (auto st = r.no_unknown_keys(); !st) return st.error();
   if (auto st = s.validate(); !st) return Error{r.at(st.error().where), st.error().what};

@@ -1,5 +1,7 @@
 #include "model/training/gyro_training.hpp"
 
+#include "base/axes.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -243,6 +245,27 @@ SensorContext context_at(const GyroSeries& s, std::size_t r, const std::vector<d
   return c;
 }
 
+// Mean squared error (over samples and axes) of the closed-form linear stage under `lo` fitted on
+// every sample of `ls`, on them (infinity when it cannot be fitted).
+double stage_fit_mse(const LinearSamples& ls, LinearFitOptions lo) {
+  lo.reference_temp_degC = ls.temp_degC.mean();
+  auto stage = fit_linear_stage_closed_form(ls, lo);
+  if (!stage) return std::numeric_limits<double>::infinity();
+  const Eigen::Index n = ls.raw_dps.rows(), axes = ls.raw_dps.cols();
+  double sq = 0.0;
+  for (Eigen::Index r = 0; r < n; ++r) {
+    Row raw{};
+    for (Eigen::Index a = 0; a < axes; ++a) raw[a] = ls.raw_dps(r, a);
+    Row out = stage.value().evaluate(raw, ls.temp_degC(r));
+    if (ls.acc_g.rows() == n) {
+      stage.value().add_acceleration(
+          std::array<double, 3>{ls.acc_g(r, 0), ls.acc_g(r, 1), ls.acc_g(r, 2)}, out);
+    }
+    for (Eigen::Index a = 0; a < axes; ++a) sq += std::pow(out[a] - ls.reference_dps(r, a), 2);
+  }
+  return sq / static_cast<double>(n * axes);
+}
+
 // Mean squared error (over samples and axes) of the closed-form linear stage under `lo` over
 // `blocks` folds of contiguous rows, each fold predicted by a stage fitted on the others;
 // infinity when a fold cannot be fitted.
@@ -261,12 +284,20 @@ double stage_validation_mse(const LinearSamples& ls, LinearFitOptions lo, int bl
     fit.raw_dps << ls.raw_dps.topRows(lo_row), ls.raw_dps.bottomRows(n - hi_row);
     fit.reference_dps << ls.reference_dps.topRows(lo_row), ls.reference_dps.bottomRows(n - hi_row);
     fit.temp_degC << ls.temp_degC.head(lo_row), ls.temp_degC.tail(n - hi_row);
+    if (ls.acc_g.rows() == n) {
+      fit.acc_g.resize(keep, 3);
+      fit.acc_g << ls.acc_g.topRows(lo_row), ls.acc_g.bottomRows(n - hi_row);
+    }
     auto stage = fit_linear_stage_closed_form(fit, lo);
     if (!stage) return std::numeric_limits<double>::infinity();
     for (Eigen::Index r = lo_row; r < hi_row; ++r) {
       Row raw{};
       for (Eigen::Index a = 0; a < axes; ++a) raw[a] = ls.raw_dps(r, a);
-      const Row out = stage.value().evaluate(raw, ls.temp_degC(r));
+      Row out = stage.value().evaluate(raw, ls.temp_degC(r));
+      if (ls.acc_g.rows() == n) {
+        const std::array<double, 3> acc{ls.acc_g(r, 0), ls.acc_g(r, 1), ls.acc_g(r, 2)};
+        stage.value().add_acceleration(acc, out);
+      }
       for (Eigen::Index a = 0; a < axes; ++a) sq += std::pow(out[a] - ls.reference_dps(r, a), 2);
     }
   }
@@ -456,6 +487,7 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
     ls.raw_dps.resize(count, n);
     ls.reference_dps.resize(count, n);
     ls.temp_degC.resize(count);
+    if (has_acc) ls.acc_g.resize(count, 3);
     for (Eigen::Index k = 0; k < count; ++k) {
       const auto [si, r] = picked[static_cast<std::size_t>(k)];
       const GyroSeries& s = *cs[si].s;
@@ -464,10 +496,14 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
         ls.reference_dps(k, a) = s.reference_dps[a][r];
       }
       ls.temp_degC(k) = temp_at(s, r);
+      if (has_acc) {
+        for (int j = 0; j < 3; ++j) ls.acc_g(k, j) = s.acc_g[j][r];
+      }
     }
     LinearFitOptions lo = o.linear;
     lo.bias_degree = o.bias_degree ? *o.bias_degree : (temperature_varies ? 1 : 0);
     lo.scale_temperature = false;  // the structure is chosen without K(T), then K(T) is tried
+    lo.acceleration = {};          // and then H
     // As much structure as the reference rates determine (see the header).
     const int levels = fewest_reference_levels(cs, n);
     lo.scale = lo.scale && levels >= 2;
@@ -549,6 +585,41 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
                              << " (blocked validation MSE " << mse_with << " with it, "
                              << mse_without << " without; leverage " << lev << ")";
     }
+    // H: fitted on the accelerometer axes that span min_acc_span_g when every fold of the
+    // blocked validation determines it and, fitted on all the rows, it lowers their MSE by more
+    // than 0.5 % (nine parameters fitted to noise alone lower it by about 9 / rows; a gyro whose
+    // g-sensitivity is below its noise, as the STIM300's, is better without) (or when asked
+    // for). Not judged by that validation as K(T) is: a calibration run visits its accelerations
+    // one condition at a time (the tilt table at rest, the centrifuge, where the centripetal force
+    // goes with the rate squared and so with q, the shaker), and a fold that holds the tilt table
+    // leaves H confounded with q in the others. On the mpu6000 (calibration seed 3) that validation
+    // was 1 % worse with H, while H took the linear stage's x on the held-out tilt and centrifuge
+    // from 1.44 and 1.40 times the causal floor to 1.20 and 1.05, and y all at once from 1.53
+    // to 1.29 (docs/model.md).
+    std::array<bool, 3> spanned{};
+    for (int j = 0; j < 3; ++j) {
+      const SeenRange& r = envelope.acc_range_g[static_cast<std::size_t>(j)];
+      spanned[static_cast<std::size_t>(j)] = has_acc && r.hi - r.lo >= o.min_acc_span_g;
+    }
+    const bool any_spanned = std::find(spanned.begin(), spanned.end(), true) != spanned.end();
+    if (any_spanned && o.acceleration_sensitivity.value_or(true)) {
+      LinearFitOptions with = lo;
+      with.acceleration = spanned;
+      const double mse_without = stage_validation_mse(ls, lo, o.validation_blocks);
+      const double mse_with = stage_validation_mse(ls, with, o.validation_blocks);
+      const double fit_without = stage_fit_mse(ls, lo), fit_with = stage_fit_mse(ls, with);
+      const bool keep = o.acceleration_sensitivity.has_value() ||
+                        (std::isfinite(mse_with) && fit_with < (1.0 - 0.005) * fit_without);
+      if (keep) lo.acceleration = spanned;
+      std::string on;
+      for (std::size_t j = 0; j < 3; ++j) {
+        if (spanned[j]) on += " acc_" + std::string(axis_name(j));
+      }
+      scale_temperature_note << "; acceleration sensitivity on" << on;
+      scale_temperature_note << (keep ? " fitted" : " left out") << " (training MSE " << fit_with
+                             << " with it, " << fit_without << " without; blocked validation MSE "
+                             << mse_with << " with it, " << mse_without << " without)";
+    }
     std::ostringstream st;
     st << (!lo.scale ? "bias only (one reference rate per axis)"
            : !lo.cross_axis
@@ -593,8 +664,16 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
       const Checked& c = cs[si];
       for (int a = 0; a < n; ++a) desired[si][a].resize(c.end);
       std::array<double, LinearStage::kMaxAxes> ref{};
+      const bool acc_term = file.model.linear.uses_acceleration() && has_acc;
       for (std::size_t r = 0; r < c.end; ++r) {
         for (int a = 0; a < n; ++a) ref[static_cast<std::size_t>(a)] = c.s->reference_dps[a][r];
+        if (acc_term) {  // the stage's output without H's term is what u must give
+          std::array<double, LinearStage::kMaxAxes> h{};
+          const std::array<double, 3> acc{c.s->acc_g[0][r], c.s->acc_g[1][r], c.s->acc_g[2][r]};
+          file.model.linear.add_acceleration(acc, h);
+          for (int a = 0; a < n; ++a)
+            ref[static_cast<std::size_t>(a)] -= h[static_cast<std::size_t>(a)];
+        }
         const auto u = inverse(ref, temp_at(*c.s, r));
         for (int a = 0; a < n; ++a) desired[si][a][r] = u[static_cast<std::size_t>(a)];
       }
@@ -650,8 +729,9 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
       full.gather(history, ctx,
                   std::span<double>(buffer, static_cast<std::size_t>(full.dimension())));
       for (int j = 0; j < full.dimension(); ++j) x(k, j) = buffer[j];
-      const Row lin = file.model.linear.evaluate(
+      Row lin = file.model.linear.evaluate(
           file.model.lead.is_identity() ? history[0] : file.model.lead.apply(history), temp);
+      if (ctx.has_acc) file.model.linear.add_acceleration(ctx.acc_g, lin);
       for (int a = 0; a < n; ++a) target(k, a) = s.reference_dps[a][r] - lin[a];
     }
     ElmSearchOptions so = o.search, sel = o.selection_search;

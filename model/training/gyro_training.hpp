@@ -11,7 +11,11 @@
 //     too (scale_temperature), after the structure below is chosen without it, and kept when
 //     the data determine it (its leverage below over the grid at the lowest and the highest
 //     training temperature at most max_leverage) and the blocked validation below with it is
-//     more than 0.5 % lower. Its structure is what the
+//     more than 0.5 % lower; then, the same way, the acceleration sensitivity H on the
+//     accelerometer axes that span min_acc_span_g (acceleration_sensitivity): the bias that
+//     tilt, an offset spin or a shaker adds in proportion to the specific force, linear and so
+//     the linear stage's (what is not linear in it is left to the residuals). Its structure is
+//     what the
 //     reference rates determine: the
 //     full matrix K when they separate the axes (the references of the n axes and a constant
 //     are linearly independent), else K diagonal (the paper's runs turn every axis at the same
@@ -112,7 +116,12 @@ struct GyroTrainOptions {
   // it lowers the blocked validation MSE by more than 0.5 % (above); true / false: fitted or
   // not.
   std::optional<bool> scale_temperature;
-  LinearFitOptions linear;  // its bias_degree and scale_temperature are replaced as above
+  // The acceleration sensitivity H (model/linear_stage.hpp): nullopt: tried, after K(T), on
+  // the accelerometer axes that span min_acc_span_g when every series has accelerations, and
+  // kept when it lowers the blocked validation MSE by more than 0.5 %; true / false: fitted on
+  // those axes or not.
+  std::optional<bool> acceleration_sensitivity;
+  LinearFitOptions linear;  // its bias_degree, scale_temperature and acceleration are replaced
   double max_linear_reference_step_dps = 0.005;  // a steady row's reference change per sample
   std::size_t max_linear_samples = 20'000;       // >= 10
   int lead_taps = 32;                            // in [1, 32]; 1: no lead filter

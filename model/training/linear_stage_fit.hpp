@@ -4,11 +4,12 @@
 // 1. Closed form: with c(T) = K b(T) the stage is linear in its parameters (with cross_axis
 //    false only K's diagonal is a parameter, with scale false none of K),
 //      reference_i = sum_j K_ij raw_j + g_i (T - T_ref) raw_i - sum_p c_ip (T - T_ref)^p
-//                    + q_i raw_i^2,
+//                    + q_i raw_i^2 + sum_j H_ij (f_j - f0_j),
 //    solved per axis by a column-pivoting QR of the design matrix; then b_p = K^-1 c_p.
 //    Fails, naming the option or the data, when the design is rank-deficient (an axis never
 //    turned, a temperature polynomial over one temperature, ...).
-// 2. Ceres, from the closed form, on the stage's own parameters (K, the bias coefficients, q)
+// 2. Ceres, from the closed form, on the stage's own parameters (K, the bias coefficients, q,
+//    g, H)
 //    with automatic differentiation, one residual per sample and axis under the chosen robust
 //    loss (model/training/robust_loss.hpp); the scale of each axis' loss comes from the MAD of
 //    that axis' closed-form residuals unless given. With the squared loss it lands on the closed
@@ -27,11 +28,14 @@
 
 namespace gyrogate::model {
 
-// N samples of a gyro with n axes: raw_dps and reference_dps N x n [deg/s], temp_degC N [degC].
+// N samples of a gyro with n axes: raw_dps and reference_dps N x n [deg/s], temp_degC N [degC],
+// acc_g N x 3 [g] the accelerometer's x, y, z (0 columns: none; needed for
+// LinearFitOptions::acceleration).
 struct LinearSamples {
   Eigen::MatrixXd raw_dps;
   Eigen::VectorXd temp_degC;
   Eigen::MatrixXd reference_dps;
+  Eigen::MatrixXd acc_g;
 };
 
 struct LinearFitOptions {
@@ -45,6 +49,13 @@ struct LinearFitOptions {
   // turn every axis at the same rate; a single constant rate shows no scale):
   bool cross_axis = true;  // false: K diagonal (no misalignment or coupling)
   bool scale = true;       // false: K = I (bias, temperature and quadratic terms only)
+  // acceleration[j]: H's column j (every axis' sensitivity to the accelerometer's axis j,
+  // model/linear_stage.hpp) is fitted; the others stay 0. Needs samples.acc_g, and an axis j
+  // whose acceleration varies (else the design is rank-deficient).
+  std::array<bool, 3> acceleration{};
+  // f0 (LinearStage::acc_reference_g); nullopt: the component-wise median of samples.acc_g (a
+  // calibration run spends most of its rows level: the attitude at rest).
+  std::optional<std::array<double, 3>> acc_reference_g;
   RobustLoss loss = RobustLoss::kHuber;
   double loss_scale_dps = 0.0;  // > 0: one fixed scale for every axis; 0: from the MAD
   int max_iterations = 100;

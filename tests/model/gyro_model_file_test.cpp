@@ -1,10 +1,12 @@
 // Schema 2 of the model file: one GyroModel per file (model/model_file.hpp).
 #include <functional>
+#include <memory>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "model/gyro_compensator.hpp"
 #include "model/model_file.hpp"
 #include "model/training/elm_training.hpp"
 #include "tests/model/test_data.hpp"
@@ -127,6 +129,60 @@ TEST(GyroModelFile, TheScaleTemperatureSlopeRoundTripsAndIsOptional) {
   ASSERT_FALSE(text_one.ok());
   EXPECT_EQ(text_one.error().where.rfind("gyro.linear.scale_temp_per_degC", 0), 0u)
       << text_one.error().message();
+}
+
+// The linear stage's acceleration sensitivity H and f0 (model/linear_stage.hpp): absent from a
+// stage without them (files as before), round-tripped bit for bit, applied by evaluate() and by
+// the compensator only to a sample with accelerations, and the two keys go together.
+TEST(GyroModelFile, TheAccelerationSensitivityRoundTripsIsOptionalAndNeedsAccelerations) {
+  GyroModelFile f = sample_file();
+  EXPECT_EQ(to_json(f).find("acc_sensitivity_dps_per_g"), std::string::npos);
+  f.model.linear.acc_sensitivity_dps_per_g = {
+      {{-0.1, 0.04, -0.06}, {0.0, -0.09, 0.05}, {0.05, 0.0, -0.08}}};
+  f.model.linear.acc_reference_g = {0.0, 0.0, 1.0};
+  ASSERT_TRUE(f.model.validate().ok());
+  const std::string text = to_json(f);
+  const auto back = parse_gyro_model_file(text);
+  ASSERT_TRUE(back.ok()) << back.error().message();
+  EXPECT_EQ(back.value().model.linear, f.model.linear);
+  EXPECT_EQ(to_json(back.value()), text);
+
+  // Tilted 90 deg about x (f = 0, 1, 0 g): H (f - f0) = (0.04 + 0.06, -0.09 - 0.05, 0 + 0.08).
+  const std::vector<Row> history = {{5.0, -7.0, 0.5}, {4.5, -6.5, 0.4}};
+  SensorContext tilted;
+  tilted.temp_degC = 22.5;
+  tilted.has_acc = true;
+  tilted.acc_g = {0.0, 1.0, 0.0};
+  SensorContext level = tilted;
+  level.acc_g = {0.0, 0.0, 1.0};
+  SensorContext without = tilted;
+  without.has_acc = false;
+  const Row at_level = back.value().model.evaluate(history, level).rate_dps;
+  const Row at_tilt = back.value().model.evaluate(history, tilted).rate_dps;
+  EXPECT_EQ(back.value().model.evaluate(history, without).rate_dps, at_level);
+  const Row expected = {0.10, -0.14, 0.08};
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(at_tilt[a] - at_level[a], expected[a], 1e-12) << a;
+  GyroCompensator c(std::make_shared<const GyroModel>(back.value().model));
+  const Row raw = history[0];
+  const Row compensated = c.correct(raw, tilted).rate_dps;
+  GyroCompensator level_c(std::make_shared<const GyroModel>(back.value().model));
+  const Row compensated_level = level_c.correct(raw, level).rate_dps;
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(compensated[a] - compensated_level[a], expected[a], 1e-12) << a;
+  }
+
+  // The two keys go together; a row of H has three entries (x, y, z of the accelerometer).
+  Json bad = Json::parse(text);
+  bad["gyro"]["linear"].erase("acc_sensitivity_dps_per_g");
+  auto alone = parse_gyro_model_file(bad.dump());
+  ASSERT_FALSE(alone.ok());
+  EXPECT_EQ(alone.error().where, "gyro.linear.acc_sensitivity_dps_per_g");
+  bad = Json::parse(text);
+  bad["gyro"]["linear"]["acc_sensitivity_dps_per_g"][1] = {0.1, 0.2};
+  auto short_row = parse_gyro_model_file(bad.dump());
+  ASSERT_FALSE(short_row.ok());
+  EXPECT_EQ(short_row.error().where, "gyro.linear.acc_sensitivity_dps_per_g[1]")
+      << short_row.error().message();
 }
 
 TEST(GyroModelFile, ALeadFilterRoundTripsAndAFileWithoutOneHasTheIdentity) {

@@ -184,18 +184,21 @@ TEST(GyroTraining, TheResidualLearnsAccelerationErrorsFromTheAccelerometer) {
   auto r = train_gyro_model(std::span(&s, 1), quick_options());
   ASSERT_TRUE(r.ok()) << r.error().message();
   const GyroTrainReport& rep = r.value();
+  // The linear part, 0.1 deg/s/g along y, is the linear stage's acceleration sensitivity (as a
+  // correction: -0.1); what is not linear, the rectification along z, the network's.
+  const LinearStage& lin = rep.file.model.linear;
+  ASSERT_TRUE(lin.uses_acceleration()) << rep.file.training.notes;
+  EXPECT_NEAR(lin.acc_sensitivity_dps_per_g[0][1], -0.1, 0.01) << rep.file.training.notes;
   ASSERT_TRUE(rep.file.model.residual[0].has_value()) << rep.file.training.notes;
   const ResidualInputs& in = rep.file.model.residual[0]->inputs;
-  EXPECT_TRUE(in.acceleration[1]) << rep.file.training.notes;
   EXPECT_TRUE(in.acceleration[2]) << rep.file.training.notes;
-  EXPECT_FALSE(in.acceleration[0]) << rep.file.training.notes;
   EXPECT_TRUE(rep.file.model.envelope.has_acceleration);
-  // The linear stage leaves about (0.1^2 * 1.3 + 0.05^2 * var(a_z^2)) ~ 0.02 (deg/s)^2; the
-  // network takes it below 5 % of that.
-  EXPECT_GT(rep.linear_training_error[0].mse, 5e-3);
+  // The linear stage leaves what 0.05 a_z^2 has beyond its best line in a_z (a_z a reflected
+  // random walk in [-2, 2] g: a few 1e-3 (deg/s)^2); the network takes it below 5 % of that.
+  EXPECT_GT(rep.linear_training_error[0].mse, 1e-3);
   EXPECT_LT(rep.training_error[0].mse, 0.05 * rep.linear_training_error[0].mse)
       << rep.training_error[0].mse << " against " << rep.linear_training_error[0].mse;
-  // Without the accelerometer the same data leave x to the linear stage's level.
+  // Without the accelerometer the same data leave x above the linear stage's level with H.
   GyroSeries blind = s;
   blind.acc_g = {};
   auto b = train_gyro_model(std::span(&blind, 1), quick_options());

@@ -234,5 +234,68 @@ TEST(LinearStageFit, RejectsDataThatCannotDetermineTheStage) {
   EXPECT_EQ(fit_linear_stage(synthetic(0.0, 14), o).error().where, "bias_degree");
 }
 
+// The acceleration sensitivity H (model/linear_stage.hpp): a gyro tilted about two axes at
+// rest and turning level, with a bias of G f (f the specific force, 0.08 deg/s/g on the
+// diagonal as the MPU-6000's datasheet quotes, smaller off it). The fit recovers H = -K G within
+// 3e-3 deg/s/g (the noise 0.01 deg/s over 4000 rows spanning 1 g gives a standard error of a
+// few 1e-4), f0 is the median attitude (level: 0, 0, 1 g), and the stage with H applied leaves
+// the noise where the one without it keeps G (f - f0).
+TEST(LinearStageFit, RecoversTheAccelerationSensitivityFromATiltTable) {
+  testing::Gaussian g(31);
+  const double kG[3][3] = {{0.08, -0.03, 0.02}, {0.01, 0.07, -0.04}, {-0.02, 0.015, 0.09}};
+  LinearSamples s;
+  s.raw_dps.resize(kSamples, 3);
+  s.temp_degC = Eigen::VectorXd::Constant(kSamples, 25.0);
+  s.reference_dps.resize(kSamples, 3);
+  s.acc_g.resize(kSamples, 3);
+  for (int r = 0; r < kSamples; ++r) {
+    // Half the rows tilted (roll and pitch up to 80 deg) at rest, the others level, turning.
+    const bool tilted = r % 2 == 0;
+    const double roll = tilted ? g.uniform(-1.4, 1.4) : 0.0;
+    const double pitch = tilted ? g.uniform(-1.4, 1.4) : 0.0;
+    const double f[3] = {-std::sin(pitch), std::sin(roll) * std::cos(pitch),
+                         std::cos(roll) * std::cos(pitch)};
+    for (int i = 0; i < 3; ++i) {
+      const double w = tilted ? 0.0 : g.uniform(-100.0, 100.0);
+      s.reference_dps(r, i) = w;
+      double bias = 0.2 * (i + 1);
+      for (int j = 0; j < 3; ++j) bias += kG[i][j] * f[j];
+      s.raw_dps(r, i) = 1.01 * w + bias + kNoiseDps * g();
+      s.acc_g(r, i) = f[i];
+    }
+  }
+  LinearFitOptions o;
+  o.quadratic = false;
+  o.acceleration = {true, true, true};
+  const auto fit = fit_linear_stage(s, o);
+  ASSERT_TRUE(fit.ok()) << fit.error().message();
+  const LinearStage& st = fit.value().stage;
+  ASSERT_TRUE(st.uses_acceleration());
+  EXPECT_EQ(st.acc_reference_g, (std::array<double, 3>{0.0, 0.0, 1.0}));
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(st.acc_sensitivity_dps_per_g[i][j], -kG[i][j] / 1.01, 3e-3) << i << "," << j;
+    }
+  }
+  // Tilted 60 deg in roll at rest: only the stage with H's term comes back to 0 (within the
+  // errors of H and of the bias, a few 1e-3 deg/s).
+  const double f[3] = {0.0, std::sin(1.05), std::cos(1.05)};
+  std::array<double, 3> raw{};
+  for (int i = 0; i < 3; ++i) {
+    raw[i] = 0.2 * (i + 1);
+    for (int j = 0; j < 3; ++j) raw[i] += kG[i][j] * f[j];
+  }
+  std::array<double, 3> with = st.evaluate(raw, 25.0);
+  const std::array<double, 3> without = with;
+  st.add_acceleration(std::array<double, 3>{f[0], f[1], f[2]}, with);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(with[i], 0.0, 5e-3) << i;
+  EXPECT_GT(std::abs(without[1]), 0.03);  // y: 0.07 sin 60 deg - 0.04 (cos 60 deg - 1)
+
+  // Asking for H without accelerations is an error that names them.
+  LinearSamples none = s;
+  none.acc_g.resize(0, 3);
+  EXPECT_EQ(fit_linear_stage(none, o).error().where, "samples.acc_g");
+}
+
 }  // namespace
 }  // namespace gyrogate::model
