@@ -106,6 +106,11 @@
 //   "serial.baud: 0 is out of range [1, 4000000]"
 //   "can.mode: 'often' is not one of every_sample, decimated, averaged, sync".
 //
+// The functions live one concept a file: config/settings_read.cpp (load_settings),
+// config/settings_validate.cpp (validate_settings), config/settings_write.cpp (to_toml),
+// config/settings.cpp (the names and the layouts the settings give); the messages' wording is
+// shared by the reader and the validation (config/settings_messages.hpp).
+//
 // Plain data and pure functions; no I/O (the caller reads and writes files). Thread-safe as
 // plain values are.
 #pragma once

@@ -1,10 +1,10 @@
 // Keeps docs/configuration.md true of the settings loader: every key the loader accepts has a row
 // in the table of its section, and every key in those tables is accepted by the loader.
 //
-// The loader checks its keys inline (config/settings.cpp), so the list of keys is derived through
-// the config library's public API: the TOML that to_toml() writes for the default settings and
-// for settings with every optional part set (a declarative frame layout with a checksum and with
-// status and counter fields), parsed with toml++. Every table of that output is a section
+// The loader checks its keys inline (config/settings_read.cpp), so the list of keys is derived
+// through the config library's public API: the TOML that to_toml() writes for the default settings
+// and for settings with every optional part set (a declarative frame layout with a checksum and
+// with status and counter fields), parsed with toml++. Every table of that output is a section
 // ("serial", "frame.layout", "frame.layout.fields", ...); its keys are the values that are not
 // tables themselves. The derived list is checked against the loader's own list too (the
 // "known keys here" of its unknown-key error), so a key the writer forgot cannot escape.
