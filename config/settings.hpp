@@ -182,14 +182,17 @@ enum class CanTxMode : std::uint8_t {
 
 enum class LogLevel : std::uint8_t { kTrace, kDebug, kInfo, kWarn, kError, kCritical, kOff };
 
-struct SerialSettings {
-  std::string device = "/dev/ttyUSB0";
-  std::uint32_t baud = 921600;  // kBaudRange
+// One asynchronous serial line: the gyro's port ([serial]: device, baud, parity, stop_bits,
+// data_bits) and the Modbus RTU port ([modbus]: rtu_device, rtu_baud, rtu_parity, rtu_stop_bits;
+// 8 data bits, no key). The defaults are each line's (Settings::serial, ModbusSettings::rtu).
+struct SerialLineSettings {
+  std::string device;      // the tty; [serial] not empty, [modbus] "" = no RTU port
+  std::uint32_t baud = 0;  // [serial] kBaudRange, [modbus] one of kModbusRtuBauds
   Parity parity = Parity::kNone;
   std::uint8_t stop_bits = 1;  // kStopBitsRange
   std::uint8_t data_bits = 8;  // kDataBitsRange
 
-  friend bool operator==(const SerialSettings&, const SerialSettings&) = default;
+  friend bool operator==(const SerialLineSettings&, const SerialLineSettings&) = default;
 };
 
 // Exactly one of: a preset name (layout empty), or a declarative layout (preset empty).
@@ -251,11 +254,10 @@ struct ModbusSettings {
   std::uint16_t tcp_port = 1502;       // kTcpPortRange
   std::uint8_t max_clients = 16;       // kMaxClientsRange
   std::vector<std::string> allow;      // "a.b.c.d" or "a.b.c.d/n"; empty = every client
-  std::string rtu_device;              // "" = no RTU port
-  std::uint32_t rtu_baud = 19200;      // one of kModbusRtuBauds
-  Parity rtu_parity = Parity::kEven;
-  std::uint8_t rtu_stop_bits = 1;  // kStopBitsRange
-  std::uint8_t unit_id = 1;        // kUnitIdRange
+  // The RTU port: rtu_device ("" = no RTU port), rtu_baud, rtu_parity (the Modbus serial line
+  // default: even), rtu_stop_bits.
+  SerialLineSettings rtu{.device = "", .baud = 19200, .parity = Parity::kEven};
+  std::uint8_t unit_id = 1;  // kUnitIdRange
   protocol::ModbusWordOrder word_order = protocol::ModbusWordOrder::kABCD;
 
   friend bool operator==(const ModbusSettings&, const ModbusSettings&) = default;
@@ -296,7 +298,7 @@ struct LogSettings {
 };
 
 struct Settings {
-  SerialSettings serial;
+  SerialLineSettings serial{.device = "/dev/ttyUSB0", .baud = 921600, .parity = Parity::kNone};
   FrameSettings frame;
   ModelSettings model;
   CanSettings can;

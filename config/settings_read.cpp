@@ -309,12 +309,16 @@ FrameLayout read_layout(const Table& t) {
   return l;
 }
 
-void read_serial(const Table& t, SerialSettings* s) {
-  t.get("device", &s->device);
-  t.get("baud", &s->baud, kBaudRange);
-  t.get_enum("parity", &s->parity, kParities);
-  t.get("stop_bits", &s->stop_bits, kStopBitsRange);
-  t.get("data_bits", &s->data_bits, kDataBitsRange);
+// The keys of one serial line: "<prefix>device", "<prefix>baud", "<prefix>parity",
+// "<prefix>stop_bits" and, when `has_data_bits`, "<prefix>data_bits" (the baud's own rule, the
+// RTU's list of rates, is validate_settings()'s).
+void read_serial_line(const Table& t, const std::string& prefix, bool has_data_bits,
+                      SerialLineSettings* s) {
+  t.get(prefix + "device", &s->device);
+  t.get(prefix + "baud", &s->baud, kBaudRange);
+  t.get_enum(prefix + "parity", &s->parity, kParities);
+  t.get(prefix + "stop_bits", &s->stop_bits, kStopBitsRange);
+  if (has_data_bits) t.get(prefix + "data_bits", &s->data_bits, kDataBitsRange);
 }
 
 void read_frame(const Table& t, FrameSettings* f) {
@@ -396,10 +400,7 @@ void read_modbus(const Table& t, ModbusSettings* m) {
   t.get("tcp_port", &m->tcp_port, kTcpPortRange);
   t.get("max_clients", &m->max_clients, kMaxClientsRange);
   if (t.has("allow")) m->allow = read_strings(t, "allow");
-  t.get("rtu_device", &m->rtu_device);
-  t.get("rtu_baud", &m->rtu_baud, kBaudRange);  // validate_settings() checks kModbusRtuBauds
-  t.get_enum("rtu_parity", &m->rtu_parity, kParities);
-  t.get("rtu_stop_bits", &m->rtu_stop_bits, kStopBitsRange);
+  read_serial_line(t, "rtu_", false, &m->rtu);
   t.get("unit_id", &m->unit_id, kUnitIdRange);
   t.get_enum("word_order", &m->word_order, protocol::kModbusWordOrders);
 }
@@ -409,8 +410,8 @@ Settings read_settings(const toml::table& root) {
                   {"serial", "frame", "model", "can", "modbus", "record", "log", "identity"});
   Settings s;
   if (const toml::table* t = top.table("serial")) {
-    read_serial(Table(*t, "serial", {"device", "baud", "parity", "stop_bits", "data_bits"}),
-                &s.serial);
+    read_serial_line(Table(*t, "serial", {"device", "baud", "parity", "stop_bits", "data_bits"}),
+                     "", true, &s.serial);
   }
   if (const toml::table* t = top.table("frame")) {
     read_frame(Table(*t, "frame", {"preset", "layout"}), &s.frame);

@@ -53,20 +53,20 @@ std::optional<Error> validate_modbus(const Settings& s) {
     const Expected<Ipv4Network> n = parse_ipv4_network(m.allow[i]);
     if (!n.ok()) return Error{index_key("modbus.allow", i), n.error().what};
   }
-  if (!m.rtu_device.empty() && m.rtu_device == s.serial.device) {
-    return Error{"modbus.rtu_device", "'" + m.rtu_device + "' is serial.device, the gyro's port"};
+  if (!m.rtu.device.empty() && m.rtu.device == s.serial.device) {
+    return Error{"modbus.rtu_device", "'" + m.rtu.device + "' is serial.device, the gyro's port"};
   }
-  if (std::find(kModbusRtuBauds.begin(), kModbusRtuBauds.end(), m.rtu_baud) ==
+  if (std::find(kModbusRtuBauds.begin(), kModbusRtuBauds.end(), m.rtu.baud) ==
       kModbusRtuBauds.end()) {
     std::string list;
     for (const std::uint32_t b : kModbusRtuBauds) {
       if (!list.empty()) list += ", ";
       list += std::to_string(b);
     }
-    return Error{"modbus.rtu_baud", std::to_string(m.rtu_baud) + " is not one of " + list +
+    return Error{"modbus.rtu_baud", std::to_string(m.rtu.baud) + " is not one of " + list +
                                         " (the rates libmodbus 3.1.6 can set)"};
   }
-  if (auto e = check_range("modbus.rtu_stop_bits", m.rtu_stop_bits, kStopBitsRange)) return e;
+  if (auto e = check_range("modbus.rtu_stop_bits", m.rtu.stop_bits, kStopBitsRange)) return e;
   if (auto e = check_range("modbus.unit_id", m.unit_id, kUnitIdRange)) return e;
   if (!protocol::modbus_word_order_from_register(static_cast<std::uint16_t>(m.word_order))) {
     return Error{"modbus.word_order",

@@ -42,7 +42,7 @@ std::uint32_t saturate_u32(std::uint64_t v) {
   return v > 0xFFFFFFFFULL ? 0xFFFFFFFFU : static_cast<std::uint32_t>(v);
 }
 
-SerialOptions serial_options(const config::SerialSettings& s) {
+SerialOptions serial_options(const config::SerialLineSettings& s) {
   SerialOptions o;
   o.read_timeout_ds = Gateway::kSerialReadTimeout_ds;
   o.path = s.device;

@@ -214,7 +214,7 @@ int main(int argc, char** argv) {
   if (modbus_port) settings.modbus.tcp_port = *modbus_port;
   if (no_modbus) {
     settings.modbus.tcp_enabled = false;
-    settings.modbus.rtu_device.clear();
+    settings.modbus.rtu.device.clear();
   }
   if (record_path) settings.record.path = *record_path;
   if (log_level) settings.log.level = from_name(kLevels, *log_level);
@@ -279,7 +279,7 @@ int main(int argc, char** argv) {
     return fail(s.error().message());
   }
   std::unique_ptr<gateway::ModbusServer> modbus;
-  if (settings.modbus.tcp_enabled || !settings.modbus.rtu_device.empty()) {
+  if (settings.modbus.tcp_enabled || !settings.modbus.rtu.device.empty()) {
     // "save configuration" writes the running settings (the file's plus the command line's) back
     // to the file they came from; without --config there is no file and saving is refused.
     auto server = gateway::ModbusServer::start(

@@ -91,10 +91,10 @@ char parity_letter(Parity parity) {
 
 SerialOptions rtu_serial_options(const config::ModbusSettings& modbus) {
   SerialOptions o;
-  o.path = modbus.rtu_device;
-  o.baud = modbus.rtu_baud;
-  o.parity = modbus.rtu_parity;
-  o.stop_bits = modbus.rtu_stop_bits == 2 ? StopBits::kTwo : StopBits::kOne;
+  o.path = modbus.rtu.device;
+  o.baud = modbus.rtu.baud;
+  o.parity = modbus.rtu.parity;
+  o.stop_bits = modbus.rtu.stop_bits == 2 ? StopBits::kTwo : StopBits::kOne;
   o.discard_pending_input = true;
   return o;
 }
@@ -303,7 +303,7 @@ Expected<std::unique_ptr<ModbusServer::Loop>> ModbusServer::Loop::create(
     ControlMailbox& mailbox, const ModbusServerOptions& options) {
   if (Status s = config::validate_settings(settings); !s) return s.error();
   const config::ModbusSettings& modbus = settings.modbus;
-  if (!modbus.tcp_enabled && modbus.rtu_device.empty()) {
+  if (!modbus.tcp_enabled && modbus.rtu.device.empty()) {
     return Error{"modbus", "tcp_enabled is false and rtu_device is empty: nothing to serve"};
   }
   if (!snapshot) return Error{"modbus", "no snapshot function"};
@@ -339,21 +339,21 @@ Expected<std::unique_ptr<ModbusServer::Loop>> ModbusServer::Loop::create(
         modbus.tcp_port, modbus.max_clients,
         modbus.allow.empty() ? "" : ", allow-list of " + std::to_string(modbus.allow.size()));
   }
-  if (!modbus.rtu_device.empty()) {
-    loop->rtu_name_ = "RTU " + modbus.rtu_device;
-    loop->rtu_ctx_.reset(modbus_new_rtu(modbus.rtu_device.c_str(),
-                                        static_cast<int>(modbus.rtu_baud),
-                                        parity_letter(modbus.rtu_parity), 8, modbus.rtu_stop_bits));
+  if (!modbus.rtu.device.empty()) {
+    loop->rtu_name_ = "RTU " + modbus.rtu.device;
+    loop->rtu_ctx_.reset(modbus_new_rtu(modbus.rtu.device.c_str(),
+                                        static_cast<int>(modbus.rtu.baud),
+                                        parity_letter(modbus.rtu.parity), 8, modbus.rtu.stop_bits));
     if (!loop->rtu_ctx_) {
-      return libmodbus_failed("modbus RTU '" + modbus.rtu_device + "'", "modbus_new_rtu", errno);
+      return libmodbus_failed("modbus RTU '" + modbus.rtu.device + "'", "modbus_new_rtu", errno);
     }
     if (modbus_set_slave(loop->rtu_ctx_.get(), modbus.unit_id) != 0) {
-      return libmodbus_failed("modbus RTU '" + modbus.rtu_device + "'", "modbus_set_slave", errno);
+      return libmodbus_failed("modbus RTU '" + modbus.rtu.device + "'", "modbus_set_slave", errno);
     }
     if (Status s = loop->open_rtu(); !s) return s.error();
     spdlog::info("Modbus RTU server on {} at {} bit/s, parity {}, {} stop bit(s), unit id {}",
-                 modbus.rtu_device, modbus.rtu_baud, protocol::to_string(modbus.rtu_parity),
-                 modbus.rtu_stop_bits, modbus.unit_id);
+                 modbus.rtu.device, modbus.rtu.baud, protocol::to_string(modbus.rtu.parity),
+                 modbus.rtu.stop_bits, modbus.unit_id);
   }
   return loop;
 }

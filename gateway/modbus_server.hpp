@@ -25,7 +25,7 @@
 // end device, and the unit id matters only to gateways onto serial lines (libmodbus does not
 // filter it either).
 //
-// RTU (settings.modbus.rtu_device not empty): the tty is opened raw and non-blocking at
+// RTU (settings.modbus.rtu.device not empty): the tty is opened raw and non-blocking at
 // rtu_baud / rtu_parity / rtu_stop_bits, 8 data bits. Requests addressed to
 // settings.modbus.unit_id are answered; address 0 (broadcast) writes are applied and not
 // answered (broadcast reads are ignored); other addresses are ignored. A frame with a bad CRC

@@ -84,7 +84,7 @@ Settings full_settings() {
   s.frame.preset.clear();
   s.frame.layout = gyrogate::protocol::find_frame_preset("stim300_rate_acc_incl_temp");
   s.modbus.allow = {"192.168.1.20", "10.10.0.0/16"};
-  s.modbus.rtu_device = "/dev/ttyUSB1";
+  s.modbus.rtu.device = "/dev/ttyUSB1";
   s.model.path = "/var/lib/gyrogate/model.json";
   s.record.path = "/var/lib/gyrogate/run.csv";
   return s;

@@ -79,10 +79,10 @@ TEST(SettingsTest, DefaultsAreTheDocumentedOnes) {
   EXPECT_EQ(s.modbus.tcp_port, 1502);
   EXPECT_EQ(s.modbus.max_clients, 16);
   EXPECT_TRUE(s.modbus.allow.empty());
-  EXPECT_EQ(s.modbus.rtu_device, "");
-  EXPECT_EQ(s.modbus.rtu_baud, 19200U);
-  EXPECT_EQ(s.modbus.rtu_parity, Parity::kEven);
-  EXPECT_EQ(s.modbus.rtu_stop_bits, 1);
+  EXPECT_EQ(s.modbus.rtu.device, "");
+  EXPECT_EQ(s.modbus.rtu.baud, 19200U);
+  EXPECT_EQ(s.modbus.rtu.parity, Parity::kEven);
+  EXPECT_EQ(s.modbus.rtu.stop_bits, 1);
   EXPECT_EQ(s.modbus.unit_id, 1);
   EXPECT_EQ(s.modbus.word_order, protocol::ModbusWordOrder::kABCD);
   EXPECT_EQ(s.record.path, "");
@@ -652,7 +652,7 @@ TEST(SettingsTest, ValidateSettingsNamesTheKeyWithoutFileOrLine) {
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.error().message(), "model.bias_trim_y_dps: inf is out of range [-3.2767, 3.2767]");
   s = Settings{};
-  s.modbus.rtu_baud = 2000000;  // B2000000 exists, but libmodbus 3.1.6 would set 9600
+  s.modbus.rtu.baud = 2000000;  // B2000000 exists, but libmodbus 3.1.6 would set 9600
   st = validate_settings(s);
   ASSERT_FALSE(st.ok());
   EXPECT_THAT(st.error().message(), StartsWith("modbus.rtu_baud: 2000000 is not one of "));
@@ -673,17 +673,17 @@ TEST(SettingsTest, ModbusValuesThatLoad) {
   EXPECT_EQ(s.modbus.max_clients, 64);
   EXPECT_EQ(s.modbus.allow, (std::vector<std::string>{"192.168.1.20", "10.0.0.0/8", "0.0.0.0/0",
                                                       "255.255.255.255/32"}));
-  EXPECT_EQ(s.modbus.rtu_device, "/dev/ttyUSB1");
-  EXPECT_EQ(s.modbus.rtu_baud, 4000000U);
-  EXPECT_EQ(s.modbus.rtu_parity, Parity::kNone);
-  EXPECT_EQ(s.modbus.rtu_stop_bits, 2);
+  EXPECT_EQ(s.modbus.rtu.device, "/dev/ttyUSB1");
+  EXPECT_EQ(s.modbus.rtu.baud, 4000000U);
+  EXPECT_EQ(s.modbus.rtu.parity, Parity::kNone);
+  EXPECT_EQ(s.modbus.rtu.stop_bits, 2);
   EXPECT_EQ(s.modbus.unit_id, 247);
   EXPECT_EQ(s.modbus.word_order, protocol::ModbusWordOrder::kDCBA);
   // Integers are accepted for the trims.
   EXPECT_EQ(load_ok("[model]\nbias_trim_x_dps = 1\n").model.bias_trim_x_dps, 1.0);
   // Every rate libmodbus can set loads.
   for (const std::uint32_t baud : kModbusRtuBauds) {
-    EXPECT_EQ(load_ok("[modbus]\nrtu_baud = " + std::to_string(baud) + "\n").modbus.rtu_baud, baud);
+    EXPECT_EQ(load_ok("[modbus]\nrtu_baud = " + std::to_string(baud) + "\n").modbus.rtu.baud, baud);
   }
 }
 
@@ -717,10 +717,10 @@ Settings every_value_changed() {
   s.modbus.tcp_port = 502;
   s.modbus.max_clients = 1;
   s.modbus.allow = {"192.168.10.0/24", "172.16.5.9"};
-  s.modbus.rtu_device = "/dev/ttyRS485-\"1\"";
-  s.modbus.rtu_baud = 115200;
-  s.modbus.rtu_parity = Parity::kOdd;
-  s.modbus.rtu_stop_bits = 2;
+  s.modbus.rtu.device = "/dev/ttyRS485-\"1\"";
+  s.modbus.rtu.baud = 115200;
+  s.modbus.rtu.parity = Parity::kOdd;
+  s.modbus.rtu.stop_bits = 2;
   s.modbus.unit_id = 200;
   s.modbus.word_order = protocol::ModbusWordOrder::kCDAB;
   s.record.path = "/var/lib/gyrogate/run1.csv";
@@ -762,7 +762,7 @@ TEST(SettingsTest, RoundTripThroughToml) {
     for (const Parity parity : {Parity::kNone, Parity::kEven, Parity::kOdd}) {
       Settings s;
       s.modbus.word_order = order;
-      s.modbus.rtu_parity = parity;
+      s.modbus.rtu.parity = parity;
       EXPECT_EQ(load_ok(to_toml(s)), s) << protocol::to_string(order) << to_string(parity);
     }
   }

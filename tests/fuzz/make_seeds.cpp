@@ -149,7 +149,7 @@ void settings_seeds() {
   s.can.mode = config::CanTxMode::kSync;
   s.modbus.tcp_bind = "0.0.0.0";
   s.modbus.allow = {"192.168.1.20", "10.10.0.0/16"};
-  s.modbus.rtu_device = "/dev/ttyUSB1";
+  s.modbus.rtu.device = "/dev/ttyUSB1";
   s.modbus.word_order = protocol::ModbusWordOrder::kCDAB;
   s.log.level = config::LogLevel::kDebug;
   write("settings", "kvh_rtu.toml", config::to_toml(s));

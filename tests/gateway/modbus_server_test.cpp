@@ -753,7 +753,7 @@ TEST_F(ModbusServerTest, StartErrors) {
   EXPECT_THAT(busy.error().message(), ::testing::HasSubstr("EADDRINUSE"));
 
   settings_.modbus.tcp_enabled = false;
-  settings_.modbus.rtu_device = (dir_ / "no-such-tty").string();
+  settings_.modbus.rtu.device = (dir_ / "no-such-tty").string();
   auto no_tty = ModbusServer::start(
       settings_, {}, [] { return GatewaySnapshot{}; }, *mailbox_);
   ASSERT_FALSE(no_tty);
@@ -817,9 +817,9 @@ TEST_F(ModbusServerTest, RtuWithALibmodbusClient) {
   posix::PtyPair server_side = open_pty();
   posix::PtyPair client_side = open_pty();
   settings_.modbus.tcp_enabled = false;
-  settings_.modbus.rtu_device = server_side.slave_path();
-  settings_.modbus.rtu_baud = 19200;
-  settings_.modbus.rtu_parity = config::Parity::kEven;
+  settings_.modbus.rtu.device = server_side.slave_path();
+  settings_.modbus.rtu.baud = 19200;
+  settings_.modbus.rtu.parity = config::Parity::kEven;
   settings_.modbus.unit_id = 7;
   start();
 
@@ -857,7 +857,7 @@ TEST_F(ModbusServerTest, RtuDeviceThatGoesAwayIsOpenedAgain) {
   auto first = posix::PtyPair::open(posix::PtyPairOptions{link});
   ASSERT_TRUE(first) << first.error().message();
   settings_.modbus.tcp_enabled = false;
-  settings_.modbus.rtu_device = link;
+  settings_.modbus.rtu.device = link;
   settings_.modbus.unit_id = 7;
   ModbusServerOptions options;
   options.rtu_reopen_delay = 20ms;
@@ -897,7 +897,7 @@ class ModbusRtuRawTest : public ModbusServerTest {
     ModbusServerTest::SetUp();
     pty_.emplace(open_pty());
     settings_.modbus.tcp_enabled = false;
-    settings_.modbus.rtu_device = pty_->slave_path();
+    settings_.modbus.rtu.device = pty_->slave_path();
     settings_.modbus.unit_id = 7;
     start();
   }
