@@ -324,12 +324,22 @@ struct Settings {
 [[nodiscard]] Expected<Settings> load_settings(std::string_view toml_text,
                                                std::string_view source_name);
 
-// TOML text that load_settings() reads back as `settings` (equal by operator==), every key
-// written: a header comment line, then the tables as toml++ formats them (keys in alphabetical
-// order in each table, CAN ids, frame bytes and status rules in hexadecimal, doubles with up to
-// 17 significant digits). The same settings give the same text. Precondition:
-// validate_settings(settings) is Done (otherwise the text may not load).
-[[nodiscard]] std::string to_toml(const Settings& settings);
+// Which of the six node-dependent CAN ids (rate_id, rate_z_id, aux_id, heartbeat_id, error_id,
+// diagnostic_id) to_toml() writes.
+enum class CanIdKeys : std::uint8_t {
+  kEvery,       // all six: the effective ids (gyrogate --print-config)
+  kNonDefault,  // only those that differ from node_id's CANopen defaults (protocol::canopen_ids):
+                // the others are left out and follow node_id when read back, so that a node_id
+                // edited by hand later moves them (the saved file, config/settings_file.hpp)
+};
+
+// TOML text that load_settings() reads back as `settings` (equal by operator==): a header
+// comment line, then the tables as toml++ formats them (keys in alphabetical order in each table,
+// CAN ids, frame bytes and status rules in hexadecimal, each double as the shortest text that
+// reads back as the same number). Every key is written, except the CAN ids `can_ids` leaves out.
+// The same settings give the same text. Precondition: validate_settings(settings) is Done
+// (otherwise the text may not load).
+[[nodiscard]] std::string to_toml(const Settings& settings, CanIdKeys can_ids = CanIdKeys::kEvery);
 
 // The frame layout the settings describe: the declarative one, or the preset's. An unknown
 // preset gives an empty layout (which fails validate()).

@@ -120,7 +120,7 @@ Status save_settings_file(const std::filesystem::path& path, const Settings& set
       directory / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
                    std::to_string(temporary_counter.fetch_add(1) + 1));
 
-  const std::string text = to_toml(settings);
+  const std::string text = to_toml(settings, CanIdKeys::kNonDefault);
   remove_stale_temporaries(directory, target);
 
   int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);

@@ -14,7 +14,9 @@
 //      gives ESRCH) are removed, so that crashes do not pile them up; best effort, never an
 //      error. Those of running processes are kept (a pid reused by another process keeps its
 //      stale temporary until that process ends).
-//   3. to_toml(settings) is written whole, then fsync'ed and closed.
+//   3. to_toml(settings, CanIdKeys::kNonDefault) is written whole, then fsync'ed and closed: the
+//      CAN ids at node_id's CANopen defaults are left out, so that they follow a node_id edited
+//      by hand later (gyrogate --print-config prints every id).
 //   4. The temporary is renamed over the file, and the directory is fsync'ed so that the
 //      rename itself is durable.
 //   Any failure in steps 1-4 before the rename leaves the old file untouched and removes the

@@ -5,9 +5,11 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -76,7 +78,23 @@ toml::table layout_table(const FrameLayout& l) {
   };
 }
 
-toml::table settings_table(const Settings& s) {
+// The six node-dependent CAN ids into `can`: every one, or those that differ from node_id's
+// CANopen defaults (CanIdKeys).
+void insert_can_ids(const CanSettings& c, CanIdKeys which, toml::table* can) {
+  const protocol::CanLayoutIds defaults = protocol::canopen_ids(c.node_id);
+  for (const auto& [key, id, default_id] :
+       std::initializer_list<std::tuple<const char*, std::uint32_t, std::uint32_t>>{
+           {"rate_id", c.rate_id, defaults.rate},
+           {"rate_z_id", c.rate_z_id, defaults.rate_z},
+           {"aux_id", c.aux_id, defaults.aux},
+           {"heartbeat_id", c.heartbeat_id, defaults.heartbeat},
+           {"error_id", c.error_id, defaults.error},
+           {"diagnostic_id", c.diagnostic_id, defaults.diagnostic}}) {
+    if (which == CanIdKeys::kEvery || id != default_id) can->insert(key, hex_value(id));
+  }
+}
+
+toml::table settings_table(const Settings& s, CanIdKeys can_ids) {
   toml::table frame;
   if (s.frame.layout.has_value()) {
     frame.insert("layout", layout_table(*s.frame.layout));
@@ -87,7 +105,7 @@ toml::table settings_table(const Settings& s) {
   const ModbusSettings& m = s.modbus;
   toml::array allow;
   for (const std::string& a : m.allow) allow.push_back(a);
-  return toml::table{
+  toml::table table{
       {"serial", toml::table{{"device", s.serial.device},
                              {"baud", std::int64_t{s.serial.baud}},
                              {"parity", protocol::to_string(s.serial.parity)},
@@ -104,13 +122,7 @@ toml::table settings_table(const Settings& s) {
                              s.model.bias_capture_noise_dps_per_sqrt_hz}}},
       {"can", toml::table{{"interface", c.interface},
                           {"node_id", std::int64_t{c.node_id}},
-                          {"rate_id", hex_value(c.rate_id)},
                           {"z_frame", c.z_frame},
-                          {"rate_z_id", hex_value(c.rate_z_id)},
-                          {"aux_id", hex_value(c.aux_id)},
-                          {"heartbeat_id", hex_value(c.heartbeat_id)},
-                          {"error_id", hex_value(c.error_id)},
-                          {"diagnostic_id", hex_value(c.diagnostic_id)},
                           {"start_operational", c.start_operational},
                           {"extended_ids", c.extended_ids},
                           {"sync_id", hex_value(c.sync_id)},
@@ -149,6 +161,8 @@ toml::table settings_table(const Settings& s) {
                                {"serial_number", std::int64_t{s.identity.serial_number}},
                                {"hardware_version", s.identity.hardware_version}}},
   };
+  insert_can_ids(c, can_ids, table["can"].as_table());
+  return table;
 }
 
 // toml++'s defaults without literal ('...') and multi-line strings and raw tabs, so that every
@@ -234,10 +248,10 @@ std::string shortest_floats(std::string_view text) {
 
 }  // namespace
 
-std::string to_toml(const Settings& s) {
+std::string to_toml(const Settings& s, CanIdKeys can_ids) {
   std::ostringstream out;
   out << "# gyrogate settings (written by gyrogate; config/gyrogate.toml documents every key)\n\n"
-      << toml::toml_formatter(settings_table(s), kTomlFlags) << "\n";
+      << toml::toml_formatter(settings_table(s, can_ids), kTomlFlags) << "\n";
   return shortest_floats(out.str());
 }
 

@@ -2,9 +2,9 @@
 // settings A and B alternately (save_settings_file: temporary, fsync, rename, fsync of the
 // directory) until the parent kills it after a random delay (std::mt19937, seed printed;
 // GYROGATE_KILL_SEED replays a run). After every kill the file must load and equal exactly A or
-// exactly B, byte for byte what to_toml() writes for one of them, and the temporaries the
-// killed savers left behind must not pile up: a save removes those of processes that are gone,
-// so at most the last killed child's and the current one's can be there.
+// exactly B, byte for byte what to_toml(..., CanIdKeys::kNonDefault) writes for one of them, and
+// the temporaries the killed savers left behind must not pile up: a save removes those of
+// processes that are gone, so at most the last killed child's and the current one's can be there.
 #include <signal.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -81,8 +81,8 @@ class SettingsFileKill : public ::testing::Test {
     ASSERT_TRUE(validate_settings(a_)) << validate_settings(a_).error().message();
     ASSERT_TRUE(validate_settings(b_)) << validate_settings(b_).error().message();
     ASSERT_FALSE(a_ == b_);
-    a_text_ = to_toml(a_);
-    b_text_ = to_toml(b_);
+    a_text_ = to_toml(a_, CanIdKeys::kNonDefault);
+    b_text_ = to_toml(b_, CanIdKeys::kNonDefault);
   }
   void TearDown() override {
     std::error_code ec;

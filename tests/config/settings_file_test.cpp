@@ -135,12 +135,63 @@ TEST_F(SettingsFileTest, RoundTripOfANewFile) {
   const Settings settings = changed_settings();
   const Status saved = save_settings_file(path, settings);
   ASSERT_TRUE(saved) << saved.error().message();
-  EXPECT_EQ(read_text(path), to_toml(settings));
+  EXPECT_EQ(read_text(path), to_toml(settings, CanIdKeys::kNonDefault));
   EXPECT_EQ(file_mode(path), 0644U);
   const Expected<Settings> back = load_settings_file(path);
   ASSERT_TRUE(back) << back.error().message();
   EXPECT_EQ(back.value(), settings);
   EXPECT_EQ(entries(), std::vector<std::string>{"gyrogate.toml"});
+}
+
+// The saved file leaves out the CAN ids at node_id's CANopen defaults (to_toml with
+// CanIdKeys::kNonDefault): edited by hand later, node_id moves them, while an id set apart
+// from its default stays; --print-config's text (CanIdKeys::kEvery) has every effective id.
+TEST_F(SettingsFileTest, DefaultedCanIdsFollowANodeIdEditedInTheSavedFile) {
+  const fs::path path = dir_ / "gyrogate.toml";
+  Settings settings = changed_settings();
+  settings.can.node_id = 5;
+  const protocol::CanLayoutIds five = protocol::canopen_ids(5);
+  settings.can.rate_id = five.rate;
+  settings.can.rate_z_id = five.rate_z;
+  settings.can.heartbeat_id = five.heartbeat;
+  settings.can.error_id = five.error;
+  settings.can.diagnostic_id = five.diagnostic;
+  settings.can.aux_id = 0x300;  // not node 5's 0x285
+  ASSERT_TRUE(validate_settings(settings));
+  ASSERT_TRUE(save_settings_file(path, settings));
+
+  const std::string saved = read_text(path);
+  EXPECT_THAT(saved, HasSubstr("\nnode_id = 5\n"));
+  EXPECT_THAT(saved, HasSubstr("\naux_id = 0x300\n"));
+  for (const char* key : {"rate_id", "rate_z_id", "heartbeat_id", "error_id", "diagnostic_id"}) {
+    EXPECT_EQ(saved.find(std::string("\n") + key + " ="), std::string::npos) << key << "\n"
+                                                                             << saved;
+  }
+  const std::string every = to_toml(settings);
+  for (const char* line :
+       {"\nrate_id = 0x185\n", "\nrate_z_id = 0x385\n", "\naux_id = 0x300\n",
+        "\nheartbeat_id = 0x705\n", "\nerror_id = 0x85\n", "\ndiagnostic_id = 0x485\n"}) {
+    EXPECT_THAT(every, HasSubstr(line));
+  }
+  const Expected<Settings> back = load_settings_file(path);
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_EQ(back.value(), settings);
+
+  std::string edited = saved;
+  const std::size_t at = edited.find("\nnode_id = 5\n");
+  ASSERT_NE(at, std::string::npos);
+  edited.replace(at, std::string("\nnode_id = 5\n").size(), "\nnode_id = 9\n");
+  write_text(path, edited);
+  const Expected<Settings> moved = load_settings_file(path);
+  ASSERT_TRUE(moved) << moved.error().message();
+  const CanSettings& can = moved.value().can;
+  EXPECT_EQ(can.node_id, 9);
+  EXPECT_EQ(can.rate_id, 0x189U);
+  EXPECT_EQ(can.rate_z_id, 0x389U);
+  EXPECT_EQ(can.heartbeat_id, 0x709U);
+  EXPECT_EQ(can.error_id, 0x089U);
+  EXPECT_EQ(can.diagnostic_id, 0x489U);
+  EXPECT_EQ(can.aux_id, 0x300U);  // not a default: stays
 }
 
 TEST_F(SettingsFileTest, ReplacesTheOldFileKeepingItsMode) {
@@ -165,7 +216,7 @@ TEST_F(SettingsFileTest, ARelativePathInTheCurrentDirectory) {
   const Status saved = save_settings_file("plain.toml", changed_settings());
   fs::current_path(old_cwd);
   ASSERT_TRUE(saved) << saved.error().message();
-  EXPECT_EQ(read_text(dir_ / "plain.toml"), to_toml(changed_settings()));
+  EXPECT_EQ(read_text(dir_ / "plain.toml"), to_toml(changed_settings(), CanIdKeys::kNonDefault));
 }
 
 TEST_F(SettingsFileTest, ASymlinkStaysALinkAndItsTargetIsReplaced) {
@@ -176,7 +227,7 @@ TEST_F(SettingsFileTest, ASymlinkStaysALinkAndItsTargetIsReplaced) {
   fs::create_symlink("real/gyrogate.toml", link);
   ASSERT_TRUE(save_settings_file(link, changed_settings()));
   EXPECT_TRUE(fs::is_symlink(link));
-  EXPECT_EQ(read_text(target), to_toml(changed_settings()));
+  EXPECT_EQ(read_text(target), to_toml(changed_settings(), CanIdKeys::kNonDefault));
   EXPECT_EQ(entries(), (std::vector<std::string>{"gyrogate.toml", "real"}));
   std::vector<std::string> real;
   for (const auto& e : fs::directory_iterator(dir_ / "real")) real.push_back(e.path().filename());
