@@ -53,6 +53,11 @@
 // Ids are parameters (CanLayoutIds): 11-bit (0..0x7FF) or, with `extended`, 29-bit
 // (0..0x1FFFFFFF). CanFrameBytes::id never carries flag bits; `extended` says which kind.
 //
+// One concept a file: protocol/can_layout.cpp (the table above, its validation and the signal
+// handles), protocol/can_signal_packing.cpp (CanSignalHandle, read_signal, write_signal; the bit
+// numbering in protocol/can_signal_bits.hpp), protocol/can_frame_codecs.cpp (encode_*_frame,
+// decode_*_frame), protocol/can_dbc.cpp (generate_dbc).
+//
 // Everything here is pure: plain data and functions without state, callable from any thread.
 #pragma once
 
