@@ -1,18 +1,25 @@
+// The register map's tables (input and holding, protocol/modbus_register_map.hpp), the lookups
+// by name and address, and the register values they give (encode_input_registers,
+// encode_holding_registers). The request checks are protocol/modbus_register_checks.cpp, the
+// Markdown protocol/modbus_register_doc.cpp.
 #include "protocol/modbus_register_map.hpp"
 
-#include "base/hex_text.hpp"
-
 #include <algorithm>
-#include <charconv>
+#include <array>
 #include <cmath>
-#include <initializer_list>
+#include <limits>
 #include <type_traits>
 
 #include "protocol/can_layout.hpp"
+#include "protocol/modbus_holding_entries.hpp"
 
 namespace gyrogate::protocol {
 namespace {
 
+using modbus_map::HoldingEntry;
+using modbus_map::HoldingGetter;
+using modbus_map::HoldingSetter;
+using modbus_map::kU16Max;
 using Type = ModbusRegisterType;
 
 static_assert(std::is_trivially_copyable_v<ModbusInputValues>);
@@ -243,15 +250,6 @@ constexpr std::array kInputTable = {
 
 // ---- the holding table ----------------------------------------------------------------------
 
-using HoldingGetter = std::int64_t (*)(const ModbusHoldingValues&);
-using HoldingSetter = void (*)(ModbusHoldingValues&, std::int64_t);  // value in [min, max]
-
-struct HoldingEntry {
-  ModbusRegister reg;
-  HoldingGetter get = nullptr;  // nullptr: unlock and command
-  HoldingSetter set = nullptr;
-};
-
 constexpr HoldingEntry holding(std::string_view name, std::uint16_t address, Type type,
                                std::int64_t min, std::int64_t max, std::string_view unit,
                                HoldingGetter get, HoldingSetter set, std::string_view description) {
@@ -267,8 +265,6 @@ constexpr HoldingEntry holding(std::string_view name, std::uint16_t address, Typ
 using H = const ModbusHoldingValues&;
 using M = ModbusHoldingValues&;
 using R = std::int64_t;
-
-constexpr std::int64_t kU16Max = 65535;
 
 constexpr std::array kHoldingTable = {
     holding("unlock", kModbusHoldingUnlock, Type::kUint16, 0, kU16Max, "", nullptr, nullptr,
@@ -435,40 +431,6 @@ constexpr std::array<ModbusRegister, N> registers_of(const std::array<Entry, N>&
 constexpr std::array kInputRegisters = registers_of(kInputTable);
 constexpr std::array kHoldingRegisters = registers_of(kHoldingTable);
 
-// The holding entry containing `address`, or nullptr.
-const HoldingEntry* holding_entry_at(std::uint32_t address) {
-  for (const HoldingEntry& e : kHoldingTable) {
-    if (address >= e.reg.address && address < e.reg.address + e.reg.count) return &e;
-  }
-  return nullptr;
-}
-
-// ---- formatting -----------------------------------------------------------------------------
-
-// 0x + upper-case hex, at least 3 digits (as the CAN ids are written elsewhere).
-std::string hex(std::int64_t v) { return format_hex(v, 3); }
-
-std::string number(std::int64_t v, bool as_hex) { return as_hex ? hex(v) : std::to_string(v); }
-
-std::string range_text(std::int64_t min, std::int64_t max, bool as_hex) {
-  return "[" + number(min, as_hex) + ", " + number(max, as_hex) + "]";
-}
-
-// Shortest round-trip form without exponent ("0.01", "0.0001").
-std::string real_text(double v) {
-  std::array<char, 64> buf{};
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::fixed);
-  return std::string(buf.data(), r.ptr);
-}
-
-std::string holding_label(const ModbusRegister& r) {
-  return "holding register " + std::to_string(r.address) + " (" + std::string(r.name) + ")";
-}
-
-ModbusRejection reject(ModbusExceptionCode code, std::string reason) {
-  return ModbusRejection{code, std::move(reason)};
-}
-
 }  // namespace
 
 // ---- tables ---------------------------------------------------------------------------------
@@ -609,60 +571,6 @@ std::array<std::uint16_t, kModbusInputRegisterCount> encode_input_registers(
 
 // ---- holding registers ----------------------------------------------------------------------
 
-std::optional<std::string> validate_holding_values(const ModbusHoldingValues& v) {
-  auto bad = [](std::string_view name, std::int64_t value, std::int64_t min, std::int64_t max,
-                bool as_hex) {
-    return std::string(name) + ": " + number(value, as_hex) + " is out of range " +
-           range_text(min, max, as_hex);
-  };
-  if (v.can_mode > 3) return bad("can_mode", v.can_mode, 0, 3, false);
-  if (v.node_id < 1 || v.node_id > 127) return bad("node_id", v.node_id, 1, 127, false);
-  if (v.bias_capture_s < 1 || v.bias_capture_s > 60) {
-    return bad("bias_capture_s", v.bias_capture_s, 1, 60, false);
-  }
-  if (v.decimation < 1) return bad("decimation", v.decimation, 1, kU16Max, false);
-  if (v.unit_id < 1 || v.unit_id > 247) return bad("unit_id", v.unit_id, 1, 247, false);
-  if (v.bias_trim_x_lsb < -kModbusInt16Max) {
-    return bad("bias_trim_x_dps", v.bias_trim_x_lsb, -kModbusInt16Max, kModbusInt16Max, false);
-  }
-  if (v.bias_trim_y_lsb < -kModbusInt16Max) {
-    return bad("bias_trim_y_dps", v.bias_trim_y_lsb, -kModbusInt16Max, kModbusInt16Max, false);
-  }
-  if (v.bias_trim_z_lsb < -kModbusInt16Max) {
-    return bad("bias_trim_z_dps", v.bias_trim_z_lsb, -kModbusInt16Max, kModbusInt16Max, false);
-  }
-  const std::int64_t id_max = v.extended_ids ? kCanMaxExtendedId : kCanMaxStandardId;
-  const std::array<std::pair<std::string_view, std::uint32_t>, 6> ids = {{
-      {"rate_id", v.rate_id},
-      {"rate_z_id", v.rate_z_id},
-      {"aux_id", v.aux_id},
-      {"heartbeat_id", v.heartbeat_id},
-      {"error_id", v.error_id},
-      {"diagnostic_id", v.diagnostic_id},
-  }};
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    if (ids[i].second > id_max) {
-      return bad(ids[i].first, ids[i].second, 0, id_max, true) +
-             (v.extended_ids ? "" : " (extended_ids is 0)");
-    }
-    for (std::size_t j = 0; j < i; ++j) {
-      if (ids[j].second == ids[i].second) {
-        return std::string(ids[i].first) + ": " + hex(ids[i].second) + " is already used by " +
-               std::string(ids[j].first);
-      }
-    }
-  }
-  if (v.sync_id > kCanMaxStandardId) {
-    return bad("sync_id", v.sync_id, 0, kCanMaxStandardId, true);
-  }
-  if (!v.extended_ids) {
-    for (const auto& [name, id] : ids) {
-      if (id == v.sync_id) return std::string(name) + ": " + hex(id) + " is the SYNC id (sync_id)";
-    }
-  }
-  return std::nullopt;
-}
-
 std::array<std::uint16_t, kModbusHoldingRegisterCount> encode_holding_registers(
     const ModbusHoldingValues& values, const ModbusUnlock& unlock,
     ModbusUnlock::Clock::time_point now) {
@@ -685,169 +593,14 @@ std::array<std::uint16_t, kModbusHoldingRegisterCount> encode_holding_registers(
   return out;
 }
 
-ModbusWriteResult validate_holding_write(const ModbusHoldingValues& current, std::uint16_t address,
-                                         std::span<const std::uint16_t> values,
-                                         const ModbusUnlock& unlock,
-                                         ModbusUnlock::Clock::time_point now) {
-  using Code = ModbusExceptionCode;
-  // 1. Quantity.
-  if (values.empty() || values.size() > kModbusMaxWriteRegisters) {
-    return reject(Code::kIllegalDataValue, "a write of " + std::to_string(values.size()) +
-                                               " registers (1 to " +
-                                               std::to_string(kModbusMaxWriteRegisters) + ")");
+// The holding entry containing `address`, or nullptr.
+const modbus_map::HoldingEntry* modbus_map::holding_entry_at(std::uint32_t address) {
+  for (const modbus_map::HoldingEntry& e : kHoldingTable) {
+    if (address >= e.reg.address && address < e.reg.address + e.reg.count) return &e;
   }
-  // 2. Addresses: inside the table, no 32-bit register by halves.
-  const std::uint32_t begin = address;
-  const std::uint32_t end = begin + static_cast<std::uint32_t>(values.size());
-  if (end > kModbusHoldingRegisterCount) {
-    const std::uint32_t first_bad = std::max<std::uint32_t>(begin, kModbusHoldingRegisterCount);
-    return reject(Code::kIllegalDataAddress, "holding register " + std::to_string(first_bad) +
-                                                 " does not exist (holding registers are 0 to " +
-                                                 std::to_string(kModbusHoldingRegisterCount - 1) +
-                                                 ")");
-  }
-  for (const std::uint32_t edge : {begin, end}) {
-    const HoldingEntry* e = holding_entry_at(edge);
-    if (e != nullptr && e->reg.address != edge) {
-      return reject(Code::kIllegalDataAddress,
-                    "the write " + std::to_string(begin) + ".." + std::to_string(end - 1) +
-                        " splits " + holding_label(e->reg) + ", registers " +
-                        std::to_string(e->reg.address) + ".." +
-                        std::to_string(e->reg.address + e->reg.count - 1) +
-                        "; write both halves in one request");
-    }
-  }
-  // 3. The unlock register first, then the lock.
-  ModbusUnlock unlock_after = unlock;
-  if (begin == kModbusHoldingUnlock) unlock_after.write(values[0], now);
-  const bool touches_configuration = end > kModbusHoldingUnlock + 1U;
-  if (touches_configuration && !unlock_after.is_unlocked(now)) {
-    return reject(Code::kIllegalFunction, "configuration writes are locked: write " +
-                                              hex(kModbusUnlockKey) + " to holding register " +
-                                              std::to_string(kModbusHoldingUnlock) +
-                                              " (unlock) first");
-  }
-  // 4. Values: each register's range, then the cross-field rules on the result.
-  ModbusWriteAccepted accepted{current, ModbusCommand::kNone, unlock_after};
-  for (const HoldingEntry& e : kHoldingTable) {
-    if (e.reg.address < begin || e.reg.address >= end) continue;
-    if (e.reg.address == kModbusHoldingUnlock) continue;
-    const std::size_t i = e.reg.address - begin;
-    std::int64_t raw = 0;
-    switch (e.reg.type) {
-      case Type::kUint32:
-        raw = decode_modbus_uint32(values[i], values[i + 1], current.word_order);
-        break;
-      case Type::kInt16:
-        raw = static_cast<std::int16_t>(values[i]);
-        break;
-      default:
-        raw = values[i];
-        break;
-    }
-    if (raw < e.reg.min || raw > e.reg.max) {
-      return reject(Code::kIllegalDataValue, holding_label(e.reg) + ": " + number(raw, e.reg.hex) +
-                                                 " is out of range " +
-                                                 range_text(e.reg.min, e.reg.max, e.reg.hex));
-    }
-    if (e.reg.address == kModbusHoldingCommand) {
-      accepted.command = static_cast<ModbusCommand>(raw);
-    } else {
-      e.set(accepted.values, raw);
-    }
-  }
-  if (std::optional<std::string> why = validate_holding_values(accepted.values)) {
-    return reject(Code::kIllegalDataValue, "holding registers: " + *why);
-  }
-  return accepted;
+  return nullptr;
 }
 
-std::optional<ModbusRejection> validate_read(ModbusTable table, std::uint16_t address,
-                                             std::uint16_t count) {
-  const bool input = table == ModbusTable::kInputRegisters;
-  const std::uint32_t size = input ? kModbusInputRegisterCount : kModbusHoldingRegisterCount;
-  const std::string kind = input ? "input" : "holding";
-  if (count == 0 || count > kModbusMaxReadRegisters) {
-    return reject(ModbusExceptionCode::kIllegalDataValue,
-                  "a read of " + std::to_string(count) + " registers (1 to " +
-                      std::to_string(kModbusMaxReadRegisters) + ")");
-  }
-  if (std::uint32_t{address} + count > size) {
-    const std::uint32_t first_bad = std::max<std::uint32_t>(address, size);
-    return reject(ModbusExceptionCode::kIllegalDataAddress,
-                  kind + " register " + std::to_string(first_bad) + " does not exist (" + kind +
-                      " registers are 0 to " + std::to_string(size - 1) + ")");
-  }
-  return std::nullopt;
-}
-
-// ---- documentation --------------------------------------------------------------------------
-
-std::string generate_register_map_markdown() {
-  std::string out;
-  out += "Register map version " + std::to_string(kModbusMapVersion) +
-         ". Addresses are the 0-based addresses of the Modbus PDU; tools that count from 1 show "
-         "input register N as 30001 + N and holding register N as 40001 + N. A float32 or uint32 "
-         "takes two registers in the configured word order (holding register `word_order`, TOML "
-         "`modbus.word_order`, default ABCD: high word first, high byte first), the same for every "
-         "32-bit value of both tables. Counters are the low 32 bits of 64-bit counts. A scaled "
-         "int16 is physical value / scale, rounded, saturated at +-32767; 0x8000 means not "
-         "available (as a NaN float32: no sample yet, or no temperature in the gyro's frame).\n";
-
-  out += "\n### Input registers (function 04)\n\n";
-  out += "| Address | Count | Name | Type | Scale | Unit | Description |\n";
-  out += "|---:|---:|---|---|---:|---|---|\n";
-  for (const ModbusRegister& r : kInputRegisters) {
-    out += "| " + std::to_string(r.address) + " | " + std::to_string(r.count) + " | `" +
-           std::string(r.name) + "` | " + std::string(to_string(r.type)) + " | " +
-           (r.type == Type::kInt16 ? real_text(r.scale) : std::string()) + " | " +
-           std::string(r.unit) + " | " + std::string(r.description) + " |\n";
-  }
-
-  out += "\n### Holding registers (functions 03, 06, 16)\n\n";
-  out += "| Address | Count | Name | Type | Range | Scale | Unit | Description |\n";
-  out += "|---:|---:|---|---|---|---:|---|---|\n";
-  for (const ModbusRegister& r : kHoldingRegisters) {
-    out += "| " + std::to_string(r.address) + " | " + std::to_string(r.count) + " | `" +
-           std::string(r.name) + "` | " + std::string(to_string(r.type)) + " | " +
-           range_text(r.min, r.max, r.hex) + " | " +
-           (r.type == Type::kInt16 ? real_text(r.scale) : std::string()) + " | " +
-           std::string(r.unit) + " | " + std::string(r.description) + " |\n";
-  }
-
-  out += "\n### Writing holding registers\n\n";
-  out += "- Unlock first: write " + hex(kModbusUnlockKey) + " to `unlock` (register " +
-         std::to_string(kModbusHoldingUnlock) + "); the other holding registers then accept " +
-         "writes for " + std::to_string(kModbusUnlockWindow.count()) +
-         " s. Writing the key again restarts the window; any other value locks at once. One "
-         "request may write the key and the configuration together (the unlock register is "
-         "applied first). The unlock guards against accidental writes; it is not access "
-         "control (that is the TCP allow-list and the bind address).\n";
-  out +=
-      "- A write is all or nothing: when any register of it is refused nothing changes. An "
-      "accepted change takes effect between two samples.\n";
-  out +=
-      "- 32-bit values are written in the word order in force when the request arrives; both "
-      "registers of a 32-bit value must be written by the same request.\n";
-  out +=
-      "- `command`: 1 save the configuration, 2 reload the model file, 3 reset the counters, "
-      "4 capture the bias, 5 capture the bias and save, 6 restart the CANopen node (NMT reset "
-      "node: a new node_id applies). It runs after the values written by "
-      "the same request. 0 does nothing; it reads 0.\n";
-  out +=
-      "- Exceptions: 0x01 ILLEGAL FUNCTION when configuration writes are locked; 0x02 ILLEGAL "
-      "DATA ADDRESS for an address outside the table or one half of a 32-bit value; 0x03 "
-      "ILLEGAL DATA VALUE for a count out of range (reads 1 to " +
-      std::to_string(kModbusMaxReadRegisters) + ", writes 1 to " +
-      std::to_string(kModbusMaxWriteRegisters) +
-      "), a value out of its range, or a broken rule between values (CAN ids pairwise "
-      "distinct; 11-bit ids at most 0x7FF and not `sync_id`). A write of more than 123 "
-      "registers does not fit a Modbus frame: over TCP it is a malformed frame and the "
-      "connection is closed, over RTU its bytes are dropped; no exception is answered.\n";
-  out +=
-      "- Precedence when a request breaks several rules: the count first (0x03), then the "
-      "addresses (0x02, also while locked), then the lock (0x01), then the values (0x03).\n";
-  return out;
-}
+std::span<const modbus_map::HoldingEntry> modbus_map::holding_entries() { return kHoldingTable; }
 
 }  // namespace gyrogate::protocol

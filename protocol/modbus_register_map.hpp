@@ -54,6 +54,10 @@
 // command (so "save" saves the new values).
 //
 // Plain data and pure functions; no I/O, no clock reads, no state: callable from any thread.
+//
+// One concept a file: protocol/modbus_register_map.cpp (the tables, lookups and encoders),
+// protocol/modbus_register_checks.cpp (validate_read, validate_holding_write,
+// validate_holding_values), protocol/modbus_register_doc.cpp (generate_register_map_markdown).
 #pragma once
 
 #include <array>
