@@ -330,7 +330,8 @@ enum class CanIdKeys : std::uint8_t {
   kEvery,       // all six: the effective ids (gyrogate --print-config)
   kNonDefault,  // only those that differ from node_id's CANopen defaults (protocol::canopen_ids):
                 // the others are left out and follow node_id when read back, so that a node_id
-                // edited by hand later moves them (the saved file, config/settings_file.hpp)
+                // edited by hand later moves them (the saved file, config/settings_file.hpp);
+                // all six with extended_ids, whose ids do not follow the node id (set_node_id)
 };
 
 // TOML text that load_settings() reads back as `settings` (equal by operator==): a header

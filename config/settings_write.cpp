@@ -79,7 +79,8 @@ toml::table layout_table(const FrameLayout& l) {
 }
 
 // The six node-dependent CAN ids into `can`: every one, or those that differ from node_id's
-// CANopen defaults (CanIdKeys).
+// CANopen defaults (CanIdKeys). With extended_ids every one: 29-bit ids do not follow the node id
+// (config::set_node_id, --node-id and the Modbus node_id register, moves none of them either).
 void insert_can_ids(const CanSettings& c, CanIdKeys which, toml::table* can) {
   const protocol::CanLayoutIds defaults = protocol::canopen_ids(c.node_id);
   for (const auto& [key, id, default_id] :
@@ -90,7 +91,9 @@ void insert_can_ids(const CanSettings& c, CanIdKeys which, toml::table* can) {
            {"heartbeat_id", c.heartbeat_id, defaults.heartbeat},
            {"error_id", c.error_id, defaults.error},
            {"diagnostic_id", c.diagnostic_id, defaults.diagnostic}}) {
-    if (which == CanIdKeys::kEvery || id != default_id) can->insert(key, hex_value(id));
+    if (which == CanIdKeys::kEvery || c.extended_ids || id != default_id) {
+      can->insert(key, hex_value(id));
+    }
   }
 }
 

@@ -192,6 +192,17 @@ TEST_F(SettingsFileTest, DefaultedCanIdsFollowANodeIdEditedInTheSavedFile) {
   EXPECT_EQ(can.error_id, 0x089U);
   EXPECT_EQ(can.diagnostic_id, 0x489U);
   EXPECT_EQ(can.aux_id, 0x300U);  // not a default: stays
+
+  // 29-bit ids do not follow the node id (as with --node-id): the file keeps all six.
+  settings.can.extended_ids = true;
+  ASSERT_TRUE(validate_settings(settings));
+  ASSERT_TRUE(save_settings_file(path, settings));
+  const std::string extended = read_text(path);
+  for (const char* line :
+       {"\nrate_id = 0x185\n", "\nrate_z_id = 0x385\n", "\naux_id = 0x300\n",
+        "\nheartbeat_id = 0x705\n", "\nerror_id = 0x85\n", "\ndiagnostic_id = 0x485\n"}) {
+    EXPECT_THAT(extended, HasSubstr(line));
+  }
 }
 
 TEST_F(SettingsFileTest, ReplacesTheOldFileKeepingItsMode) {
