@@ -106,6 +106,11 @@
 //   "serial.baud: 0 is out of range [1, 4000000]"
 //   "can.mode: 'often' is not one of every_sample, decimated, averaged, sync".
 //
+// The functions live one concept a file: config/settings_read.cpp (load_settings),
+// config/settings_validate.cpp (validate_settings), config/settings_write.cpp (to_toml),
+// config/settings.cpp (the names and the layouts the settings give); the messages' wording is
+// shared by the reader and the validation (config/settings_messages.hpp).
+//
 // Plain data and pure functions; no I/O (the caller reads and writes files). Thread-safe as
 // plain values are.
 #pragma once
@@ -177,14 +182,17 @@ enum class CanTxMode : std::uint8_t {
 
 enum class LogLevel : std::uint8_t { kTrace, kDebug, kInfo, kWarn, kError, kCritical, kOff };
 
-struct SerialSettings {
-  std::string device = "/dev/ttyUSB0";
-  std::uint32_t baud = 921600;  // kBaudRange
+// One asynchronous serial line: the gyro's port ([serial]: device, baud, parity, stop_bits,
+// data_bits) and the Modbus RTU port ([modbus]: rtu_device, rtu_baud, rtu_parity, rtu_stop_bits;
+// 8 data bits, no key). The defaults are each line's (Settings::serial, ModbusSettings::rtu).
+struct SerialLineSettings {
+  std::string device;      // the tty; [serial] not empty, [modbus] "" = no RTU port
+  std::uint32_t baud = 0;  // [serial] kBaudRange, [modbus] one of kModbusRtuBauds
   Parity parity = Parity::kNone;
   std::uint8_t stop_bits = 1;  // kStopBitsRange
   std::uint8_t data_bits = 8;  // kDataBitsRange
 
-  friend bool operator==(const SerialSettings&, const SerialSettings&) = default;
+  friend bool operator==(const SerialLineSettings&, const SerialLineSettings&) = default;
 };
 
 // Exactly one of: a preset name (layout empty), or a declarative layout (preset empty).
@@ -246,11 +254,10 @@ struct ModbusSettings {
   std::uint16_t tcp_port = 1502;       // kTcpPortRange
   std::uint8_t max_clients = 16;       // kMaxClientsRange
   std::vector<std::string> allow;      // "a.b.c.d" or "a.b.c.d/n"; empty = every client
-  std::string rtu_device;              // "" = no RTU port
-  std::uint32_t rtu_baud = 19200;      // one of kModbusRtuBauds
-  Parity rtu_parity = Parity::kEven;
-  std::uint8_t rtu_stop_bits = 1;  // kStopBitsRange
-  std::uint8_t unit_id = 1;        // kUnitIdRange
+  // The RTU port: rtu_device ("" = no RTU port), rtu_baud, rtu_parity (the Modbus serial line
+  // default: even), rtu_stop_bits.
+  SerialLineSettings rtu{.device = "", .baud = 19200, .parity = Parity::kEven};
+  std::uint8_t unit_id = 1;  // kUnitIdRange
   protocol::ModbusWordOrder word_order = protocol::ModbusWordOrder::kABCD;
 
   friend bool operator==(const ModbusSettings&, const ModbusSettings&) = default;
@@ -291,7 +298,7 @@ struct LogSettings {
 };
 
 struct Settings {
-  SerialSettings serial;
+  SerialLineSettings serial{.device = "/dev/ttyUSB0", .baud = 921600, .parity = Parity::kNone};
   FrameSettings frame;
   ModelSettings model;
   CanSettings can;
@@ -317,12 +324,23 @@ struct Settings {
 [[nodiscard]] Expected<Settings> load_settings(std::string_view toml_text,
                                                std::string_view source_name);
 
-// TOML text that load_settings() reads back as `settings` (equal by operator==), every key
-// written: a header comment line, then the tables as toml++ formats them (keys in alphabetical
-// order in each table, CAN ids, frame bytes and status rules in hexadecimal, doubles with up to
-// 17 significant digits). The same settings give the same text. Precondition:
-// validate_settings(settings) is Done (otherwise the text may not load).
-[[nodiscard]] std::string to_toml(const Settings& settings);
+// Which of the six node-dependent CAN ids (rate_id, rate_z_id, aux_id, heartbeat_id, error_id,
+// diagnostic_id) to_toml() writes.
+enum class CanIdKeys : std::uint8_t {
+  kEvery,       // all six: the effective ids (gyrogate --print-config)
+  kNonDefault,  // only those that differ from node_id's CANopen defaults (protocol::canopen_ids):
+                // the others are left out and follow node_id when read back, so that a node_id
+                // edited by hand later moves them (the saved file, config/settings_file.hpp);
+                // all six with extended_ids, whose ids do not follow the node id (set_node_id)
+};
+
+// TOML text that load_settings() reads back as `settings` (equal by operator==): a header
+// comment line, then the tables as toml++ formats them (keys in alphabetical order in each table,
+// CAN ids, frame bytes and status rules in hexadecimal, each double as the shortest text that
+// reads back as the same number). Every key is written, except the CAN ids `can_ids` leaves out.
+// The same settings give the same text. Precondition: validate_settings(settings) is Done
+// (otherwise the text may not load).
+[[nodiscard]] std::string to_toml(const Settings& settings, CanIdKeys can_ids = CanIdKeys::kEvery);
 
 // The frame layout the settings describe: the declarative one, or the preset's. An unknown
 // preset gives an empty layout (which fails validate()).
