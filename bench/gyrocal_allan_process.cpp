@@ -12,7 +12,7 @@
 
 #include "calib/gyro_csv_import.hpp"
 #include "calib/normal_source.hpp"
-#include "calib/recording_file.hpp"
+#include "calib/text_file.hpp"
 
 namespace {
 

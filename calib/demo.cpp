@@ -16,6 +16,7 @@
 #include "calib/report.hpp"
 #include "calib/results_table.hpp"
 #include "calib/simulator.hpp"
+#include "calib/text_file.hpp"
 
 namespace gyrogate::calib {
 

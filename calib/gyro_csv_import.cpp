@@ -1,6 +1,6 @@
 #include "calib/gyro_csv_import.hpp"
 
-#include "calib/experiment.hpp"  // axis_name
+#include "base/axes.hpp"
 
 #include <algorithm>
 #include <charconv>

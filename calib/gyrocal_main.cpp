@@ -42,6 +42,7 @@
 #include "calib/simulator.hpp"
 #include "calib/static_recording.hpp"
 #include "calib/stream_loop.hpp"
+#include "calib/text_file.hpp"
 #include "calib/turntable_plan.hpp"
 #include "model/model_file.hpp"
 #include "protocol/frame_presets.hpp"

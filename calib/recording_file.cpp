@@ -1,8 +1,9 @@
 #include "calib/recording_file.hpp"
 
 #include <fstream>
-#include <sstream>
 #include <system_error>
+
+#include "calib/text_file.hpp"
 
 namespace gyrogate::calib {
 
@@ -35,47 +36,13 @@ Expected<protocol::Recording> load_recording(const RecordingSpec& spec) {
   return r;
 }
 
-namespace {
-
-Status write_atomically(const std::filesystem::path& path, const auto& write) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return Error{tmp.string(), "cannot be opened for writing"};
-    if (auto s = write(out); !s) return s;
-    out.flush();
-    if (!out) return Error{tmp.string(), "write failed"};
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return Error{path.string(), "cannot replace it: " + ec.message()};
-  return Done{};
-}
-
-}  // namespace
-
 Status save_recording(const std::filesystem::path& path, const protocol::Recording& recording) {
-  return write_atomically(path, [&](std::ostream& out) -> Status {
+  return write_file_atomically(path, [&](std::ostream& out) -> Status {
     if (auto e = protocol::write_recording(out, recording, path.string())) {
       return Error{"", e->message()};
     }
     return Done{};
   });
-}
-
-Status save_text(const std::filesystem::path& path, const std::string& text) {
-  return write_atomically(path, [&](std::ostream& out) -> Status {
-    out << text;
-    return Done{};
-  });
-}
-
-Expected<std::string> load_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path.string(), "cannot be opened for reading"};
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 Expected<double> sample_rate_hz(const protocol::Recording& r) {

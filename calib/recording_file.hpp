@@ -29,13 +29,10 @@ struct RecordingSpec {
 // Errors carry the file, line and column.
 [[nodiscard]] Expected<protocol::Recording> load_recording(const RecordingSpec& spec);
 
-// Writes the file through a temporary beside it and a rename, so a reader never sees half a file.
+// Writes the file through a temporary beside it and a rename (calib/text_file.hpp), so a reader
+// never sees half a file.
 [[nodiscard]] Status save_recording(const std::filesystem::path& path,
                                     const protocol::Recording& recording);
-
-// Writes text the same way (model files, reports).
-[[nodiscard]] Status save_text(const std::filesystem::path& path, const std::string& text);
-[[nodiscard]] Expected<std::string> load_text(const std::filesystem::path& path);
 
 // Samples per second from the time column: (n - 1) / (t_last - t_first). Fails below 2 samples.
 [[nodiscard]] Expected<double> sample_rate_hz(const protocol::Recording& recording);

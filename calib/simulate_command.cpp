@@ -7,9 +7,9 @@
 
 #include "calib/gyro_presets.hpp"
 #include "calib/profile_toml.hpp"
-#include "calib/recording_file.hpp"
 #include "calib/simulation_plan.hpp"
 #include "calib/simulation_scenarios.hpp"
+#include "calib/text_file.hpp"
 
 namespace gyrogate::calib {
 namespace {

@@ -4,8 +4,8 @@
 
 #include <cstdio>
 
-#include "calib/experiment.hpp"  // axis_name
-#include "calib/recording_file.hpp"
+#include "base/axes.hpp"
+#include "calib/text_file.hpp"
 
 namespace gyrogate::calib {
 namespace {
