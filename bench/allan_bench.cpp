@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "calib/allan_variance.hpp"
+#include "calib/allan/allan_variance.hpp"
 
 namespace {
 

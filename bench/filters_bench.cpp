@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include "calib/kalman_filter.hpp"
-#include "calib/wavelet_denoise.hpp"
+#include "calib/baselines/kalman_filter.hpp"
+#include "calib/baselines/wavelet_denoise.hpp"
 
 namespace {
 

@@ -10,9 +10,9 @@
 #include <fstream>
 #include <string>
 
-#include "calib/gyro_csv_import.hpp"
-#include "calib/normal_source.hpp"
-#include "calib/text_file.hpp"
+#include "calib/io/text_file.hpp"
+#include "calib/recording/gyro_csv_import.hpp"
+#include "calib/sim/normal_source.hpp"
 
 namespace {
 

@@ -3,8 +3,8 @@
 
 #include <sstream>
 
-#include "calib/gyro_presets.hpp"
-#include "calib/simulator.hpp"
+#include "calib/sim/gyro_presets.hpp"
+#include "calib/sim/simulator.hpp"
 #include "protocol/recording_csv.hpp"
 
 namespace {

@@ -148,13 +148,21 @@ function(gyrogate_benchmark name)
   target_link_libraries(${name}_bench PRIVATE ${ARG_LIBS} benchmark::benchmark)
 endfunction()
 
-# gyrogate_library(<name> [DEPS libs...])
-#   The current folder's one library, gyrogate_<name>, from every *.cpp of the folder (not of
-#   its subfolders) except *_main.cpp
+# gyrogate_library(<name> [ROOMS subfolders...] [DEPS libs...])
+#   The current folder's one library, gyrogate_<name>, from every *.cpp of the folder and of the
+#   subfolders named in ROOMS (calib/'s rooms: one library, not one per room; other subfolders,
+#   such as model/training with its own library, are not collected) except *_main.cpp
 #   (those are programs). Includes are spelled from the project root: #include "model/elm.hpp".
 function(gyrogate_library folder)
-  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "DEPS;ROOMS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+  foreach(room IN LISTS ARG_ROOMS)
+    if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${room}")
+      message(FATAL_ERROR "gyrogate_library(${folder}): no subfolder ${room}/")
+    endif()
+    file(GLOB room_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${room}/*.cpp")
+    list(APPEND sources ${room_sources})
+  endforeach()
   list(FILTER sources EXCLUDE REGEX "_main\\.cpp$")
   if(sources)
     add_library(gyrogate_${folder} STATIC ${sources})

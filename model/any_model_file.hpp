@@ -1,7 +1,7 @@
 // The one loader of model files: a document of either schema (model/model_file.hpp), told apart
 // by its schema_version. What the gateway loads (gateway/model_store.hpp) and what gyrocal
-// evaluates (calib/model_evaluation.hpp) come through here, and the model_file fuzz target
-// exercises it (tests/fuzz).
+// evaluates (calib/evaluation/model_evaluation.hpp) come through here, and the model_file fuzz
+// target exercises it (tests/fuzz).
 #pragma once
 
 #include <optional>

@@ -12,7 +12,7 @@
 //  - q: a per-axis quadratic term on the axis' own raw rate (scale-factor non-linearity).
 //  - g: the temperature slope of K_ii [1/degC], the scale factor's temperature coefficient
 //    (K(T)): K_ii(T) = K_ii + g_i (T - T_ref) on the raw rate. A sensor whose scale grows by
-//    d_i per degC (calib/gyro_error_model.hpp: (1 + s_i + d_i (T - T_ref)) w_i) is undone by
+//    d_i per degC (calib/sim/gyro_error_model.hpp: (1 + s_i + d_i (T - T_ref)) w_i) is undone by
 //    g_i = -d_i / (1 + s_i)^2 to first order; what is left, of order (d_i (T - T_ref))^2 w_i, is
 //    6e-4 deg/s at 100 ppm/degC, 20 degC and 160 deg/s. It multiplies the raw rate, not the
 //    bias-free one, so that the output stays linear in the unknowns (g_i (T - T_ref) b_i is a

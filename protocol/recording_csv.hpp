@@ -17,8 +17,8 @@
 //   `...,ref_x_dps,ref_y_dps,floor_x_dps,floor_y_dps` (two axes) or
 //   `...,ref_x_dps,ref_y_dps,ref_z_dps,floor_x_dps,floor_y_dps,floor_z_dps` (three axes): per
 //   sample and axis the part of raw - ref that no memoryless calibration can remove (the
-//   simulator's noise terms; calib/gyro_error_model.hpp). Optional: only with the reference, and
-//   then filled on every row. Files without them read as before (has_floor false).
+//   simulator's noise terms; calib/sim/gyro_error_model.hpp). Optional: only with the reference,
+//   and then filled on every row. Files without them read as before (has_floor false).
 // - Recordings of a gyro with an accelerometer (the simulated mpu6000 and stim300) carry three
 //   more columns right after temp_degc, in every header above (two or three axes, with or
 //   without reference and floor columns, and record mode's before arrival_s):

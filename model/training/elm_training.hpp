@@ -28,7 +28,7 @@ struct ElmSpec {
   // Learn the correction (reference - raw rate, the first input) instead of the reference rate:
   // y = raw + net(x). The paper learns the rate. The network then only models the gyro's error,
   // whose range is small and is what the normalisation maps onto [-1, 1]. Neither form is safe
-  // beyond the rates and motions its training data covered (see calib/experiment.hpp).
+  // beyond the rates and motions its training data covered (see calib/evaluation/experiment.hpp).
   bool residual = false;
   // An additive hidden layer: input_group[j] is input j's group (0 .. G-1, every group used), and
   // neuron i sees the inputs of group i mod G only (its other input weights are 0), so the

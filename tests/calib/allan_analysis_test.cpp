@@ -1,6 +1,6 @@
 // The confidence intervals of the Allan curve: EDF formulas, chi-squared intervals, and their
 // coverage on simulated white noise; the fit's uncertainties; small inputs.
-#include "calib/allan_analysis.hpp"
+#include "calib/allan/allan_analysis.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "calib/normal_source.hpp"
+#include "calib/sim/normal_source.hpp"
 
 namespace gyrogate::calib {
 namespace {

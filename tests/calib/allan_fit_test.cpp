@@ -1,4 +1,4 @@
-#include "calib/allan_fit.hpp"
+#include "calib/allan/allan_fit.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "calib/allan_variance.hpp"
+#include "calib/allan/allan_variance.hpp"
 
 namespace gyrogate::calib {
 namespace {

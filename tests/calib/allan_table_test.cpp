@@ -1,4 +1,4 @@
-#include "calib/allan_table.hpp"
+#include "calib/allan/allan_table.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-#include "calib/allan_variance.hpp"
+#include "calib/allan/allan_variance.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // `gyrocal demo` in small (few PSO iterations, a short static run, no report): it writes the
 // three-axis model the live gateway runs, with a model for x, y and z, and prints z's figures.
-#include "calib/demo.hpp"
+#include "calib/cli/demo.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <vector>
 
-#include "calib/experiment.hpp"
-#include "calib/gyro_presets.hpp"
-#include "calib/simulator.hpp"
+#include "calib/evaluation/experiment.hpp"
+#include "calib/sim/gyro_presets.hpp"
+#include "calib/sim/simulator.hpp"
 
 namespace gyrogate::calib {
 namespace {

@@ -1,10 +1,10 @@
-#include "calib/experiment.hpp"
+#include "calib/evaluation/experiment.hpp"
 
 #include <gtest/gtest.h>
 
-#include "calib/parallel_evaluator.hpp"
-#include "calib/results_table.hpp"
-#include "calib/simulator.hpp"
+#include "calib/evaluation/parallel_evaluator.hpp"
+#include "calib/evaluation/results_table.hpp"
+#include "calib/sim/simulator.hpp"
 
 namespace gyrogate::calib {
 namespace {

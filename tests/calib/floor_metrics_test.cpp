@@ -1,11 +1,11 @@
-#include "calib/floor_metrics.hpp"
+#include "calib/evaluation/floor_metrics.hpp"
 
 #include <gtest/gtest.h>
 
 #include <vector>
 
-#include "calib/gyro_presets.hpp"
-#include "calib/simulator.hpp"
+#include "calib/sim/gyro_presets.hpp"
+#include "calib/sim/simulator.hpp"
 
 namespace gyrogate::calib {
 namespace {

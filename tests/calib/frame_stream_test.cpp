@@ -1,7 +1,7 @@
 // Streaming a simulated gyro: the frames of a recording (recording_frames), the pacing schedule
 // (frame_pacing), the loop driven by a fake clock and output (stream_loop), and the real device
 // (frame_stream) on real pseudo-terminals, read back and decoded by protocol::FrameDecoder.
-#include "calib/frame_stream.hpp"
+#include "calib/stream/frame_stream.hpp"
 
 #include <fcntl.h>
 #include <gmock/gmock.h>
@@ -28,11 +28,11 @@
 #include <utility>
 #include <vector>
 
-#include "calib/frame_pacing.hpp"
-#include "calib/gyro_presets.hpp"
-#include "calib/recording_frames.hpp"
-#include "calib/simulator.hpp"
-#include "calib/stream_loop.hpp"
+#include "calib/sim/gyro_presets.hpp"
+#include "calib/sim/simulator.hpp"
+#include "calib/stream/frame_pacing.hpp"
+#include "calib/stream/recording_frames.hpp"
+#include "calib/stream/stream_loop.hpp"
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "protocol/frame_presets.hpp"

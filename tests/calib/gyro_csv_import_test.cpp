@@ -1,6 +1,6 @@
 // Reading other tools' gyro CSVs (fixtures written here, in the x-io Fusion and ROS
 // `rostopic echo -p` layouts, from our own simulated numbers) and the checks before analysis.
-#include "calib/gyro_csv_import.hpp"
+#include "calib/recording/gyro_csv_import.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "calib/allan_variance.hpp"
-#include "calib/normal_source.hpp"
-#include "calib/recording_checks.hpp"
+#include "calib/allan/allan_variance.hpp"
+#include "calib/recording/recording_checks.hpp"
+#include "calib/sim/normal_source.hpp"
 
 namespace gyrogate::calib {
 namespace {
@@ -65,7 +65,7 @@ ImportOptions Mapped(const std::string& columns) {
   return o;
 }
 
-// An overlapping ADEV written out here, independent of calib/allan_variance.cpp: cluster
+// An overlapping ADEV written out here, independent of calib/allan/allan_variance.cpp: cluster
 // averages, their differences squared (Allan 1966, IEEE Std 952 eq. C.?).
 double ReferenceAdev(const std::vector<double>& x, std::size_t m) {
   const std::size_t n = x.size();

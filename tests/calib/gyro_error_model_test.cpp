@@ -1,4 +1,4 @@
-#include "calib/gyro_error_model.hpp"
+#include "calib/sim/gyro_error_model.hpp"
 
 #include <gtest/gtest.h>
 

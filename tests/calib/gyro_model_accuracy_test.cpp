@@ -1,8 +1,8 @@
 // Ours v2 on simulated three-axis gyros with the 3x3 coupling, bandwidth and temperature
 // coefficients (presets mpu6000 and stim300): trained by gyrocal's training on the `calibration`
 // scenario, judged on the held-out set of another seed through gyrocal's evaluation
-// (calib/model_evaluation.hpp), against the recordings' floor columns. The figures of every
-// recording are printed (docs/model.md quotes them).
+// (calib/evaluation/model_evaluation.hpp), against the recordings' floor columns. The figures of
+// every recording are printed (docs/model.md quotes them).
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -10,11 +10,11 @@
 
 #include <gtest/gtest.h>
 
-#include "calib/gyro_model_training.hpp"
-#include "calib/model_evaluation.hpp"
-#include "calib/simulate_command.hpp"
-#include "calib/simulation_scenarios.hpp"
-#include "calib/sine_delay.hpp"
+#include "calib/evaluation/gyro_model_training.hpp"
+#include "calib/evaluation/model_evaluation.hpp"
+#include "calib/evaluation/sine_delay.hpp"
+#include "calib/sim/simulate_request.hpp"
+#include "calib/sim/simulation_scenarios.hpp"
 #include "model/training/lead_response.hpp"
 
 namespace gyrogate::calib {

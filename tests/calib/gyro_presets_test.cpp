@@ -1,11 +1,11 @@
-#include "calib/gyro_presets.hpp"
+#include "calib/sim/gyro_presets.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
 
-#include "calib/gyro_error_model.hpp"
+#include "calib/sim/gyro_error_model.hpp"
 
 namespace gyrogate::calib {
 namespace {

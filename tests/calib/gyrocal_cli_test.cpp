@@ -20,7 +20,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "calib/experiment.hpp"
+#include "calib/evaluation/experiment.hpp"
 #include "model/model_file.hpp"
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_presets.hpp"

@@ -1,14 +1,14 @@
 // The baselines of the held-out table, tuned on a short calibration run of the simulator
 // (stim300 at 200 Hz): their names and order, outputs of the recording's shape, and values:
 // the Kalman filter and the wavelet both reduce the noise of a recording at rest.
-#include "calib/heldout_baselines.hpp"
+#include "calib/evaluation/heldout_baselines.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "calib/gyro_presets.hpp"
-#include "calib/simulation_scenarios.hpp"
-#include "calib/simulator.hpp"
+#include "calib/sim/gyro_presets.hpp"
+#include "calib/sim/simulation_scenarios.hpp"
+#include "calib/sim/simulator.hpp"
 
 namespace gyrogate::calib {
 namespace {

@@ -3,7 +3,7 @@
 // method tuned on the calibration run: the table's shape, ours never worse than raw on any of
 // the first nine held-out recordings and axis, and ours near the floor where the recording stays
 // inside what the calibration run covered (accuracy with margins, no durations).
-#include "calib/heldout_comparison.hpp"
+#include "calib/evaluation/heldout_comparison.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,7 +11,7 @@
 #include <cstdio>
 #include <set>
 
-#include "calib/simulation_scenarios.hpp"
+#include "calib/sim/simulation_scenarios.hpp"
 
 namespace gyrogate::calib {
 namespace {

@@ -1,6 +1,6 @@
 // The held-out table: the raw gyro and a method with a known error and a known delay on a
 // synthetic sine recording with a floor column; the ratio, the lag and the markdown by value.
-#include "calib/heldout_table.hpp"
+#include "calib/evaluation/heldout_table.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-#include "calib/kalman_filter.hpp"
+#include "calib/baselines/kalman_filter.hpp"
 
 #include <gtest/gtest.h>
 

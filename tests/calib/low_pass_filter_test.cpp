@@ -1,4 +1,4 @@
-#include "calib/low_pass_filter.hpp"
+#include "calib/sim/low_pass_filter.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Where the ELM earns its place (issue 27): ours v2 trained on the calibration scenario of a
-// gyro with its nonlinear and environmental errors (calib/gyro_presets.hpp: g and g^2
+// gyro with its nonlinear and environmental errors (calib/sim/gyro_presets.hpp: g and g^2
 // sensitivity, scale asymmetry and cubic, the bias' temperature curve, thermal hysteresis, the
 // rate of temperature change), scored on held-out recordings that excite them otherwise (other
 // tilts, another centrifuge radius, other shaker frequencies, another thermal cycle, all at
@@ -11,10 +11,10 @@
 
 #include <gtest/gtest.h>
 
-#include "calib/gyro_model_training.hpp"
-#include "calib/model_evaluation.hpp"
-#include "calib/simulate_command.hpp"
-#include "calib/simulation_scenarios.hpp"
+#include "calib/evaluation/gyro_model_training.hpp"
+#include "calib/evaluation/model_evaluation.hpp"
+#include "calib/sim/simulate_request.hpp"
+#include "calib/sim/simulation_scenarios.hpp"
 
 namespace gyrogate::calib {
 namespace {

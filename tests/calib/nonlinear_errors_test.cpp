@@ -1,5 +1,5 @@
-// The nonlinear and environmental error terms of calib/gyro_error_model.hpp (issue 27), the
-// specific force of calib/specific_force.hpp, and the accelerometer columns of simulated
+// The nonlinear and environmental error terms of calib/sim/gyro_error_model.hpp (issue 27), the
+// specific force of calib/sim/specific_force.hpp, and the accelerometer columns of simulated
 // recordings: values, not shapes.
 #include <gtest/gtest.h>
 
@@ -10,13 +10,13 @@
 #include <string>
 #include <vector>
 
-#include "calib/gyro_error_model.hpp"
-#include "calib/gyro_presets.hpp"
-#include "calib/simulate_command.hpp"
-#include "calib/simulation_plan.hpp"
-#include "calib/simulation_scenarios.hpp"
-#include "calib/simulator.hpp"
-#include "calib/specific_force.hpp"
+#include "calib/sim/gyro_error_model.hpp"
+#include "calib/sim/gyro_presets.hpp"
+#include "calib/sim/simulate_request.hpp"
+#include "calib/sim/simulation_plan.hpp"
+#include "calib/sim/simulation_scenarios.hpp"
+#include "calib/sim/simulator.hpp"
+#include "calib/sim/specific_force.hpp"
 
 namespace gyrogate::calib {
 namespace {

@@ -1,4 +1,4 @@
-#include "calib/normal_source.hpp"
+#include "calib/sim/normal_source.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "calib/progress_bar.hpp"
+#include "calib/cli/progress_bar.hpp"
 
 #include <gtest/gtest.h>
 

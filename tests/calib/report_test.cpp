@@ -1,4 +1,4 @@
-#include "calib/report.hpp"
+#include "calib/report/report.hpp"
 
 #include <gmock/gmock.h>
 
@@ -14,9 +14,9 @@
 #include <unistd.h>
 #include <vector>
 
-#include "calib/experiment.hpp"
-#include "calib/gyro_presets.hpp"
-#include "calib/simulator.hpp"
+#include "calib/evaluation/experiment.hpp"
+#include "calib/sim/gyro_presets.hpp"
+#include "calib/sim/simulator.hpp"
 
 namespace gyrogate::calib {
 namespace {

@@ -1,4 +1,4 @@
-#include "calib/simulation_plan.hpp"
+#include "calib/sim/simulation_plan.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 #include <numbers>
 #include <string>
 
-#include "calib/gyro_presets.hpp"
-#include "calib/profile_toml.hpp"
+#include "calib/sim/gyro_presets.hpp"
+#include "calib/sim/profile_toml.hpp"
 
 namespace gyrogate::calib {
 namespace {

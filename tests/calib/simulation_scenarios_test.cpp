@@ -1,4 +1,4 @@
-#include "calib/simulation_scenarios.hpp"
+#include "calib/sim/simulation_scenarios.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "calib/gyro_presets.hpp"
+#include "calib/sim/gyro_presets.hpp"
 
 namespace gyrogate::calib {
 namespace {

@@ -1,4 +1,4 @@
-#include "calib/simulator.hpp"
+#include "calib/sim/simulator.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <sstream>
 
-#include "calib/gyro_presets.hpp"
+#include "calib/sim/gyro_presets.hpp"
 #include "protocol/recording_csv.hpp"
 
 namespace gyrogate::calib {

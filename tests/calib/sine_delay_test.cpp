@@ -1,5 +1,5 @@
 // sine_delay: a known delay, a lead, a first-order low-pass's delay, noise, and the refusals.
-#include "calib/sine_delay.hpp"
+#include "calib/evaluation/sine_delay.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "calib/turntable_profile.hpp"
+#include "calib/sim/turntable_profile.hpp"
 
 #include <gtest/gtest.h>
 

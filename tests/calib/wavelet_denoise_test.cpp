@@ -1,4 +1,4 @@
-#include "calib/wavelet_denoise.hpp"
+#include "calib/baselines/wavelet_denoise.hpp"
 
 #include <gtest/gtest.h>
 

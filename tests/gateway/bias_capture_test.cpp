@@ -11,9 +11,9 @@
 #include <cstdio>
 #include <vector>
 
-#include "calib/gyro_presets.hpp"
-#include "calib/simulator.hpp"
-#include "calib/turntable_profile.hpp"
+#include "calib/sim/gyro_presets.hpp"
+#include "calib/sim/simulator.hpp"
+#include "calib/sim/turntable_profile.hpp"
 #include "gateway/data_path.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "protocol/frame_presets.hpp"

@@ -115,7 +115,7 @@ TEST(LinearStageFit, RecoversTheTruthWithinFiveStandardErrors) {
   }
 }
 
-// K(T) on a gyro in the simulator's convention (calib/gyro_error_model.hpp): raw_a = (1 + s_a +
+// K(T) on a gyro in the simulator's convention (calib/sim/gyro_error_model.hpp): raw_a = (1 + s_a +
 // d_a (T - T_ref)) w_a + sum_j M[a][j] w_j + b_a + c_a (T - T_ref), at three temperatures
 // (T_ref - 20, T_ref, T_ref + 20 degC), rates about each axis alone and together. The fitted
 // slope is g_a = -d_a / (1 + s_a)^2 (first order) within 2e-6 / degC (2 % of mpu6000's
