@@ -15,15 +15,25 @@ allowed() {  # the folders (prefixes) a source folder may include, besides itsel
     model/training) echo "base/ model/" ;;
     protocol) echo "base/ protocol/" ;;
     config) echo "base/ posix/ protocol/ config/" ;;
-    calib) echo "base/ posix/ protocol/ model/ calib/" ;;
+    # calib/'s rooms (docs/architecture.md, "calib/ and its rooms"): each room may include itself
+    # (added below), the project folders named here and the rooms below it; no cycle.
+    calib/io | calib/allan | calib/baselines) echo "base/" ;;
+    calib/sim) echo "base/ protocol/ model/ calib/io/" ;;
+    calib/recording) echo "base/ protocol/ calib/io/" ;;
+    calib/stream) echo "base/ posix/ protocol/" ;;
+    calib/evaluation) echo "base/ protocol/ model/ calib/io/ calib/baselines/ calib/sim/ calib/recording/" ;;
+    calib/report) echo "base/ posix/ protocol/ model/ calib/allan/ calib/evaluation/" ;;
+    calib/cli) echo "base/ posix/ protocol/ model/ calib/" ;;
     gateway) echo "base/ posix/ protocol/ model/ config/ gateway/" ;;
     *) return 1 ;;
   esac
 }
 
 failures=0
-for folder in base posix model model/training protocol config calib gateway; do
-  prefixes=$(allowed "$folder")
+calib_rooms=$(git ls-files 'calib/*.hpp' 'calib/*.cpp' 2>/dev/null | sed 's#/[^/]*$##' | sort -u)
+for folder in base posix model model/training protocol config $calib_rooms gateway; do
+  prefixes=$(allowed "$folder") || { echo "FAIL: folder $folder/ has no include rule here" >&2; failures=$((failures + 1)); continue; }
+  case "$folder" in calib/*) prefixes="$prefixes $folder/" ;; esac
   for file in "$folder"/*.hpp "$folder"/*.cpp; do
     [ -e "$file" ] || continue
     for included in $(sed -n 's/^#include "\([^"]*\)".*/\1/p' "$file"); do
