@@ -87,6 +87,7 @@ gyrogate_test(calib/demo)
 gyrogate_test(calib/gyro_model_accuracy)
 gyrogate_test(calib/nonlinear_accuracy)
 gyrogate_test(calib/gyrocal_cli)
+gyrogate_test(calib/gyrocal_commands)
 if(TARGET calib_gyrocal_cli_test)
   add_dependencies(calib_gyrocal_cli_test gyrocal)  # the test runs the real binary
 endif()

@@ -1,5 +1,5 @@
-// What `gyrocal simulate` simulates: its scenario options turned into recordings (the command
-// line's wiring, file writing and frame streaming stay in gyrocal_main.cpp). Scenarios
+// What `gyrocal simulate` simulates: its scenario options turned into recordings (writing the
+// files and streaming the frames: calib/cli/simulate_command.hpp). Scenarios
 // (docs/gyrocal.md):
 //   paper                 the paper's five recordings (a directory)
 //   constant, static      one constant rate on every axis (--rate; static: 0 deg/s)
