@@ -1,68 +1,27 @@
 #include "calib/report/report.hpp"
 
-#include "calib/allan/allan_analysis.hpp"
-
-#include <fcntl.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/socket.h>
-#include <sys/types.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cctype>
 #include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <optional>
-#include <set>
 #include <sstream>
-#include <tuple>
 #include <utility>
 
+#include "calib/allan/allan_analysis.hpp"
 #include "calib/evaluation/results_table.hpp"
+#include "calib/report/decimation.hpp"
+#include "calib/report/gnuplot_process.hpp"
+#include "calib/report/gnuplot_script.hpp"
+#include "calib/report/html_text.hpp"
+#include "calib/report/svg_inline.hpp"
 #include "model/training/lead_response.hpp"
-#include "posix/child_process.hpp"
 #include "posix/errno_text.hpp"
-#include "posix/unique_fd.hpp"
 
 namespace gyrogate::calib {
 
 namespace {
-
-// ---- File descriptors ----------------------------------------------------------------------
-
-bool set_nonblocking(int fd) {
-  const int flags = ::fcntl(fd, F_GETFL);
-  return flags >= 0 && ::fcntl(fd, F_SETFL, flags | O_NONBLOCK) == 0;
-}
-
-std::string errno_text(int e) { return posix::describe_errno(e); }
-
-// ---- Text helpers ----------------------------------------------------------------------------
-
-// A string gnuplot reads literally: single quotes (no escape but '' inside), no line breaks.
-std::string gp_quote(std::string_view text) {
-  std::string out = "'";
-  for (char c : text) {
-    if (c == '\'') {
-      out += "''";
-    } else if (c == '\n' || c == '\r' || c == '\t') {
-      out += ' ';
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      continue;
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
-}
 
 std::string number(double v, const char* format = "%.9g") {
   char text[40];
@@ -71,32 +30,6 @@ std::string number(double v, const char* format = "%.9g") {
 }
 
 std::string sci3(double v) { return number(v, "%.3g"); }
-
-// ---- Plots ------------------------------------------------------------------------------------
-
-enum class Style { kLines, kSteps, kErrorBars };
-
-struct Series {
-  std::string title;
-  std::string color;  // "#rrggbb"
-  double line_width = 1.0;
-  Style style = Style::kLines;
-  std::vector<double> x{}, y{}, y_low{}, y_high{};  // y_low, y_high: kErrorBars only
-  int dash = 1;  // gnuplot dash type: 1 solid, 2 dashed, 3 short-dashed
-};
-
-struct Plot {
-  std::string name;  // names the figure in errors
-  std::string title, xlabel, ylabel;
-  bool log_x = false, log_y = false;
-  int width = 960, height = 440;
-  std::string key = "outside right top";  // gnuplot's `set key` position
-  bool x_tight = false;                   // x range ends at the data (no rounding to tics)
-  std::optional<std::pair<double, double>> y_range;  // unset: autoscale
-  std::vector<Series> series;
-};
-
-bool plottable(double v, bool log) { return std::isfinite(v) && (!log || v > 0.0); }
 
 // A directory of our own under the system's temporary directory (TMPDIR or /tmp), removed with
 // everything in it when the object is destroyed.
@@ -108,7 +41,7 @@ class TempDir {
     if (ec) base = "/tmp";
     std::string pattern = (base / (std::string(stem) + "-XXXXXX")).string();
     if (::mkdtemp(pattern.data()) == nullptr) {
-      return Error{pattern, "cannot create a temporary directory: " + errno_text(errno)};
+      return Error{pattern, "cannot create a temporary directory: " + posix::describe_errno(errno)};
     }
     return TempDir(std::move(pattern));
   }
@@ -128,155 +61,6 @@ class TempDir {
   explicit TempDir(std::filesystem::path path) : path_(std::move(path)) {}
   std::filesystem::path path_;
 };
-
-Status write_file(const std::filesystem::path& path, std::string_view text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  out.close();
-  if (!out) return Error{path.string(), "cannot write the plot data: " + errno_text(errno)};
-  return Done{};
-}
-
-// The script of a plot; each curve's points go to <dir>/<stem>_<i>.dat (gnuplot 5.4 reads data
-// files about ten times as fast as inline `$d << EOD` blocks or `plot '-'` from its standard
-// input: 0.13 s against 1.4 s for 28 000 points).
-Expected<std::string> gnuplot_script(const Plot& p, const std::filesystem::path& dir,
-                                     std::string_view stem) {
-  std::string s;
-  s.reserve(1 << 16);
-  s += "set terminal svg size " + std::to_string(p.width) + "," + std::to_string(p.height) +
-       " font 'sans,11' background rgb 'white' noenhanced\n";
-  s += "set encoding utf8\n";
-  s += "set title " + gp_quote(p.title) + "\n";
-  s += "set xlabel " + gp_quote(p.xlabel) + "\n";
-  s += "set ylabel " + gp_quote(p.ylabel) + "\n";
-  s += "set grid xtics ytics mxtics mytics lc rgb '#dddddd'\n";
-  s += "set key " + p.key + " box opaque\n";
-  if (p.x_tight) s += "set autoscale xfix\n";
-  if (p.y_range) {
-    s += "set yrange [" + number(p.y_range->first) + ":" + number(p.y_range->second) + "]\n";
-  }
-  if (p.log_x) s += "set logscale x\nset format x '%g'\n";
-  if (p.log_y) s += "set logscale y\nset format y '%.0e'\n";
-  s += "set mxtics\nset mytics\n";
-  std::vector<std::string> clauses;
-  for (std::size_t i = 0; i < p.series.size(); ++i) {
-    const Series& line = p.series[i];
-    std::string data;
-    std::size_t rows = 0;
-    for (std::size_t k = 0; k < line.x.size(); ++k) {
-      if (!plottable(line.x[k], p.log_x) || !plottable(line.y[k], p.log_y)) continue;
-      data += number(line.x[k]);
-      data += ' ';
-      data += number(line.y[k]);
-      if (line.style == Style::kErrorBars) {
-        const double low = plottable(line.y_low[k], p.log_y) ? line.y_low[k] : line.y[k];
-        data += ' ' + number(low) + ' ' + number(line.y_high[k]);
-      }
-      data += '\n';
-      ++rows;
-    }
-    if (rows == 0) continue;  // gnuplot refuses a plot clause without a point
-    const std::filesystem::path file = dir / (std::string(stem) + "_" + std::to_string(i) + ".dat");
-    if (auto w = write_file(file, data); !w) return w.error();
-    std::string clause = gp_quote(file.string());
-    const std::string color = " lc rgb " + gp_quote(line.color);
-    const std::string width =
-        " lw " + number(line.line_width, "%.2g") + " dt " + std::to_string(line.dash);
-    switch (line.style) {
-      case Style::kLines:
-        clause += " using 1:2 with lines" + width + color;
-        break;
-      case Style::kSteps:
-        clause += " using 1:2 with steps" + width + color;
-        break;
-      case Style::kErrorBars:
-        clause += " using 1:2:3:4 with yerrorbars pt 7 ps 0.5" + width + color;
-        break;
-    }
-    clause += " title " + gp_quote(line.title);
-    clauses.push_back(std::move(clause));
-  }
-  if (clauses.empty()) {
-    // Nothing to draw: an empty frame with the labels, so the page still shows the figure.
-    s += "set label 1 'no data' at graph 0.5, graph 0.5 center\nset xrange [0:1]\n"
-         "set yrange [0:1]\nunset logscale\nplot NaN notitle\n";
-    return s;
-  }
-  s += "plot ";
-  for (std::size_t i = 0; i < clauses.size(); ++i) {
-    s += clauses[i];
-    s += i + 1 < clauses.size() ? ", \\\n     " : "\n";
-  }
-  return s;
-}
-
-bool id_char(char c) {
-  return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-' || c == '.';
-}
-
-// gnuplot's SVG made fit to sit inline in a page beside others: the XML prolog dropped, the
-// <title> set to the figure's, every id (and every reference to it) prefixed so that ids stay
-// unique in the page.
-std::string inline_svg(std::string_view svg, std::string_view prefix, std::string_view title) {
-  const std::size_t start = svg.find("<svg");
-  svg.remove_prefix(start == std::string_view::npos ? 0 : start);
-  std::set<std::string, std::less<>> ids;
-  for (std::size_t pos = svg.find("id="); pos != std::string_view::npos;
-       pos = svg.find("id=", pos + 3)) {
-    if (pos == 0 || !std::isspace(static_cast<unsigned char>(svg[pos - 1]))) continue;
-    if (pos + 3 >= svg.size()) break;
-    const char quote = svg[pos + 3];
-    if (quote != '\'' && quote != '"') continue;
-    const std::size_t end = svg.find(quote, pos + 4);
-    if (end == std::string_view::npos) break;
-    ids.emplace(svg.substr(pos + 4, end - pos - 4));
-  }
-  std::map<std::string, int> emitted;
-  std::string out;
-  out.reserve(svg.size() + ids.size() * 16);
-  for (std::size_t i = 0; i < svg.size(); ++i) {
-    const char c = svg[i];
-    if (c == 'i' && i > 0 && std::isspace(static_cast<unsigned char>(svg[i - 1])) &&
-        svg.substr(i, 3) == "id=" && i + 3 < svg.size() &&
-        (svg[i + 3] == '\'' || svg[i + 3] == '"')) {
-      const char quote = svg[i + 3];
-      const std::size_t end = svg.find(quote, i + 4);
-      if (end == std::string_view::npos) {
-        out += svg.substr(i);
-        break;
-      }
-      const std::string_view id = svg.substr(i + 4, end - i - 4);
-      // gnuplot itself repeats some ids (gnuplot_plot_N for a curve and for its key entry):
-      // later repeats get a suffix; references keep pointing at the first.
-      const int seen = emitted[std::string(id)]++;
-      out += "id=";
-      out += quote;
-      out += prefix;
-      out += id;
-      if (seen > 0) out += "_" + std::to_string(seen + 1);
-      out += quote;
-      i = end;
-      continue;
-    }
-    if (c == '#' && i > 0 && (svg[i - 1] == '\'' || svg[i - 1] == '"' || svg[i - 1] == '(')) {
-      std::size_t end = i + 1;
-      while (end < svg.size() && id_char(svg[end])) ++end;
-      if (ids.contains(svg.substr(i + 1, end - i - 1))) {
-        out += '#';
-        out += prefix;
-        continue;
-      }
-    }
-    out += c;
-  }
-  const std::string gnuplot_title = "<title>Gnuplot</title>";
-  if (const std::size_t t = out.find(gnuplot_title); t != std::string::npos) {
-    out.replace(t, gnuplot_title.size(), "<title>" + html_escape(title) + "</title>");
-  }
-  while (!out.empty() && std::isspace(static_cast<unsigned char>(out.back()))) out.pop_back();
-  return out;
-}
 
 // ---- The figures ------------------------------------------------------------------------------
 
@@ -807,265 +591,6 @@ figcaption { font-size: 0.9em; color: #444; margin-top: 0.3em; }
 )";
 
 }  // namespace
-
-// ---- Building blocks -------------------------------------------------------------------------
-
-std::string html_escape(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
-std::string markdown_to_html(std::string_view markdown) {
-  // Split into lines, then into blocks at blank lines.
-  std::vector<std::vector<std::string_view>> blocks(1);
-  while (!markdown.empty()) {
-    const std::size_t nl = markdown.find('\n');
-    std::string_view line = markdown.substr(0, nl);
-    markdown.remove_prefix(nl == std::string_view::npos ? markdown.size() : nl + 1);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    const bool blank = line.find_first_not_of(" \t") == std::string_view::npos;
-    if (blank) {
-      if (!blocks.back().empty()) blocks.emplace_back();
-    } else {
-      blocks.back().push_back(line);
-    }
-  }
-  auto trim = [](std::string_view s) {
-    const std::size_t b = s.find_first_not_of(" \t");
-    if (b == std::string_view::npos) return std::string_view{};
-    return s.substr(b, s.find_last_not_of(" \t") - b + 1);
-  };
-  auto cells = [&](std::string_view row) {
-    row = trim(row);
-    if (!row.empty() && row.front() == '|') row.remove_prefix(1);
-    if (!row.empty() && row.back() == '|') row.remove_suffix(1);
-    std::vector<std::string_view> out;
-    for (;;) {
-      const std::size_t bar = row.find('|');
-      out.push_back(trim(row.substr(0, bar)));
-      if (bar == std::string_view::npos) break;
-      row.remove_prefix(bar + 1);
-    }
-    return out;
-  };
-  auto is_separator = [&](std::string_view row) {
-    for (std::string_view c : cells(row)) {
-      if (c.empty() || c.find_first_not_of("-: ") != std::string_view::npos) return false;
-    }
-    return true;
-  };
-  std::string html;
-  for (const auto& block : blocks) {
-    if (block.empty()) continue;
-    const bool table = std::all_of(block.begin(), block.end(),
-                                   [&](std::string_view l) { return trim(l).starts_with('|'); });
-    const bool list = std::all_of(block.begin(), block.end(),
-                                  [&](std::string_view l) { return trim(l).starts_with("- "); });
-    if (table) {
-      html += "<table>\n";
-      std::size_t first_body = 0;
-      if (block.size() >= 2 && is_separator(block[1])) {
-        html += "<thead><tr>";
-        for (std::string_view c : cells(block[0])) html += "<th>" + html_escape(c) + "</th>";
-        html += "</tr></thead>\n";
-        first_body = 2;
-      }
-      html += "<tbody>\n";
-      for (std::size_t i = first_body; i < block.size(); ++i) {
-        html += "<tr>";
-        for (std::string_view c : cells(block[i])) html += "<td>" + html_escape(c) + "</td>";
-        html += "</tr>\n";
-      }
-      html += "</tbody>\n</table>\n";
-    } else if (list) {
-      html += "<ul>\n";
-      for (std::string_view l : block) html += "<li>" + html_escape(trim(l).substr(2)) + "</li>\n";
-      html += "</ul>\n";
-    } else {
-      html += "<p>";
-      for (std::size_t i = 0; i < block.size(); ++i) {
-        if (i > 0) html += ' ';
-        html += html_escape(trim(block[i]));
-      }
-      html += "</p>\n";
-    }
-  }
-  return html;
-}
-
-std::vector<std::size_t> decimate_min_max(std::span<const double> values, std::size_t max_points) {
-  const std::size_t n = values.size();
-  std::vector<std::size_t> keep;
-  max_points = std::max<std::size_t>(max_points, 2);
-  if (n <= max_points) {
-    keep.resize(n);
-    for (std::size_t i = 0; i < n; ++i) keep[i] = i;
-    return keep;
-  }
-  const std::size_t buckets = max_points / 2;
-  keep.reserve(2 * buckets);
-  for (std::size_t b = 0; b < buckets; ++b) {
-    const std::size_t begin = b * n / buckets;
-    const std::size_t end = (b + 1) * n / buckets;
-    std::size_t lo = begin, hi = begin;
-    for (std::size_t i = begin + 1; i < end; ++i) {
-      if (values[i] < values[lo]) lo = i;
-      if (values[i] > values[hi]) hi = i;
-    }
-    keep.push_back(std::min(lo, hi));
-    if (lo != hi) keep.push_back(std::max(lo, hi));
-  }
-  return keep;
-}
-
-Expected<std::string> run_gnuplot_svg(const std::string& command, std::string_view script,
-                                      std::string_view figure, double timeout_s) {
-  const std::string where = "figure '" + std::string(figure) + "'";
-  const std::string who = "gnuplot command '" + command + "'";
-  int in_pair[2];
-  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, in_pair) != 0) {
-    return Error{where, "cannot create the pipe to " + who + ": " + errno_text(errno)};
-  }
-  posix::UniqueFd to_child(in_pair[0]), child_in(in_pair[1]);
-  int out_pipe[2];
-  if (::pipe2(out_pipe, O_CLOEXEC) != 0) {
-    return Error{where, "cannot create the pipe from " + who + ": " + errno_text(errno)};
-  }
-  posix::UniqueFd from_child(out_pipe[0]), child_out(out_pipe[1]);
-  int err_pipe[2];
-  if (::pipe2(err_pipe, O_CLOEXEC) != 0) {
-    return Error{where, "cannot create the pipe from " + who + ": " + errno_text(errno)};
-  }
-  posix::UniqueFd errors_from_child(err_pipe[0]), child_err(err_pipe[1]);
-
-  posix::ChildOptions options;
-  options.stdin_fd = child_in.get();
-  options.stdout_fd = child_out.get();
-  options.stderr_fd = child_err.get();
-  options.search_path = true;
-  auto spawned = posix::ChildProcess::spawn({command}, options);
-  if (!spawned) {
-    return Error{where, who + " could not be started: " + spawned.error().what +
-                            " (is gnuplot installed? Debian: apt-get install gnuplot-nox)"};
-  }
-  posix::ChildProcess child = std::move(spawned).value();
-  child_in.reset();
-  child_out.reset();
-  child_err.reset();
-  if (!set_nonblocking(to_child.get()) || !set_nonblocking(from_child.get()) ||
-      !set_nonblocking(errors_from_child.get())) {
-    return Error{where, "cannot make the pipes of " + who + " non-blocking: " + errno_text(errno)};
-  }
-
-  std::string out, err;
-  constexpr std::size_t kMaxStderr = 1 << 16;
-  std::size_t written = 0;
-  if (script.empty()) to_child.reset();
-  const auto deadline = std::chrono::steady_clock::now() +
-                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                            std::chrono::duration<double>(timeout_s));
-  char buffer[1 << 16];
-  while (from_child.valid() || errors_from_child.valid()) {
-    pollfd fds[3];
-    nfds_t count = 0;
-    int w = -1, o = -1, e = -1;
-    if (to_child.valid()) {
-      w = static_cast<int>(count);
-      fds[count++] = {to_child.get(), POLLOUT, 0};
-    }
-    if (from_child.valid()) {
-      o = static_cast<int>(count);
-      fds[count++] = {from_child.get(), POLLIN, 0};
-    }
-    if (errors_from_child.valid()) {
-      e = static_cast<int>(count);
-      fds[count++] = {errors_from_child.get(), POLLIN, 0};
-    }
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) {
-      child.signal(SIGKILL);
-      return Error{where,
-                   who + " did not finish within " + number(timeout_s, "%g") + " s and was killed"};
-    }
-    const int ready = ::poll(fds, count, static_cast<int>(std::min<long long>(left.count(), 1000)));
-    if (ready < 0) {
-      if (errno == EINTR) continue;
-      return Error{where, "poll on the pipes of " + who + " failed: " + errno_text(errno)};
-    }
-    if (w >= 0 && (fds[w].revents & (POLLOUT | POLLERR | POLLHUP)) != 0) {
-      const std::size_t chunk = std::min<std::size_t>(script.size() - written, 1 << 16);
-      const ssize_t n = ::send(to_child.get(), script.data() + written, chunk, MSG_NOSIGNAL);
-      if (n > 0) {
-        written += static_cast<std::size_t>(n);
-        if (written == script.size()) to_child.reset();  // end of file for gnuplot
-      } else if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-        to_child.reset();  // gnuplot stopped reading (it failed or quit): read what it said
-      }
-    }
-    for (auto [index, fd, text] :
-         {std::tuple{o, &from_child, &out}, std::tuple{e, &errors_from_child, &err}}) {
-      if (index < 0 || (fds[index].revents & (POLLIN | POLLERR | POLLHUP)) == 0) continue;
-      const ssize_t n = ::read(fd->get(), buffer, sizeof buffer);
-      if (n > 0) {
-        if (text != &err || err.size() < kMaxStderr)
-          text->append(buffer, static_cast<std::size_t>(n));
-      } else if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
-        fd->reset();
-      }
-    }
-  }
-  to_child.reset();
-  const int status = child.wait();
-  auto quoted_stderr = [&] {
-    std::string text = err;
-    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
-    const std::size_t start = text.find_first_not_of(" \t\r\n");
-    text = start == std::string::npos ? std::string() : text.substr(start);
-    if (text.size() > 2000) text = "..." + text.substr(text.size() - 2000);
-    return text.empty() ? std::string(" (no error output)") : ":\n" + text;
-  };
-  if (status < 0) return Error{where, "waiting for " + who + " failed: " + errno_text(errno)};
-  if (WIFSIGNALED(status)) {
-    return Error{
-        where, who + " was killed by signal " + std::to_string(WTERMSIG(status)) + quoted_stderr()};
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    return Error{where, who + " exited with status " + std::to_string(WEXITSTATUS(status)) +
-                            quoted_stderr()};
-  }
-  if (written != script.size()) {
-    return Error{where, who + " stopped reading its script after " + std::to_string(written) +
-                            " of " + std::to_string(script.size()) + " bytes" + quoted_stderr()};
-  }
-  if (out.find("<svg") == std::string::npos) {
-    return Error{where, who + " wrote no SVG (" + std::to_string(out.size()) +
-                            " bytes on its standard output)" + quoted_stderr()};
-  }
-  return out;
-}
 
 // ---- The page --------------------------------------------------------------------------------
 

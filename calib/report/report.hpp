@@ -16,7 +16,10 @@
 // Every string put in the page is HTML-escaped; strings put in gnuplot scripts are quoted so that
 // gnuplot takes them literally (its svg terminal escapes them in turn).
 //
-// gnuplot runs as a child process (posix_spawnp, no shell) with the script on its standard
+// The building blocks have their own files: the gnuplot script (calib/report/gnuplot_script.hpp),
+// gnuplot's run (gnuplot_process.hpp), the SVG made inline (svg_inline.hpp), HTML text and our
+// Markdown (html_text.hpp), min/max decimation (decimation.hpp).
+// gnuplot runs as a child process (no shell) with the script on its standard
 // input and the SVG read from its standard output. The curves' points go to files in a private
 // temporary directory (mkdtemp under TMPDIR or /tmp, "gyrocal-report-XXXXXX"), removed with its
 // contents before render_report_html returns, whatever the outcome: gnuplot 5.4 reads data files
@@ -26,9 +29,7 @@
 #pragma once
 
 #include <cstddef>
-#include <span>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "base/expected.hpp"
@@ -87,33 +88,5 @@ struct ReportOptions {
 // x'") and the command, exit status and gnuplot's error output in `what`.
 [[nodiscard]] Expected<std::string> render_report_html(const ReportInputs& inputs,
                                                        const ReportOptions& options = {});
-
-// ---- Building blocks (public for tests and for other pages) ------------------------------
-
-// & < > " ' replaced by their character references.
-[[nodiscard]] std::string html_escape(std::string_view text);
-
-// The Markdown subset our tables are written in, as HTML: blocks separated by blank lines; a
-// block whose lines all start with '|' is a table (first row the header when the second is a
-// |---| separator), a block whose lines all start with "- " a list, any other block a paragraph.
-// All text is escaped; no inline markup is interpreted.
-[[nodiscard]] std::string markdown_to_html(std::string_view markdown);
-
-// Indices (ascending) of the samples kept when `values` is drawn with at most max_points points:
-// all of them if values.size() <= max_points, else the index of the minimum and of the maximum
-// (in time order; one index when they coincide) of each of max_points / 2 consecutive buckets of
-// near-equal length, so the envelope of the noise survives. max_points < 2 counts as 2.
-[[nodiscard]] std::vector<std::size_t> decimate_min_max(std::span<const double> values,
-                                                        std::size_t max_points);
-
-// Runs `command` with `script` on its standard input and returns its standard output (the SVG
-// for the svg terminal). Errors, `where` = "figure '<figure>'": the command could not be started
-// (the command and strerror are named), it exited with a non-zero status or was killed by a
-// signal (gnuplot's standard error is quoted, up to 2000 characters), it ran longer than
-// timeout_s (then it is killed), or its output holds no <svg element.
-[[nodiscard]] Expected<std::string> run_gnuplot_svg(const std::string& command,
-                                                    std::string_view script,
-                                                    std::string_view figure,
-                                                    double timeout_s = 60.0);
 
 }  // namespace gyrogate::calib

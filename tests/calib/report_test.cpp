@@ -15,6 +15,9 @@
 #include <vector>
 
 #include "calib/evaluation/experiment.hpp"
+#include "calib/report/decimation.hpp"
+#include "calib/report/gnuplot_process.hpp"
+#include "calib/report/html_text.hpp"
 #include "calib/sim/gyro_presets.hpp"
 #include "calib/sim/simulator.hpp"
 
