@@ -1,7 +1,6 @@
 #include "calib/report/report.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -17,7 +16,7 @@
 #include "calib/report/html_text.hpp"
 #include "calib/report/svg_inline.hpp"
 #include "model/training/lead_response.hpp"
-#include "posix/errno_text.hpp"
+#include "posix/temp_directory.hpp"
 
 namespace gyrogate::calib {
 
@@ -30,37 +29,6 @@ std::string number(double v, const char* format = "%.9g") {
 }
 
 std::string sci3(double v) { return number(v, "%.3g"); }
-
-// A directory of our own under the system's temporary directory (TMPDIR or /tmp), removed with
-// everything in it when the object is destroyed.
-class TempDir {
- public:
-  static Expected<TempDir> create(std::string_view stem) {
-    std::error_code ec;
-    std::filesystem::path base = std::filesystem::temp_directory_path(ec);
-    if (ec) base = "/tmp";
-    std::string pattern = (base / (std::string(stem) + "-XXXXXX")).string();
-    if (::mkdtemp(pattern.data()) == nullptr) {
-      return Error{pattern, "cannot create a temporary directory: " + posix::describe_errno(errno)};
-    }
-    return TempDir(std::move(pattern));
-  }
-  TempDir(TempDir&& other) noexcept : path_(std::exchange(other.path_, {})) {}
-  TempDir& operator=(TempDir&&) = delete;
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  ~TempDir() {
-    if (!path_.empty()) {
-      std::error_code ec;
-      std::filesystem::remove_all(path_, ec);
-    }
-  }
-  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
-
- private:
-  explicit TempDir(std::filesystem::path path) : path_(std::move(path)) {}
-  std::filesystem::path path_;
-};
 
 // ---- The figures ------------------------------------------------------------------------------
 
@@ -597,7 +565,7 @@ figcaption { font-size: 0.9em; color: #444; margin-top: 0.3em; }
 Expected<std::string> render_report_html(const ReportInputs& in, const ReportOptions& o) {
   if (auto s = check_inputs(in, o); !s) return s.error();
   const ExperimentResult& r = *in.experiment;
-  auto data_dir = TempDir::create("gyrocal-report");
+  auto data_dir = posix::TempDirectory::create("gyrocal-report");
   if (!data_dir) return Error{"report", data_dir.error().message()};
   ReportBuilder builder(in, o, data_dir.value().path());
 
