@@ -22,8 +22,6 @@
 // signal handler.
 #pragma once
 
-#include <termios.h>
-
 #include <atomic>
 #include <chrono>
 #include <cstddef>
@@ -34,6 +32,7 @@
 
 #include "base/expected.hpp"
 #include "posix/pty_pair.hpp"
+#include "posix/raw_tty.hpp"
 #include "posix/unique_fd.hpp"
 
 namespace gyrogate::calib {
@@ -41,9 +40,8 @@ namespace gyrogate::calib {
 // Longest single wait inside write_all() and drain() before the stop flag is looked at again.
 inline constexpr std::chrono::milliseconds kWaitChunk{100};
 
-// The termios speed constant (B9600, ..., B4000000) of a standard rate in bit/s, or nullopt for a
-// rate <termios.h> has no constant for.
-[[nodiscard]] std::optional<speed_t> termios_speed(std::uint32_t baud_bps);
+// The termios speed constant of a standard rate in bit/s (posix/raw_tty.hpp).
+using posix::termios_speed;
 
 struct WaitOptions {
   // When not null and true: stop waiting (write_all() reports stopped, drain() kStopped). Read
@@ -66,9 +64,10 @@ class FrameStream {
   // Opens an existing terminal device for writing: open(O_WRONLY | O_NOCTTY | O_CLOEXEC |
   // O_NONBLOCK) (O_NONBLOCK so that open() does not wait for a modem's carrier and writes report
   // a full buffer instead of blocking), then raw mode (cfmakeraw; 8N1, CLOCAL, CREAD, no RTS/CTS,
-  // no XON/XOFF) at baud_bps through plain termios. Errors: the rate is not a standard one (see
-  // termios_speed), the path does not exist or cannot be opened, it is not a terminal (tcgetattr
-  // fails with ENOTTY: a regular file is refused, nothing is created), tcsetattr fails.
+  // no XON/XOFF) at baud_bps through plain termios (posix::open_raw_tty_for_writing). Errors: the
+  // rate is not a standard one (see termios_speed), the path does not exist or cannot be opened, it
+  // is not a terminal (tcgetattr fails with ENOTTY: a regular file is refused, nothing is created),
+  // tcsetattr fails.
   [[nodiscard]] static Expected<FrameStream> open_tty(const std::string& path,
                                                       std::uint32_t baud_bps);
 
