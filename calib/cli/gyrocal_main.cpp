@@ -4,8 +4,6 @@
 //   each)
 // The command line's wiring only: CLI11 fills each command's options (calib/cli/*_command.hpp)
 // and runs it; an error becomes "gyrocal: error: ..." on stderr and exit code 1.
-#include <unistd.h>  // isatty
-
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -24,6 +22,7 @@
 #include "calib/cli/simulate_command.hpp"
 #include "calib/cli/train_command.hpp"
 #include "model/lead_filter.hpp"
+#include "posix/raw_tty.hpp"
 #include "protocol/frame_presets.hpp"
 
 using namespace gyrogate;
@@ -310,7 +309,7 @@ int main(int argc, char** argv) {
   if (*report) return exit_code(run_report(report_command, io));
   if (*demo) {
     demo_options.out_dir = demo_out;
-    demo_options.interactive = isatty(STDOUT_FILENO) == 1;
+    demo_options.interactive = posix::is_terminal(fileno(stdout));
     auto summary = run_demo(demo_options, std::cout);
     if (!summary) return fail(summary.error());
     return 0;

@@ -1,8 +1,5 @@
 #include "calib/cli/simulate_command.hpp"
 
-#include <signal.h>  // NOLINT(modernize-deprecated-headers): sigaction
-
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,32 +11,13 @@
 #include "calib/stream/frame_stream.hpp"
 #include "calib/stream/recording_frames.hpp"
 #include "calib/stream/stream_loop.hpp"
+#include "posix/stop_signals.hpp"
 #include "protocol/frame_presets.hpp"
 
 namespace gyrogate::calib {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Set by SIGINT and SIGTERM while streaming; the stream loop and its waits look at it.
-std::atomic<bool> g_stop_streaming{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler stores to it");
-
-extern "C" void on_stop_signal(int /*signal*/) { g_stop_streaming.store(true); }
-
-// Handlers without SA_RESTART, so a blocked poll() or clock_nanosleep() returns with EINTR.
-Status install_stop_handlers() {
-  struct sigaction action {};
-  action.sa_handler = on_stop_signal;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = 0;
-  for (const int signal_number : {SIGINT, SIGTERM}) {
-    if (::sigaction(signal_number, &action, nullptr) != 0) {
-      return Error{"sigaction", "cannot install the SIGINT/SIGTERM handler"};
-    }
-  }
-  return Done{};
-}
 
 Status run_stream(const protocol::Recording& recording, double fs_hz, const StreamRequest& request,
                   CommandStreams io) {
@@ -48,7 +26,8 @@ Status run_stream(const protocol::Recording& recording, double fs_hz, const Stre
   if (!layout) return Error{"--format", preset_error};
   auto frames = RecordingFrames::make(recording, *layout);
   if (!frames) return frames.error();
-  if (auto s = install_stop_handlers(); !s) return s.error();
+  // SIGINT and SIGTERM end the stream (exit code 0), not the process.
+  if (auto s = posix::install_stop_signal_handlers(); !s) return s.error();
 
   auto stream = request.link.empty() ? FrameStream::open_tty(request.device, request.baud_bps)
                                      : FrameStream::create_pty(request.link);
@@ -60,7 +39,7 @@ Status run_stream(const protocol::Recording& recording, double fs_hz, const Stre
   std::fflush(io.out);
 
   WaitOptions wait;
-  wait.stop = &g_stop_streaming;
+  wait.stop = &posix::stop_flag();
   if (request.reader_timeout_s > 0) {
     wait.stall_timeout = std::chrono::milliseconds(
         static_cast<std::int64_t>(std::ceil(request.reader_timeout_s * 1000.0)));
@@ -70,7 +49,7 @@ Status run_stream(const protocol::Recording& recording, double fs_hz, const Stre
   StreamLoopOptions options;
   if (request.realtime) options.rate_hz = fs_hz;
   options.repeat = request.repeat;
-  auto totals = stream_frames(frames.value(), output, clock, options, &g_stop_streaming);
+  auto totals = stream_frames(frames.value(), output, clock, options, &posix::stop_flag());
   stream.value().close();  // removes the link before the last words
   if (!totals) return totals.error();
   const StreamTotals& t = totals.value();
