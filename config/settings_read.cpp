@@ -1,7 +1,7 @@
 // Reading the settings: TOML text to Settings (config/settings.hpp, load_settings()), every key
 // checked for its type and range as it is read, then the whole validated
 // (config/settings_validate.cpp); errors located at the line of the key. Errors are values
-// throughout (every step returns Status or Expected, as calib/profile_toml.cpp does): only
+// throughout (every step returns Status or Expected, as calib/sim/profile_toml.cpp does): only
 // toml::parse's own parse_error is caught, at its call.
 #include <algorithm>
 #include <array>
