@@ -25,7 +25,9 @@
 #   the Ceres part of model/training listed in GYROGATE_HOST_ONLY_TESTS) is left out: the
 #   tests of what runs on the gateway are what remains (docs/testing.md, the arm64 phase).
 #   GYROGATE_TESTS_ONLY (a list of <folder>/<name>, the tsan preset's): when set, only those files
-#   are built.
+#   are built, and a file that names NEEDS libs... links those instead of gyrogate_<folder> (the
+#   rooms of calib/ it uses: the tsan tree's frame-streaming tests then build neither the
+#   training library nor the other rooms).
 #   In a cross build the tests run under CMAKE_CROSSCOMPILING_EMULATOR: one ctest entry per test
 #   file, named <folder>_<name>_test as its program was, which runs the folder's program on the
 #   file's suites (--gtest_filter, the suites read from the file's TEST lines), all of them in
@@ -34,7 +36,7 @@
 #   GYROGATE_TEST_EMULATOR (its words joined by spaces) to run the programs of the build they
 #   start (tests/gateway/daemon_process.hpp).
 function(gyrogate_test path)
-  cmake_parse_arguments(ARG "NO_UNITY" "" "LIBS;ONE_PROCESS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_UNITY" "" "LIBS;ONE_PROCESS;NEEDS" ${ARGN})
   get_filename_component(dir "${path}" DIRECTORY)
   get_filename_component(name "${path}" NAME)
   string(REPLACE "/" "_" folder "${dir}")
@@ -57,7 +59,7 @@ function(gyrogate_test path)
   endif()
   if(NOT TARGET ${target})
     add_executable(${target})
-    target_link_libraries(${target} PRIVATE gyrogate_${folder} GTest::gtest_main GTest::gmock)
+    target_link_libraries(${target} PRIVATE GTest::gtest_main GTest::gmock)
     target_compile_definitions(${target} PRIVATE
       GYROGATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GYROGATE_BINARY_DIR="${PROJECT_BINARY_DIR}")
     set_target_properties(${target} PROPERTIES UNITY_BUILD ${GYROGATE_UNITY_TESTS}
@@ -66,6 +68,13 @@ function(gyrogate_test path)
     cmake_language(EVAL CODE "cmake_language(DEFER CALL _gyrogate_register_tests ${target} ${folder})")
   endif()
   target_sources(${target} PRIVATE "${source}")
+  get_target_property(links_folder ${target} GYROGATE_LINKS_FOLDER)
+  if(GYROGATE_TESTS_ONLY AND ARG_NEEDS)
+    target_link_libraries(${target} PRIVATE ${ARG_NEEDS})
+  elseif(NOT links_folder)
+    target_link_libraries(${target} PRIVATE gyrogate_${folder})
+    set_target_properties(${target} PROPERTIES GYROGATE_LINKS_FOLDER ON)
+  endif()
   if(NOT ARG_NO_UNITY AND NOT path IN_LIST GYROGATE_NO_UNITY_TESTS)
     # The file's batch follows from its name alone (a hash), not from the other files: a file
     # added to the folder joins one batch and leaves the others as they were.
@@ -148,21 +157,14 @@ function(gyrogate_benchmark name)
   target_link_libraries(${name}_bench PRIVATE ${ARG_LIBS} benchmark::benchmark)
 endfunction()
 
-# gyrogate_library(<name> [ROOMS subfolders...] [DEPS libs...])
-#   The current folder's one library, gyrogate_<name>, from every *.cpp of the folder and of the
-#   subfolders named in ROOMS (calib/'s rooms: one library, not one per room; other subfolders,
-#   such as model/training with its own library, are not collected) except *_main.cpp
-#   (those are programs). Includes are spelled from the project root: #include "model/elm.hpp".
+# gyrogate_library(<name> [DEPS libs...])
+#   The current folder's one library, gyrogate_<name>, from every *.cpp of the folder (not of its
+#   subfolders: model/training has its own library, calib/'s rooms theirs, gyrogate_room) except
+#   *_main.cpp (those are programs). Includes are spelled from the project root:
+#   #include "model/elm.hpp". A folder without sources gets an INTERFACE library.
 function(gyrogate_library folder)
-  cmake_parse_arguments(ARG "" "" "DEPS;ROOMS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
-  foreach(room IN LISTS ARG_ROOMS)
-    if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${room}")
-      message(FATAL_ERROR "gyrogate_library(${folder}): no subfolder ${room}/")
-    endif()
-    file(GLOB room_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${room}/*.cpp")
-    list(APPEND sources ${room_sources})
-  endforeach()
   list(FILTER sources EXCLUDE REGEX "_main\\.cpp$")
   if(sources)
     add_library(gyrogate_${folder} STATIC ${sources})
@@ -173,6 +175,24 @@ function(gyrogate_library folder)
     target_include_directories(gyrogate_${folder} INTERFACE "${PROJECT_SOURCE_DIR}")
     target_link_libraries(gyrogate_${folder} INTERFACE ${ARG_DEPS})
   endif()
+endfunction()
+
+# gyrogate_room(<folder> <room> [DEPS libs...])
+#   A room of a folder (calib/'s, docs/architecture.md "calib/ and its rooms"): the static
+#   library gyrogate_<folder>_<room> from every *.cpp of <folder>/<room>/ except *_main.cpp,
+#   linking DEPS: the rooms and folders its include rule allows and nothing more, so that what
+#   needs one room builds only the rooms below it (the TSan tree's frame-streaming tests build
+#   neither the training library nor the evaluation rooms).
+function(gyrogate_room folder room)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${room}/*.cpp")
+  list(FILTER sources EXCLUDE REGEX "_main\\.cpp$")
+  if(NOT sources)
+    message(FATAL_ERROR "gyrogate_room(${folder} ${room}): no source in ${room}/")
+  endif()
+  add_library(gyrogate_${folder}_${room} STATIC ${sources})
+  target_include_directories(gyrogate_${folder}_${room} PUBLIC "${PROJECT_SOURCE_DIR}")
+  target_link_libraries(gyrogate_${folder}_${room} PUBLIC ${ARG_DEPS})
 endfunction()
 
 # gyrogate_vcan_test(<folder>/<name> [LIBS libs...] [TIMEOUT seconds])

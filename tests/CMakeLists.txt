@@ -119,7 +119,7 @@ gyrogate_test(gateway/stim300_datagrams LIBS gyrogate_model_training nlohmann_js
 add_dependencies(gateway_stim300_datagrams_test gyrogate)  # the test runs the real binary
 gyrogate_test(gateway/systemd_notify LIBS gyrogate_model_training nlohmann_json::nlohmann_json)
 add_dependencies(gateway_systemd_notify_test gyrogate)  # the test runs the real binary
-gyrogate_test(calib/frame_stream)
+gyrogate_test(calib/frame_stream NEEDS gyrogate_calib_stream gyrogate_calib_sim)
 gyrogate_test(config/modbus_settings)
 gyrogate_vcan_test(integration/gateway LIBS gyrogate_gateway gyrogate_model_training nlohmann_json::nlohmann_json PkgConfig::MODBUS TIMEOUT 240)
 if(TARGET integration_gateway_test)
