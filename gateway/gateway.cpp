@@ -21,6 +21,7 @@
 #include "gateway/can_frame_bytes.hpp"
 #include "gateway/log_level.hpp"
 #include "gateway/period_schedule.hpp"
+#include "gateway/settings_adapters.hpp"
 #include "posix/can_link_info.hpp"
 #include "posix/errno_text.hpp"
 #include "protocol/canopen_pdo_mapping.hpp"
@@ -40,62 +41,6 @@ constexpr std::uint64_t kTagWake = 6;
 
 std::uint32_t saturate_u32(std::uint64_t v) {
   return v > 0xFFFFFFFFULL ? 0xFFFFFFFFU : static_cast<std::uint32_t>(v);
-}
-
-SerialOptions serial_options(const config::SerialSettings& s) {
-  SerialOptions o;
-  o.read_timeout_ds = Gateway::kSerialReadTimeout_ds;
-  o.path = s.device;
-  o.baud = s.baud;
-  o.parity = s.parity;
-  o.stop_bits = s.stop_bits == 2 ? StopBits::kTwo : StopBits::kOne;
-  // Bytes that waited in the driver while nobody read are a stale burst: keep them (they are
-  // real samples, and the decoder handles what is damaged).
-  o.discard_pending_input = false;
-  return o;
-}
-
-DataPathOptions data_path_options(const config::Settings& settings) {
-  DataPathOptions options;
-  options.frame = config::resolved_frame_layout(settings.frame);
-  options.can = config::can_layout(settings.can);
-  options.mode = settings.can.mode;
-  options.decimation = settings.can.decimation;
-  options.compensation = settings.model.compensation;
-  options.bias_trim_x_dps = settings.model.bias_trim_x_dps;
-  options.bias_trim_y_dps = settings.model.bias_trim_y_dps;
-  options.bias_trim_z_dps = settings.model.bias_trim_z_dps;
-  options.z_frame = settings.can.z_frame;
-  options.fault_bit_from_path = true;  // the gateway's rule: see gateway.hpp, "Faults"
-  options.inhibit_time_us = std::chrono::microseconds(100 * settings.can.inhibit_time_100us);
-  return options;
-}
-
-CanopenNodeOptions canopen_options(const config::Settings& settings) {
-  CanopenNodeOptions o;
-  o.objects = config::canopen_object_params(settings);
-  o.heartbeat_id = settings.can.heartbeat_id;
-  o.extended_ids = settings.can.extended_ids;
-  o.start_operational = settings.can.start_operational;
-  return o;
-}
-
-// Record mode's sample clock: the frame counter times 1 / record.sample_rate_hz, when that is set
-// and the frame has a counter; otherwise time_s stays the arrival time (warned when the rate is
-// set for a frame without a counter).
-std::optional<SampleClock> record_sample_clock(const config::Settings& settings,
-                                               const protocol::FrameLayout& frame) {
-  if (settings.record.sample_rate_hz <= 0.0) return std::nullopt;
-  for (const protocol::FrameField& f : frame.fields) {
-    if (f.role != protocol::FrameFieldRole::kCounter) continue;
-    const std::uint64_t full = std::uint64_t{1} << (8 * protocol::field_size_bytes(f.type));
-    return SampleClock(1.0 / settings.record.sample_rate_hz,
-                       f.counter_modulus == 0 ? full : f.counter_modulus, f.counter_step);
-  }
-  spdlog::warn(
-      "record.sample_rate_hz is set but the frame has no counter: the recording's time_s is the "
-      "arrival time");
-  return std::nullopt;
 }
 
 }  // namespace
@@ -131,8 +76,13 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
   if (Status s = g->epoll_.add(g->wake_.get(), EPOLLIN, kTagWake); !s) return s.error();
   if (!settings.record.path.empty()) {
     const protocol::FrameLayout layout = config::resolved_frame_layout(settings.frame);
-    auto rec = Recorder::open(settings.record.path, g->path_.has_z(),
-                              record_sample_clock(settings, layout),
+    std::optional<SampleClock> clock = record_sample_clock(settings, layout);
+    if (!clock && settings.record.sample_rate_hz > 0.0) {
+      spdlog::warn(
+          "record.sample_rate_hz is set but the frame has no counter: the recording's time_s is "
+          "the arrival time");
+    }
+    auto rec = Recorder::open(settings.record.path, g->path_.has_z(), clock,
                               layout.field_for(protocol::FrameFieldRole::kAccX) != nullptr);
     if (!rec) return rec.error();
     g->recorder_ = std::make_unique<RecordWriter>(std::move(rec).value());
@@ -152,7 +102,7 @@ Gateway::Gateway(const config::Settings& settings, GatewayOptions options, DataP
                  SignalFd signals, Epoll epoll, TimerFd timer, ReconnectBackoff backoff,
                  posix::UniqueFd wake, posix::UniqueFd serial_wake)
     : options_(options),
-      serial_options_(serial_options(settings.serial)),
+      serial_options_(serial_options(settings.serial, kSerialReadTimeout_ds)),
       started_(Clock::now()),
       sequence_(path.rate_sequence()),
       wake_(std::move(wake)),
