@@ -92,7 +92,7 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
   g->load_model(/*at_start=*/true);
   // No thread yet: the control thread's first commands apply at once.
   g->apply_commands();
-  g->collect_returned();
+  g->commands_.collect();
   g->publish_serial_state();
   g->publish_control_state();
   return g;
@@ -428,12 +428,7 @@ void Gateway::notify_control() {
 }
 
 void Gateway::apply_commands() {
-  CommandPtr c;
-  while (to_serial_.try_pop(c)) {
-    apply_command(*c);
-    // Never full: at most kCommandSlots are in flight (see gateway.hpp).
-    (void)from_serial_.try_push(c);
-  }
+  commands_.apply_arrived([this](PathCommand& c) { apply_command(c); });
 }
 
 void Gateway::apply_command(PathCommand& c) {
@@ -611,27 +606,8 @@ void Gateway::ControlFrames::send_frame(const protocol::CanFrameBytes& frame) {
   g_.send_on(g_.can_.get(), frame, /*from_serial=*/false);
 }
 
-Gateway::PathCommand& Gateway::pending() {
-  if (!pending_) pending_ = std::make_unique<PathCommand>();
-  return *pending_;
-}
-
 void Gateway::push_pending() {
-  collect_returned();
-  if (!pending_ || in_flight_ >= kCommandSlots) return;
-  if (!to_serial_.try_push(pending_)) return;
-  pending_.reset();
-  ++in_flight_;
-  // Wakes the serial thread if it waits with the port closed (not on the data path).
-  wake_serial();
-}
-
-void Gateway::collect_returned() {
-  CommandPtr c;
-  while (from_serial_.try_pop(c)) {
-    c.reset();  // the replaced options, compensators (maybe a whole model file), socket
-    --in_flight_;
-  }
+  if (commands_.push()) wake_serial();
 }
 
 void Gateway::apply_control(Clock::time_point now) {
@@ -1012,7 +988,7 @@ void Gateway::apply_canopen_event(const CanopenEvent& e, Clock::time_point now) 
   if (e.write) apply_sdo_write(*e.write, now);
 }
 
-Gateway::ListenConfig Gateway::listen_config() const {
+ListenConfig Gateway::listen_config() const {
   ListenConfig c;
   c.node_id = canopen_.node_id();
   c.sync = settings_.can.mode == config::CanTxMode::kSync;
@@ -1479,7 +1455,7 @@ Gateway::Clock::time_point Gateway::next_deadline(Clock::time_point now) const {
   if (bias_running_) t = std::min(t, bias_stopping_ ? now + kProgressCheckPeriod : bias_end_);
   if (watchdog_) t = std::min(t, watchdog_->next_check());
   // A change waiting for a free slot, a held event fault: look again soon.
-  if (pending_ || in_flight_ > 0 || faults_.any_active()) {
+  if (commands_.busy() || faults_.any_active()) {
     t = std::min(t, now + kProgressCheckPeriod);
   }
   return t;
@@ -1610,9 +1586,8 @@ Status Gateway::run() {
   join_serial_thread();
   push_pending();
   apply_commands();
-  if (pending_) apply_command(*pending_);
-  pending_.reset();
-  collect_returned();
+  if (const PathHandover::CommandPtr last = commands_.take_pending()) apply_command(*last);
+  commands_.collect();
   if (recorder_) recorder_->stop();
   now = Clock::now();
   check_serial(now);

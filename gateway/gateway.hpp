@@ -147,6 +147,7 @@
 #include "gateway/latency_histogram.hpp"
 #include "gateway/log_throttle.hpp"
 #include "gateway/model_store.hpp"
+#include "gateway/path_handover.hpp"
 #include "gateway/reconnect.hpp"
 #include "gateway/record_writer.hpp"
 #include "gateway/recorder.hpp"
@@ -304,30 +305,6 @@ class Gateway final : private DataPathOutput {
   [[nodiscard]] GatewaySnapshot snapshot() const;
 
  private:
-  // What the serial thread needs to obey NMT commands and SYNC on its own socket.
-  struct ListenConfig {
-    std::uint8_t node_id = 1;  // NMT commands to this node or to all
-    bool sync = false;         // mode sync: SYNC frames are answered
-    std::uint32_t sync_id = 0x080;
-    std::uint32_t sync_every = 1;  // can.sync_every (transmission type 1-240)
-  };
-  // What the control thread prepares for the serial thread (see above). Each member is applied
-  // when set; afterwards it holds what it replaced, and travels back to be destroyed.
-  struct PathCommand {
-    std::optional<DataPathOptions> options;
-    bool set_models = false;
-    PathModels models;  // x, y, z, or the gyro model
-    bool model_loaded = false;
-    std::optional<bool> model_rejected;
-    bool reset_counters = false;
-    bool set_can = false;
-    std::shared_ptr<CanSocket> can;     // the sending socket (shared with the control thread)
-    std::unique_ptr<CanSocket> listen;  // NMT and SYNC, the serial thread's only (with set_can)
-    std::optional<ListenConfig> listen_config;  // also restarts the can.sync_every count
-    std::optional<std::uint32_t> bias_start;    // start capture of this id
-    bool bias_stop = false;
-  };
-  using CommandPtr = std::unique_ptr<PathCommand>;
   // An NMT command frame's two data bytes (command specifier, node id), as the serial thread
   // received and obeyed it, for the control thread's CanopenNode.
   using NmtForward = std::array<std::uint8_t, 2>;
@@ -396,9 +373,10 @@ class Gateway final : private DataPathOutput {
   void wake_serial();
 
   // --- control thread ---
-  PathCommand& pending();
+  // The command being prepared for the serial thread (PathHandover::pending()).
+  PathCommand& pending() { return commands_.pending(); }
+  // Sends it when a slot is free, and wakes the serial thread if it waits with its port closed.
   void push_pending();
-  void collect_returned();
   void load_model(bool at_start);
   void try_open_can(Clock::time_point now);
   // The bus budget of `settings` with the kernel's bit rate of its interface (asked again when
@@ -467,10 +445,9 @@ class Gateway final : private DataPathOutput {
   std::shared_ptr<RateFrameSequence> sequence_;  // the DataPath's, shared with SYNC answers
 
   // Shared between threads: lock-free only.
-  Seqlock<SerialState> serial_state_;                 // written by the serial thread
-  Seqlock<ControlState> control_state_;               // written by the control thread
-  SpscQueue<CommandPtr> to_serial_{kCommandSlots};    // control -> serial
-  SpscQueue<CommandPtr> from_serial_{kCommandSlots};  // serial -> control (to destroy)
+  Seqlock<SerialState> serial_state_;       // written by the serial thread
+  Seqlock<ControlState> control_state_;     // written by the control thread
+  PathHandover commands_{kCommandSlots};    // control -> serial, and back
   std::unique_ptr<RecordWriter> recorder_;  // set by create() only; push() by the serial thread
   std::atomic<std::uint64_t> can_sent_{0};
   std::atomic<std::uint64_t> can_dropped_{0};
@@ -546,8 +523,6 @@ class Gateway final : private DataPathOutput {
   Clock::time_point bias_started_{}, bias_end_{};
   BiasEstimate bias_last_;
   std::uint32_t config_generation_ = 0;
-  CommandPtr pending_;         // not pushed yet (the queue had kCommandSlots in flight)
-  std::size_t in_flight_ = 0;  // pushed, not returned yet
   SignalFd signals_;
   Epoll epoll_;
   TimerFd timer_;
