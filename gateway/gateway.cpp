@@ -1,12 +1,9 @@
 #include "gateway/gateway.hpp"
 
 #include <linux/can/error.h>
-#include <poll.h>
 #include <pthread.h>
 #include <sched.h>
 #include <signal.h>
-#include <sys/eventfd.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -18,7 +15,6 @@
 #include "config/canopen_objects.hpp"
 #include "config/identity.hpp"
 #include "config/settings_file.hpp"
-#include "gateway/can_frame_bytes.hpp"
 #include "gateway/log_level.hpp"
 #include "gateway/period_schedule.hpp"
 #include "gateway/settings_adapters.hpp"
@@ -59,21 +55,22 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
   if (!timer) return timer.error();
   auto backoff = ReconnectBackoff::create();
   if (!backoff) return backoff.error();
-  posix::UniqueFd wake(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC));
-  if (!wake.valid()) return Error{"gateway", "eventfd failed: " + posix::describe_errno(errno)};
-  posix::UniqueFd serial_wake(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC));
-  if (!serial_wake.valid())
-    return Error{"gateway", "eventfd failed: " + posix::describe_errno(errno)};
-  std::unique_ptr<Gateway> g(new Gateway(
-      settings, options, std::move(path).value(), std::move(signals), std::move(epoll).value(),
-      std::move(timer).value(), backoff.value(), std::move(wake), std::move(serial_wake)));
+  auto wake = EventFd::create();
+  if (!wake) return wake.error();
+  auto serial_wake = EventFd::create();
+  if (!serial_wake) return serial_wake.error();
+  std::unique_ptr<Gateway> g(new Gateway(settings, options, std::move(path).value(),
+                                         std::move(signals), std::move(epoll).value(),
+                                         std::move(timer).value(), backoff.value(),
+                                         std::move(wake).value(), std::move(serial_wake).value()));
   g->budget_ = g->evaluate_budget(settings, /*query=*/true);
   if (g->budget_.verdict == config::BusBudgetVerdict::kRefused) {
     return Error{"can", g->budget_.summary};
   }
   if (Status s = g->epoll_.add(g->signals_.fd(), EPOLLIN, kTagSignals); !s) return s.error();
   if (Status s = g->epoll_.add(g->timer_.fd(), EPOLLIN, kTagTimer); !s) return s.error();
-  if (Status s = g->epoll_.add(g->wake_.get(), EPOLLIN, kTagWake); !s) return s.error();
+  if (Status s = g->epoll_.add(g->links_.control_wake.fd(), EPOLLIN, kTagWake); !s)
+    return s.error();
   if (!settings.record.path.empty()) {
     const protocol::FrameLayout layout = config::resolved_frame_layout(settings.frame);
     std::optional<SampleClock> clock = record_sample_clock(settings, layout);
@@ -82,34 +79,33 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
           "record.sample_rate_hz is set but the frame has no counter: the recording's time_s is "
           "the arrival time");
     }
-    auto rec = Recorder::open(settings.record.path, g->path_.has_z(), clock,
+    auto rec = Recorder::open(settings.record.path, g->serial_.path().has_z(), clock,
                               layout.field_for(protocol::FrameFieldRole::kAccX) != nullptr);
     if (!rec) return rec.error();
     g->recorder_ = std::make_unique<RecordWriter>(std::move(rec).value());
+    g->serial_.set_recorder(g->recorder_.get());
     spdlog::info("recording raw samples to {}", settings.record.path);
   }
   g->set_nmt_state_effects();
   g->load_model(/*at_start=*/true);
   // No thread yet: the control thread's first commands apply at once.
-  g->apply_commands();
-  g->commands_.collect();
-  g->publish_serial_state();
+  g->serial_.apply_commands();
+  g->links_.commands.collect();
+  g->serial_.publish_state();
   g->publish_control_state();
   return g;
 }
 
 Gateway::Gateway(const config::Settings& settings, GatewayOptions options, DataPath path,
                  SignalFd signals, Epoll epoll, TimerFd timer, ReconnectBackoff backoff,
-                 posix::UniqueFd wake, posix::UniqueFd serial_wake)
+                 EventFd wake, EventFd serial_wake)
     : options_(options),
-      serial_options_(serial_options(settings.serial, kSerialReadTimeout_ds)),
       started_(Clock::now()),
       sequence_(path.rate_sequence()),
-      wake_(std::move(wake)),
-      serial_wake_(std::move(serial_wake)),
-      path_(std::move(path)),
-      preset_detector_(path_.options().frame),
-      backoff_(backoff),
+      links_(kCommandSlots, kNmtForwardSlots, std::move(wake), std::move(serial_wake)),
+      serial_({serial_options(settings.serial, kSerialReadTimeout_ds),
+               options.measure_processing_time, options.realtime_priority},
+              std::move(path), backoff, links_),
       settings_(settings),
       path_options_(data_path_options(settings)),
       canopen_(canopen_options(settings)),
@@ -118,7 +114,7 @@ Gateway::Gateway(const config::Settings& settings, GatewayOptions options, DataP
       timer_(std::move(timer)) {}
 
 Gateway::~Gateway() {
-  join_serial_thread();
+  serial_.join();
   if (recorder_) recorder_->stop();
 }
 
@@ -129,7 +125,7 @@ Status Gateway::attach_control(ControlMailbox& mailbox) {
 }
 
 GatewaySnapshot Gateway::snapshot() const {
-  const SerialState sp = serial_state_.load();
+  const SerialState sp = links_.serial_state.load();
   const ControlState cp = control_state_.load();
   GatewaySnapshot s;
   const CompensatedSample& latest = sp.path.latest;
@@ -156,8 +152,8 @@ GatewaySnapshot Gateway::snapshot() const {
   s.decoder = sp.decoder;
   s.samples = sp.samples;
   s.rate_frames = sp.rate_frames;
-  s.can_frames_sent = can_sent_.load(std::memory_order_relaxed);
-  s.can_frames_dropped = can_dropped_.load(std::memory_order_relaxed);
+  s.can_frames_sent = links_.can.sent();
+  s.can_frames_dropped = links_.can.dropped();
   s.serial_opens = sp.serial_opens;
   s.serial_losses = sp.serial_losses;
   s.sync_frames = sp.sync_frames;
@@ -191,60 +187,12 @@ GatewaySnapshot Gateway::snapshot() const {
   s.can_bus_load_permille = cp.can_bus_load_permille;
   s.can_frames_per_s = cp.can_frames_per_s;
   s.can_bitrate_bps = cp.can_bitrate_bps;
-  s.can_queue_full_drops = can_queue_full_.load(std::memory_order_relaxed);
+  s.can_queue_full_drops = links_.can.queue_full();
   return s;
 }
 
 // ---------------------------------------------------------------------------------------------
-// Either thread
-
-void Gateway::send_on(CanSocket* socket, const protocol::CanFrameBytes& frame, bool from_serial) {
-  if (socket == nullptr) {
-    can_dropped_.fetch_add(1, std::memory_order_relaxed);
-    return;
-  }
-  const SendResult r =
-      socket->can_fd() ? socket->send(to_canfd_frame(frame)) : socket->send(to_can_frame(frame));
-  if (r.ok()) {
-    can_sent_.fetch_add(1, std::memory_order_relaxed);
-    if (can_down_.load(std::memory_order_relaxed)) {
-      can_down_.store(false, std::memory_order_relaxed);
-      if (from_serial) notify_control();
-    }
-    return;
-  }
-  can_dropped_.fetch_add(1, std::memory_order_relaxed);
-  if (r.status == SendStatus::kQueueFull) {
-    can_queue_full_.fetch_add(1, std::memory_order_relaxed);  // logged by check_serial
-  } else if (r.status == SendStatus::kInterfaceDown) {
-    can_down_.store(true, std::memory_order_relaxed);
-  } else if (r.status == SendStatus::kError) {
-    can_last_errno_.store(r.error_number, std::memory_order_relaxed);
-    can_send_errors_.fetch_add(1, std::memory_order_release);
-  }
-  if (from_serial) notify_control();
-}
-
-// ---------------------------------------------------------------------------------------------
-// Serial thread
-
-void Gateway::apply_realtime_priority() const {
-  const int priority = options_.realtime_priority;
-  if (priority <= 0) return;
-  sched_param param{};
-  param.sched_priority = priority;
-  if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); e != 0) {
-    // Not fatal: the data path works with the normal policy, only its latency under load is
-    // worse; stopping would take the gyro's rates off the bus for a deployment detail.
-    spdlog::warn(
-        "--realtime-priority {}: SCHED_FIFO refused ({}); running with the normal policy. "
-        "It needs CAP_SYS_NICE or RLIMIT_RTPRIO >= {} (systemd: LimitRTPRIO={} and "
-        "RestrictRealtime=no)",
-        priority, std::strerror(e), priority, priority);
-  } else {
-    spdlog::info("serial-to-CAN thread runs with SCHED_FIFO priority {}", priority);
-  }
-}
+// Control thread
 
 void Gateway::apply_control_priority() const {
   const int priority = options_.realtime_priority - 1;
@@ -264,350 +212,12 @@ void Gateway::apply_control_priority() const {
   }
 }
 
-void Gateway::serial_loop() {
-  apply_realtime_priority();
-  std::array<std::uint8_t, 4096> buffer;
-  // The clock is read after a read only when something needs the time of the data.
-  const bool stamp = options_.measure_processing_time || recorder_ != nullptr;
-  // The inhibit time (a setting that may change while running) needs it too.
-  const auto read_time = [this, stamp] {
-    return stamp || path_.options().inhibit_time_us.count() > 0 ? Clock::now()
-                                                                : Clock::time_point{};
-  };
-  while (!stopping_.load(std::memory_order_acquire)) {
-    // One writer: a plain increment, no read-modify-write on the bus.
-    serial_progress_.store(serial_progress_.load(std::memory_order_relaxed) + 1,
-                           std::memory_order_relaxed);
-    apply_commands();
-    if (!serial_) {
-      if (!wait_for_serial_retry()) break;
-      apply_commands();
-      if (Clock::now() >= serial_retry_at_) try_open_serial();
-      continue;
-    }
-    // One wait on the gyro's port and the NMT / SYNC socket (up to the read timeout, so that
-    // a stop request is seen); NMT and SYNC first, so that a stop that came with a gyro frame
-    // is obeyed before that frame, and SYNC is answered without waiting for the gyro.
-    std::array<pollfd, 2> waits{pollfd{serial_->fd(), POLLIN, 0}, pollfd{-1, POLLIN, 0}};
-    if (listen_can_) waits[1].fd = listen_can_->fd();
-    constexpr int kWait_ms = kSerialReadTimeout_ds * 100;
-    const int ready = ::poll(waits.data(), waits.size(), kWait_ms);
-    if (ready > 0 && waits[1].revents != 0) {
-      apply_commands();  // a new node id or socket first
-      if (read_listen()) publish_serial_state();
-    }
-    if (ready <= 0 || waits[0].revents == 0) {  // 100 ms without a byte, or only NMT / SYNC
-      if (ready == 0) publish_serial_state();   // the commands applied meanwhile
-      continue;
-    }
-    const ReadResult r = serial_->read(buffer);
-    if (r.status == ReadStatus::kWouldBlock) {
-      publish_serial_state();
-      continue;
-    }
-    if (r.status != ReadStatus::kData) {
-      close_serial(r.message());
-      continue;
-    }
-    // A backlog (the gyro's frames piled up while this thread could not run) is processed in
-    // slices, with a look at the NMT / SYNC socket between them: a stop that arrives meanwhile
-    // stops the rate frames of the rest of the read (one receive call per slice, only when a
-    // read brought more than one slice).
-    std::span<const std::uint8_t> rest(buffer.data(), r.bytes);
-    const Clock::time_point read_done = read_time();
-    read_samples_before_ = samples_;
-    while (rest.size() > kListenCheckBytes && listen_can_) {
-      process_bytes(rest.first(kListenCheckBytes), read_done, /*end_of_read=*/false);
-      rest = rest.subspan(kListenCheckBytes);
-      if (read_listen()) publish_serial_state();
-    }
-    process_bytes(rest, read_done);
-  }
-  // Shutdown: what the gyro already sent is processed. Read while bytes are there at once
-  // (poll() without waiting, which on a tty also moves what the driver still holds in its flip
-  // buffer), for at most kShutdownDrainLimit: a gyro that keeps sending must not hold the stop
-  // (it sends again within a frame period, so a blocking read would never time out).
-  const Clock::time_point drain_end = Clock::now() + kShutdownDrainLimit;
-  while (serial_ && Clock::now() < drain_end) {
-    pollfd p{serial_->fd(), POLLIN, 0};
-    if (::poll(&p, 1, 0) <= 0 || (p.revents & POLLIN) == 0) break;
-    const ReadResult r = serial_->read(buffer);
-    if (r.status != ReadStatus::kData) break;
-    read_samples_before_ = samples_;
-    process_bytes(std::span(buffer.data(), r.bytes), read_time());
-  }
-}
-
-void Gateway::process_bytes(std::span<const std::uint8_t> bytes, Clock::time_point read_done,
-                            bool end_of_read) {
-  // Changes that arrived while this thread waited in read() apply before these bytes.
-  apply_commands();
-  path_.set_fault_active(fault_active_.load(std::memory_order_relaxed));
-  path_.set_pdo_enabled(pdo_gate());
-  pass_time_ = read_done;
-  path_.set_time(read_done);
-  const std::uint64_t before = samples_;
-  path_.on_bytes(bytes, *this);
-  // Bytes that gave no sample may be another preset's frames (a STIM300 sending 0x93 read as
-  // 0x90): the control thread names that preset (check_gyro_progress).
-  if (samples_ == before) {
-    preset_detector_.feed(bytes);
-  } else {
-    preset_detector_.reset();
-  }
-  // Per read (all its slices): from the read's return to the last send of its samples.
-  if (options_.measure_processing_time && end_of_read && samples_ != read_samples_before_) {
-    processing_.record(static_cast<std::uint64_t>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - read_done).count()));
-  }
-  // What the control thread's fault list needs to hear of (at most one wake-up per pass).
-  const protocol::FrameDecoderCounters& c = path_.decoder_counters();
-  const std::uint64_t errors = c.lost_frames + c.damaged_frames();
-  const bool gyro_ok = path_.latest().gyro_status_ok;
-  if (errors != errors_notified_ || gyro_ok != gyro_ok_notified_ ||
-      (samples_ != before && gyro_timeout_active_.load(std::memory_order_relaxed))) {
-    errors_notified_ = errors;
-    gyro_ok_notified_ = gyro_ok;
-    publish_serial_state();
-    notify_control();
-    return;
-  }
-  publish_serial_state();
-}
-
-void Gateway::on_sample(const CompensatedSample& sample) {
-  ++samples_;
-  if (recorder_) {
-    const double t = std::chrono::duration<double>(pass_time_.time_since_epoch()).count();
-    (void)recorder_->push({t,
-                           sample.raw.rate_x_dps,
-                           sample.raw.rate_y_dps,
-                           sample.raw.temp_degC,
-                           sample.raw.rate_z_dps,
-                           sample.raw.counter,
-                           {sample.raw.acc_x_g, sample.raw.acc_y_g, sample.raw.acc_z_g}});
-  }
-}
-
-void Gateway::send_frame(const protocol::CanFrameBytes& frame) {
-  send_on(serial_can_.get(), frame, /*from_serial=*/true);
-}
-
-void Gateway::send_frames(std::span<const protocol::CanFrameBytes> frames) {
-  CanSocket* socket = serial_can_.get();
-  constexpr std::size_t kBatch = 2;
-  if (socket == nullptr || frames.size() > kBatch) {
-    for (const protocol::CanFrameBytes& f : frames) send_on(socket, f, /*from_serial=*/true);
-    return;
-  }
-  std::size_t sent = 0;
-  if (socket->can_fd()) {
-    std::array<canfd_frame, kBatch> batch;
-    for (std::size_t i = 0; i < frames.size(); ++i) batch[i] = to_canfd_frame(frames[i]);
-    sent = socket->send_many(std::span(batch.data(), frames.size()));
-  } else {
-    std::array<can_frame, kBatch> batch;
-    for (std::size_t i = 0; i < frames.size(); ++i) batch[i] = to_can_frame(frames[i]);
-    sent = socket->send_many(std::span(batch.data(), frames.size()));
-  }
-  if (sent > 0) {
-    can_sent_.fetch_add(sent, std::memory_order_relaxed);
-    if (can_down_.load(std::memory_order_relaxed)) {
-      can_down_.store(false, std::memory_order_relaxed);
-      notify_control();
-    }
-  }
-  // What the batch did not send goes one by one, so that each failure is classified and counted.
-  for (std::size_t i = sent; i < frames.size(); ++i) send_on(socket, frames[i], true);
-}
-
-void Gateway::notify_control() {
-  if (wake_pending_.exchange(true, std::memory_order_acq_rel)) return;
-  const std::uint64_t one = 1;
-  (void)!::write(wake_.get(), &one, sizeof one);  // EAGAIN only when already readable
-}
-
-void Gateway::apply_commands() {
-  commands_.apply_arrived([this](PathCommand& c) { apply_command(c); });
-}
-
-void Gateway::apply_command(PathCommand& c) {
-  if (c.options) (void)path_.reconfigure_swap(*c.options);  // checked by the control thread
-  if (c.set_models) path_.swap_models(c.models, c.model_loaded);
-  if (c.model_rejected) path_.set_model_rejected(*c.model_rejected);
-  if (c.reset_counters) {
-    path_.reset_counters();
-    samples_ = 0;
-    errors_notified_ = 0;
-    sync_frames_ = 0;
-  }
-  if (c.set_can) {
-    std::swap(serial_can_, c.can);
-    std::swap(listen_can_, c.listen);
-  }
-  if (c.listen_config) {
-    listen_ = *c.listen_config;
-    syncs_since_answer_ = 0;
-  }
-  if (c.bias_start) path_.start_bias_capture(*c.bias_start);
-  if (c.bias_stop) path_.stop_bias_capture();
-}
-
-void Gateway::publish_serial_state() {
-  SerialState s;
-  s.path = path_.state();
-  s.decoder = path_.decoder_counters();
-  s.samples = samples_;
-  s.rate_frames = path_.rate_frames_published();
-  s.serial_opens = serial_opens_;
-  s.serial_losses = serial_losses_;
-  s.serial_open_failures = serial_open_failures_;
-  s.sync_frames = sync_frames_;
-  s.serial_open = serial_open_;
-  s.recognised_preset = preset_detector_.recognised();
-  serial_state_.store(s);
-}
-
-bool Gateway::read_listen() {
-  bool took = false;
-  for (int i = 0; i < kListenFramesPerWake && listen_can_; ++i) {
-    canfd_frame f{};
-    // Would block, interface down, an error: nothing for this thread to do (the control
-    // thread's socket reports the interface's state).
-    if (!listen_can_->receive(f).ok()) break;
-    took = true;
-    if ((f.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0) continue;
-    const canid_t id = f.can_id & CAN_SFF_MASK;
-    if (id == protocol::kCanNmtCommandId) {
-      on_nmt_frame(std::span<const std::uint8_t>(f.data, std::min<std::size_t>(f.len, 8)));
-    } else if (listen_.sync && id == listen_.sync_id) {
-      on_sync_frame();
-    }
-  }
-  return took;
-}
-
-void Gateway::on_nmt_frame(std::span<const std::uint8_t> payload) {
-  const auto command =
-      protocol::parse_nmt_command(protocol::kCanNmtCommandId, false, payload, listen_.node_id);
-  if (!command) return;
-  NmtForward forward{payload[0], payload[1]};
-  if (!nmt_to_control_.try_push(forward)) {
-    nmt_forward_dropped_.fetch_add(1, std::memory_order_relaxed);  // logged by check_serial
-  } else {
-    ++nmt_forwarded_;
-    nmt_fast_pdo_ = protocol::nmt_command_allows_pdo(*command);
-    // Obeyed here: the next gyro frame's rate frame goes out or not by this command.
-    path_.set_pdo_enabled(pdo_gate());
-  }
-  notify_control();
-}
-
-void Gateway::on_sync_frame() {
-  ++sync_frames_;
-  if (!pdo_gate()) return;  // NMT: synchronous PDOs only in operational
-  // Transmission type n (can.sync_every): every n-th SYNC.
-  if (++syncs_since_answer_ < listen_.sync_every) return;
-  syncs_since_answer_ = 0;
-  // The frame set of the latest sample (none before the first), with the status bits as the
-  // next rate frame would have them.
-  path_.set_fault_active(fault_active_.load(std::memory_order_relaxed));
-  path_.on_sync(*this);
-}
-
-bool Gateway::pdo_gate() const {
-  const std::uint64_t published = nmt_published_.load(std::memory_order_acquire);
-  if ((published >> 1) == nmt_forwarded_) return (published & 1U) != 0;
-  return nmt_fast_pdo_;
-}
-
-bool Gateway::wait_for_serial_retry() {
-  const auto left = serial_retry_at_ - Clock::now();
-  const int timeout_ms = static_cast<int>(std::clamp<std::int64_t>(
-      std::chrono::ceil<std::chrono::milliseconds>(left).count(), 0, 1000));
-  std::array<pollfd, 2> waits{pollfd{serial_wake_.get(), POLLIN, 0}, pollfd{-1, POLLIN, 0}};
-  if (listen_can_) waits[1].fd = listen_can_->fd();
-  if (!stopping_.load(std::memory_order_acquire) &&
-      ::poll(waits.data(), waits.size(), timeout_ms) > 0) {
-    if (waits[0].revents != 0) {
-      std::uint64_t count = 0;
-      (void)!::read(serial_wake_.get(), &count, sizeof count);
-    }
-    if (waits[1].revents != 0) {
-      apply_commands();
-      if (read_listen()) publish_serial_state();
-    }
-  }
-  return !stopping_.load(std::memory_order_acquire);
-}
-
-void Gateway::wake_serial() {
-  const std::uint64_t one = 1;
-  (void)!::write(serial_wake_.get(), &one, sizeof one);  // EAGAIN only at 2^64 - 2
-}
-
-void Gateway::request_serial_stop() {
-  stopping_.store(true, std::memory_order_release);
-  wake_serial();
-}
-
-void Gateway::join_serial_thread() {
-  if (!serial_thread_.joinable()) return;
-  request_serial_stop();
-  serial_thread_.join();
-}
-
-void Gateway::try_open_serial() {
-  auto port = SerialPort::open(serial_options_);
-  const auto now = Clock::now();
-  if (!port) {
-    const auto delay = backoff_.on_failure(now);
-    serial_retry_at_ = now + delay;
-    // Logged here: with the port closed this thread has no frame to process.
-    if (!serial_failure_logged_) {
-      spdlog::warn("{}; retrying (every {} ms at most)", port.error().message(), 1000);
-      serial_failure_logged_ = true;
-    } else {
-      spdlog::debug("{}; next attempt in {} ms", port.error().message(),
-                    std::chrono::duration_cast<std::chrono::milliseconds>(delay).count());
-    }
-    ++serial_open_failures_;
-    publish_serial_state();
-    notify_control();
-    return;
-  }
-  serial_.emplace(std::move(port).value());
-  backoff_.on_success();
-  serial_failure_logged_ = false;
-  spdlog::info("serial device {} open ({} bit/s{})", serial_->path(), serial_->applied().baud,
-               serial_->is_pseudo_terminal() ? ", pseudo-terminal" : "");
-  serial_open_ = true;
-  ++serial_opens_;
-  path_.reset_stream();
-  publish_serial_state();
-  notify_control();
-}
-
-void Gateway::close_serial(const std::string& why) {
-  spdlog::warn("serial device {} lost ({}); reopening with backoff", serial_->path(), why);
-  serial_.reset();
-  const auto now = Clock::now();
-  serial_retry_at_ = now + backoff_.on_failure(now);
-  serial_open_ = false;
-  ++serial_losses_;
-  publish_serial_state();
-  notify_control();
-}
-
-// ---------------------------------------------------------------------------------------------
-// Control thread
-
 void Gateway::ControlFrames::send_frame(const protocol::CanFrameBytes& frame) {
-  g_.send_on(g_.can_.get(), frame, /*from_serial=*/false);
+  (void)g_.links_.can.send(g_.can_.get(), frame);
 }
 
 void Gateway::push_pending() {
-  if (commands_.push()) wake_serial();
+  if (links_.commands.push()) links_.wake_serial();
 }
 
 void Gateway::apply_control(Clock::time_point now) {
@@ -725,9 +335,7 @@ void Gateway::apply_settings(const config::Settings& next, Clock::time_point now
 
 void Gateway::reset_counters() {
   pending().reset_counters = true;
-  can_sent_.store(0, std::memory_order_relaxed);
-  can_dropped_.store(0, std::memory_order_relaxed);
-  can_queue_full_.store(0, std::memory_order_relaxed);
+  links_.can.reset();
   queue_full_reported_ = 0;
   dropped_seen_ = 0;
   errors_seen_ = 0;
@@ -926,7 +534,7 @@ void Gateway::read_can(Clock::time_point now) {
     const ReceiveResult r = can_->receive(f);
     if (r.status == ReceiveStatus::kWouldBlock) return;
     if (r.status == ReceiveStatus::kInterfaceDown) {
-      can_down_.store(true, std::memory_order_relaxed);  // logged and raised by check_serial
+      links_.can.set_down();  // logged and raised by check_serial
       continue;
     }
     if (r.status == ReceiveStatus::kError) {
@@ -961,8 +569,8 @@ void Gateway::on_canopen_frame(const canfd_frame& f, Clock::time_point now) {
 
 void Gateway::take_nmt_commands(Clock::time_point now) {
   NmtForward forward{};
-  while (nmt_to_control_.try_pop(forward)) {
-    // Counted before its effects publish nmt_published_ (set_nmt_state_effects).
+  while (links_.nmt_to_control.try_pop(forward)) {
+    // Counted before its effects publish links_.nmt_published (set_nmt_state_effects).
     ++nmt_handled_;
     const CanopenEvent e = canopen_.handle(protocol::kCanNmtCommandId, false, forward);
     if (!e.nmt) {
@@ -998,11 +606,11 @@ ListenConfig Gateway::listen_config() const {
 }
 
 void Gateway::refresh_pdo_values() {
-  const SerialState s = serial_state_.load();
+  const SerialState s = links_.serial_state.load();
   protocol::CanHeartbeatValues diagnostic;
   diagnostic.device_status = status_bits(s);
   diagnostic.uptime_s = uptime_s_;
-  diagnostic.can_dropped = static_cast<std::uint16_t>(can_dropped_.load(std::memory_order_relaxed));
+  diagnostic.can_dropped = static_cast<std::uint16_t>(links_.can.dropped());
   // The counter of the last rate frame sent (the sequence holds the next one's).
   const auto counter =
       static_cast<std::uint8_t>(sequence_->counter.load(std::memory_order_relaxed) - 1U);
@@ -1024,8 +632,8 @@ void Gateway::refresh_pdo_values() {
 }
 
 void Gateway::set_nmt_state_effects() {
-  nmt_published_.store((nmt_handled_ << 1) | (canopen_.pdo_allowed() ? 1U : 0U),
-                       std::memory_order_release);
+  links_.nmt_published.store((nmt_handled_ << 1) | (canopen_.pdo_allowed() ? 1U : 0U),
+                             std::memory_order_release);
   if (emcy_held_ && canopen_.state() != protocol::NmtState::kStopped) {
     // The fault state changed while stopped: its latest EMCY now.
     emcy_held_ = false;
@@ -1086,7 +694,7 @@ void Gateway::check_bias_capture(Clock::time_point now) {
     bias_stopping_ = true;
     bias_end_ = now;
   }
-  const SerialState s = serial_state_.load();
+  const SerialState s = links_.serial_state.load();
   // The serial thread took the stop (its state says so after its next read, or after its read
   // timeout of 100 ms while the gyro is quiet).
   if (s.path.bias.capture_id != bias_id_ || s.path.bias.active) {
@@ -1244,7 +852,7 @@ std::uint8_t Gateway::status_bits(const SerialState& s) const {
 }
 
 void Gateway::emit_fault(const std::optional<protocol::CanErrorValues>& values) {
-  fault_active_.store(faults_.any_active(), std::memory_order_relaxed);
+  links_.fault_active.store(faults_.any_active(), std::memory_order_relaxed);
   if (!values) return;
   if (values->fault_code == CanFaultCode::kNone) {
     spdlog::info("faults cleared");
@@ -1269,7 +877,7 @@ void Gateway::report_can_back() {
 }
 
 void Gateway::check_serial(Clock::time_point now) {
-  const SerialState s = serial_state_.load();
+  const SerialState s = links_.serial_state.load();
   // The serial device.
   if (s.serial_open) {
     emit_fault(faults_.clear(CanFaultCode::kGyroDeviceLost));
@@ -1284,7 +892,7 @@ void Gateway::check_serial(Clock::time_point now) {
   errors_seen_ = s.path.frame_errors;
   // NMT commands the serial thread could not forward (the queue was full): neither obeyed nor
   // taken by the node.
-  if (const std::uint64_t n = nmt_forward_dropped_.load(std::memory_order_relaxed);
+  if (const std::uint64_t n = links_.nmt_forward_dropped.load(std::memory_order_relaxed);
       n != nmt_dropped_reported_) {
     spdlog::warn("CANopen NMT: {} command(s) dropped, {} queued for this thread already",
                  n - nmt_dropped_reported_, kNmtForwardSlots);
@@ -1299,8 +907,8 @@ void Gateway::check_serial(Clock::time_point now) {
   }
   // CAN frames dropped (by either thread). While the interface is missing or down, that fault
   // (0x8140) explains the drops: they are counted, not raised as an overrun as well.
-  const bool down = can_down_.load(std::memory_order_relaxed);
-  const std::uint64_t dropped = can_dropped_.load(std::memory_order_relaxed);
+  const bool down = links_.can.down();
+  const std::uint64_t dropped = links_.can.dropped();
   if (dropped > dropped_seen_ && can_ && !down) {
     emit_fault(faults_.raise_event(CanFaultCode::kCanOverrun, saturate_u32(dropped), now));
   }
@@ -1318,19 +926,19 @@ void Gateway::check_serial(Clock::time_point now) {
     }
     can_down_logged_ = down;
   }
-  const std::uint64_t send_errors = can_send_errors_.load(std::memory_order_acquire);
+  const std::uint64_t send_errors = links_.can.send_errors();
   if (send_errors > send_errors_seen_) {
     const std::uint64_t n = send_errors - send_errors_seen_;
     send_errors_seen_ = send_errors;
     if (const auto d = can_error_log_.allow(now); d.log) {
       const std::uint64_t since = n + d.suppressed;
       spdlog::error("CAN send on {} failed: {}{}", can_ ? can_->interface_name() : "(closed)",
-                    posix::describe_errno(can_last_errno_.load(std::memory_order_relaxed)),
+                    posix::describe_errno(links_.can.last_errno()),
                     since > 1 ? fmt::format(" ({} failed sends since the last report)", since)
                               : std::string());
     }
   }
-  const std::uint64_t queue_full = can_queue_full_.load(std::memory_order_relaxed);
+  const std::uint64_t queue_full = links_.can.queue_full();
   if (queue_full > queue_full_reported_) {
     if (const auto d = queue_full_log_.allow(now); d.log) {
       spdlog::warn(
@@ -1367,7 +975,7 @@ void Gateway::check_gyro_progress(Clock::time_point now, const SerialState& s) {
   if (s.samples != samples_seen_) {
     samples_seen_ = s.samples;
     if (faults_.active(CanFaultCode::kGyroTimeout)) {
-      gyro_timeout_active_.store(false, std::memory_order_relaxed);
+      links_.gyro_timeout_active.store(false, std::memory_order_relaxed);
       emit_fault(faults_.clear(CanFaultCode::kGyroTimeout));
     }
   }
@@ -1376,7 +984,7 @@ void Gateway::check_gyro_progress(Clock::time_point now, const SerialState& s) {
   if (s.serial_open && now - last_progress_ >= kGyroTimeout &&
       !faults_.active(CanFaultCode::kGyroTimeout)) {
     spdlog::warn("no valid gyro frame for {} ms", kGyroTimeout.count());
-    gyro_timeout_active_.store(true, std::memory_order_relaxed);
+    links_.gyro_timeout_active.store(true, std::memory_order_relaxed);
     emit_fault(faults_.raise(CanFaultCode::kGyroTimeout, 0, now));
   }
   if (s.serial_open && now - last_progress_ >= kGyroTimeout && !s.recognised_preset.empty() &&
@@ -1402,7 +1010,7 @@ void Gateway::on_timers(Clock::time_point now) {
   const bool aux_due = every(next_aux_, can.aux_period_ms);
   const bool heartbeat_due = every(next_heartbeat_, can.heartbeat_period_ms);
   if (aux_due || heartbeat_due) {
-    const SerialState s = serial_state_.load();
+    const SerialState s = links_.serial_state.load();
     // The aux frame of the latest sample (none before the first, none in sync mode, where it
     // follows the SYNC answer).
     if (aux_due && canopen_.pdo_allowed() && path_options_.mode != config::CanTxMode::kSync &&
@@ -1417,7 +1025,7 @@ void Gateway::on_timers(Clock::time_point now) {
         protocol::CanHeartbeatValues v;
         v.device_status = status_bits(s);
         v.uptime_s = uptime_s_;
-        v.can_dropped = static_cast<std::uint16_t>(can_dropped_.load(std::memory_order_relaxed));
+        v.can_dropped = static_cast<std::uint16_t>(links_.can.dropped());
         control_frames_.send_frame(protocol::encode_diagnostic_frame(path_options_.can, v));
       }
     }
@@ -1431,7 +1039,7 @@ void Gateway::on_timers(Clock::time_point now) {
 void Gateway::feed_watchdog(Clock::time_point now) {
   if (!watchdog_) return;
   const std::uint64_t withheld = watchdog_->withheld();
-  if (watchdog_->check(now, serial_progress_.load(std::memory_order_relaxed))) {
+  if (watchdog_->check(now, links_.serial_progress.load(std::memory_order_relaxed))) {
     if (Status s = options_.notifier->send("WATCHDOG=1"); !s) {
       spdlog::error("systemd watchdog: {}", s.error().message());
     }
@@ -1455,7 +1063,7 @@ Gateway::Clock::time_point Gateway::next_deadline(Clock::time_point now) const {
   if (bias_running_) t = std::min(t, bias_stopping_ ? now + kProgressCheckPeriod : bias_end_);
   if (watchdog_) t = std::min(t, watchdog_->next_check());
   // A change waiting for a free slot, a held event fault: look again soon.
-  if (commands_.busy() || faults_.any_active()) {
+  if (links_.commands.busy() || faults_.any_active()) {
     t = std::min(t, now + kProgressCheckPeriod);
   }
   return t;
@@ -1483,7 +1091,7 @@ void Gateway::publish_control_state() {
   s.uptime_s = uptime_s_;
   s.can_open = can_ != nullptr;
   s.nmt_state = static_cast<std::uint8_t>(canopen_.state());
-  s.can_down = can_ == nullptr || can_down_.load(std::memory_order_relaxed);
+  s.can_down = can_ == nullptr || links_.can.down();
   s.bias_running = bias_running_;
   s.bias = bias_last_;
   s.config_generation = config_generation_;
@@ -1533,9 +1141,8 @@ Status Gateway::run() {
   next_heartbeat_ = now;  // after the boot-up (try_open_can), one heartbeat period later
   last_progress_ = now;
   try_open_can(now);
-  serial_retry_at_ = now;
   if (recorder_) recorder_->start();
-  serial_thread_ = std::thread([this] { serial_loop(); });
+  serial_.start();
   // After the threads that must not inherit it started (the Modbus thread before run()).
   apply_control_priority();
   notify_ready(now);
@@ -1565,12 +1172,9 @@ Status Gateway::run() {
         case kTagControl:
           if (control_) apply_control(now);
           break;
-        case kTagWake: {
-          std::uint64_t count = 0;
-          (void)!::read(wake_.get(), &count, sizeof count);
-          wake_pending_.store(false, std::memory_order_release);
+        case kTagWake:
+          links_.control_woken();
           break;  // on_timers() -> check_serial() looks at what the serial thread published
-        }
         case kTagTimer:
           timer_.clear();
           timer_at_.reset();
@@ -1583,21 +1187,24 @@ Status Gateway::run() {
   // Shutdown: the serial thread processes what the gyro already sent; then this thread owns the
   // data path: the changes still queued are applied, the recording is drained and flushed.
   if (options_.notifier != nullptr) (void)options_.notifier->send("STOPPING=1");
-  join_serial_thread();
+  serial_.join();
   push_pending();
-  apply_commands();
-  if (const PathHandover::CommandPtr last = commands_.take_pending()) apply_command(*last);
-  commands_.collect();
+  serial_.apply_commands();
+  if (const PathHandover::CommandPtr last = links_.commands.take_pending()) {
+    serial_.apply_command(*last);
+  }
+  links_.commands.collect();
   if (recorder_) recorder_->stop();
   now = Clock::now();
   check_serial(now);
   uptime_s_ = static_cast<std::uint32_t>(
       std::chrono::duration_cast<std::chrono::seconds>(now - started_).count());
-  publish_serial_state();
+  serial_.publish_state();
   publish_control_state();
   if (result) {
-    spdlog::info("stopped: {} samples, {} rate frames, {} CAN frames sent, {} dropped", samples_,
-                 path_.rate_frames_published(), can_sent_.load(), can_dropped_.load());
+    spdlog::info("stopped: {} samples, {} rate frames, {} CAN frames sent, {} dropped",
+                 serial_.samples(), serial_.path().rate_frames_published(), links_.can.sent(),
+                 links_.can.dropped());
   }
   return result;
 }

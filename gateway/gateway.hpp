@@ -153,8 +153,10 @@
 #include "gateway/recorder.hpp"
 #include "gateway/seqlock.hpp"
 #include "gateway/serial_port.hpp"
+#include "gateway/serial_thread.hpp"
 #include "gateway/signal_fd.hpp"
 #include "gateway/spsc_queue.hpp"
+#include "gateway/thread_links.hpp"
 #include "gateway/timer_fd.hpp"
 #include "gateway/watchdog_feed.hpp"
 #include "posix/systemd_notify.hpp"
@@ -190,21 +192,6 @@ struct GatewayOptions {
   const posix::SystemdNotifier* notifier = nullptr;
 };
 
-// Gateway's own (snapshot()): the serial thread's part of the snapshot (its Seqlock's only writer).
-struct GatewaySerialState {
-  DataPathState path;
-  protocol::FrameDecoderCounters decoder;
-  std::uint64_t samples = 0;
-  std::uint64_t rate_frames = 0;
-  std::uint64_t serial_opens = 0;
-  std::uint64_t serial_losses = 0;
-  std::uint64_t serial_open_failures = 0;
-  std::uint64_t sync_frames = 0;  // SYNC frames received (mode sync; any NMT state)
-  bool serial_open = false;
-  // A built-in preset whose frames the bytes the decoder skips hold (protocol::
-  // FramePresetDetector; a name of static storage), or empty.
-  std::string_view recognised_preset;
-};
 // The control thread's part of the snapshot.
 struct GatewayControlState {
   std::uint16_t fault_code = 0;
@@ -234,7 +221,7 @@ struct GatewayControlState {
   std::uint32_t can_bitrate_bps = 0;
 };
 
-class Gateway final : private DataPathOutput {
+class Gateway final {
  public:
   using Clock = std::chrono::steady_clock;
 
@@ -249,7 +236,8 @@ class Gateway final : private DataPathOutput {
   // The serial thread's longest wait in poll() / read(): how soon it sees a stop request.
   static constexpr std::uint8_t kSerialReadTimeout_ds = 1;
   // At SIGTERM / SIGINT the bytes already received are processed for at most this long.
-  static constexpr std::chrono::milliseconds kShutdownDrainLimit{500};
+  static constexpr std::chrono::milliseconds kShutdownDrainLimit =
+      SerialThread::kShutdownDrainLimit;
   // Prepared data-path changes in flight to the serial thread at most.
   static constexpr std::size_t kCommandSlots = 8;
   // NMT commands the serial thread obeyed and the control thread has not taken yet, at most
@@ -258,10 +246,10 @@ class Gateway final : private DataPathOutput {
   static constexpr std::size_t kNmtForwardSlots = 64;
   // Frames the serial thread takes from its NMT / SYNC socket per wake-up at most (bounded work
   // between two reads of the gyro; the rest waits for the next turn).
-  static constexpr int kListenFramesPerWake = 16;
+  static constexpr int kListenFramesPerWake = SerialThread::kListenFramesPerWake;
   // A read of more bytes than this (a backlog) is processed in slices of this size, with a look
   // at the NMT / SYNC socket between two (about 14 STIM300 frames, 1-2 ms of sends in UML).
-  static constexpr std::size_t kListenCheckBytes = 256;
+  static constexpr std::size_t kListenCheckBytes = SerialThread::kListenCheckBytes;
   // Rate-limited reports: lines a second (and burst).
   static constexpr double kCanErrorLogsPerSecond = 2.0;
   static constexpr double kRecordDropLogsPerSecond = 1.0;
@@ -279,7 +267,7 @@ class Gateway final : private DataPathOutput {
 
   Gateway(const Gateway&) = delete;
   Gateway& operator=(const Gateway&) = delete;
-  ~Gateway() override;
+  ~Gateway();
 
   // Requests from the Modbus thread arrive here (call before run(); the mailbox must outlive
   // run()). New settings are applied between two serial reads: the data path is reconfigured
@@ -299,20 +287,18 @@ class Gateway final : private DataPathOutput {
   // returning to the last CAN send of those samples returning (steady clock). Empty unless
   // GatewayOptions::measure_processing_time. Belongs to the serial thread: read it after run()
   // returned.
-  [[nodiscard]] const LatencyHistogram& processing_time() const { return processing_; }
+  [[nodiscard]] const LatencyHistogram& processing_time() const {
+    return serial_.processing_time();
+  }
 
   // Latest values and counters; safe from any thread.
   [[nodiscard]] GatewaySnapshot snapshot() const;
 
  private:
-  // An NMT command frame's two data bytes (command specifier, node id), as the serial thread
-  // received and obeyed it, for the control thread's CanopenNode.
-  using NmtForward = std::array<std::uint8_t, 2>;
-
   using SerialState = GatewaySerialState;
   using ControlState = GatewayControlState;
 
-  // The control thread's frames (SYNC answers, aux, heartbeat, EMCY) to the CAN socket.
+  // The control thread's frames (aux, heartbeat, SDO answers, boot-up, EMCY) to the CAN socket.
   class ControlFrames final : public DataPathOutput {
    public:
     explicit ControlFrames(Gateway& g) : g_(g) {}
@@ -324,57 +310,14 @@ class Gateway final : private DataPathOutput {
   };
 
   Gateway(const config::Settings& settings, GatewayOptions options, DataPath path, SignalFd signals,
-          Epoll epoll, TimerFd timer, ReconnectBackoff backoff, posix::UniqueFd wake,
-          posix::UniqueFd serial_wake);
+          Epoll epoll, TimerFd timer, ReconnectBackoff backoff, EventFd wake, EventFd serial_wake);
 
-  // DataPathOutput of the serial thread's DataPath (serial thread; no call into the DataPath)
-  void send_frame(const protocol::CanFrameBytes& frame) override;
-  // A rate frame and its z frame: one sendmmsg() (CanSocket::send_many).
-  void send_frames(std::span<const protocol::CanFrameBytes> frames) override;
-  void on_sample(const CompensatedSample& sample) override;
-
-  // --- either thread ---
-  // Sends on `socket` (null: dropped) and counts; the serial thread's failures wake the
-  // control thread (kCanOverrun, the log line).
-  void send_on(CanSocket* socket, const protocol::CanFrameBytes& frame, bool from_serial);
-
-  // --- serial thread ---
-  void serial_loop();
-  void apply_realtime_priority() const;
   // The control thread's SCHED_FIFO at realtime_priority - 1 (see GatewayOptions).
   void apply_control_priority() const;
-  void try_open_serial();
-  void close_serial(const std::string& why);
-  // Feeds one read's bytes to the data path; `read_done` is the clock after the read (epoch
-  // when neither the processing time nor a recording needs it).
-  // `end_of_read`: the last (or only) slice of the read (the processing time is recorded then,
-  // for the samples since read_samples_before_).
-  void process_bytes(std::span<const std::uint8_t> bytes, Clock::time_point read_done,
-                     bool end_of_read = true);
-  // Applies the commands that arrived (the serial thread, or the control thread after the join).
-  void apply_commands();
-  void apply_command(PathCommand& c);
-  void publish_serial_state();
-  void notify_control();
-  // Up to kListenFramesPerWake frames of the NMT / SYNC socket (non-blocking): NMT commands to
-  // this node obeyed for the PDOs at once and forwarded to the control thread, SYNC answered.
-  // True when a frame was taken.
-  bool read_listen();
-  void on_nmt_frame(std::span<const std::uint8_t> payload);
-  void on_sync_frame();
-  // Whether PDOs may go out now (see nmt_published_).
-  [[nodiscard]] bool pdo_gate() const;
-  // Waits until the next reopen attempt is due, a command arrives or a stop is requested, and
-  // meanwhile obeys NMT and SYNC (read_listen); false: stop.
-  [[nodiscard]] bool wait_for_serial_retry();
-  void request_serial_stop();
-  void join_serial_thread();
-  // Wakes the serial thread's wait while its port is closed (control thread).
-  void wake_serial();
 
   // --- control thread ---
   // The command being prepared for the serial thread (PathHandover::pending()).
-  PathCommand& pending() { return commands_.pending(); }
+  PathCommand& pending() { return links_.commands.pending(); }
   // Sends it when a slot is free, and wakes the serial thread if it waits with its port closed.
   void push_pending();
   void load_model(bool at_start);
@@ -440,72 +383,15 @@ class Gateway final : private DataPathOutput {
 
   // Constant after create().
   const GatewayOptions options_;
-  const SerialOptions serial_options_;
   const Clock::time_point started_;
   std::shared_ptr<RateFrameSequence> sequence_;  // the DataPath's, shared with SYNC answers
 
-  // Shared between threads: lock-free only.
-  Seqlock<SerialState> serial_state_;       // written by the serial thread
-  Seqlock<ControlState> control_state_;     // written by the control thread
-  PathHandover commands_{kCommandSlots};    // control -> serial, and back
+  // Shared between the threads: lock-free only (gateway/thread_links.hpp).
+  ThreadLinks links_;
+  Seqlock<ControlState> control_state_;  // the control thread's part of the snapshot (its writer)
   std::unique_ptr<RecordWriter> recorder_;  // set by create() only; push() by the serial thread
-  std::atomic<std::uint64_t> can_sent_{0};
-  std::atomic<std::uint64_t> can_dropped_{0};
-  std::atomic<std::uint64_t> can_send_errors_{0};  // kError sends of the serial thread
-  std::atomic<std::uint64_t> can_queue_full_{0};   // kQueueFull sends (either thread)
-  std::atomic<int> can_last_errno_{0};
-  std::atomic<bool> can_down_{false};
-  std::atomic<bool> fault_active_{false};
-  std::atomic<bool> gyro_timeout_active_{false};
-  // NMT, serial -> control: the commands the serial thread obeyed (NmtForward, in order), and
-  // those it dropped because the queue was full.
-  SpscQueue<NmtForward> nmt_to_control_{kNmtForwardSlots};
-  std::atomic<std::uint64_t> nmt_forward_dropped_{0};
-  // NMT, control -> serial: (n << 1) | allowed, one atomic word: after the control thread's
-  // CanopenNode (the one owner of the NMT state) took the first n forwarded commands, its state
-  // allows PDOs (operational) or not. The serial thread follows it when n equals the commands
-  // it forwarded, and otherwise (a command the control thread has not taken yet) what its own
-  // last command allows (protocol::nmt_command_allows_pdo): a stop is obeyed by the serial
-  // thread at once, and the state the control thread reaches later (a reset's boot-up, a node
-  // that starts operational, the Modbus restart) applies when it has caught up. Release store,
-  // acquire load. The serial thread gets the CAN socket only after the boot-up frame went out.
-  std::atomic<std::uint64_t> nmt_published_{0};
-  std::atomic<bool> wake_pending_{false};
-  // serial -> control: +1 per turn of the serial loop (the watchdog's sign of life).
-  std::atomic<std::uint64_t> serial_progress_{0};
-  posix::UniqueFd wake_;  // eventfd: serial -> control
-  // eventfd: control -> serial, written with a pushed command and the stop request; waited on
-  // only while the serial port is closed (wait_for_serial_retry).
-  posix::UniqueFd serial_wake_;
-
-  // Serial thread only (the control thread's after join_serial_thread()).
-  std::thread serial_thread_;
-  DataPath path_;
-  protocol::FramePresetDetector preset_detector_;  // fed the reads that gave no sample
-  std::shared_ptr<CanSocket> serial_can_;
-  std::unique_ptr<CanSocket> listen_can_;  // NMT and SYNC only (kernel filters)
-  ListenConfig listen_;
-  std::uint64_t nmt_forwarded_ = 0;  // NMT commands pushed to nmt_to_control_
-  bool nmt_fast_pdo_ = false;        // nmt_command_allows_pdo of the last of them
-  std::uint64_t sync_frames_ = 0;
-  std::uint32_t syncs_since_answer_ = 0;  // SYNCs counted towards can.sync_every
-  std::optional<SerialPort> serial_;
-  ReconnectBackoff backoff_;
-  Clock::time_point serial_retry_at_{};
-  Clock::time_point pass_time_{};  // the current read's read_done, for on_sample
-  bool serial_failure_logged_ = false;
-  bool serial_open_ = false;
-  std::uint64_t samples_ = 0;
-  std::uint64_t read_samples_before_ = 0;  // samples_ when the current read returned
-  std::uint64_t serial_opens_ = 0;
-  std::uint64_t serial_losses_ = 0;
-  std::uint64_t serial_open_failures_ = 0;
-  std::uint64_t errors_notified_ = 0;
-  bool gyro_ok_notified_ = true;
-  LatencyHistogram processing_;
-
-  // The stop request to the serial thread (with serial_wake_ written).
-  std::atomic<bool> stopping_{false};
+  // The serial thread: the data path and the serial port (gateway/serial_thread.hpp).
+  SerialThread serial_;
 
   // Control thread only.
   config::Settings settings_;
