@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <utility>
 
+#include "protocol/canopen_pdo_mapping.hpp"
+
 namespace gyrogate::gateway {
 
 using protocol::NmtState;
@@ -121,6 +123,15 @@ CanopenEvent CanopenNode::handle(std::uint32_t id, bool extended,
     event.write = r.write;
   }
   return event;
+}
+
+void CanopenNode::set_pdo_values(std::size_t pdo, const protocol::CanFrameLayout& layout,
+                                 const protocol::CanFrameBytes& frame) {
+  const auto index = static_cast<std::uint16_t>(protocol::kOdPdoValuesBase + pdo);
+  for (std::uint8_t sub = 1;; ++sub) {
+    const auto v = protocol::pdo_object_value(layout, sub, frame);
+    if (!v || !od_.set_value(index, sub, *v)) break;
+  }
 }
 
 }  // namespace gyrogate::gateway

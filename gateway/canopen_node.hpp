@@ -24,6 +24,7 @@
 // Thread: one thread (the control thread); not thread-safe.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -85,6 +86,12 @@ class CanopenNode {
   // A reset node asked locally (the Modbus restart command): what an NMT reset node to this node
   // does, the event as handle() gives it.
   [[nodiscard]] CanopenEvent restart();
+
+  // The PDO value objects 0x2000 + `pdo` (0: rate, 1: aux, 2: rate z, 3: diagnostic; what SDO
+  // reads of them show, protocol/canopen_pdo_mapping.hpp), sub 1.. from the signals of `frame`
+  // (laid out as `layout`), up to the first sub-index that maps no signal.
+  void set_pdo_values(std::size_t pdo, const protocol::CanFrameLayout& layout,
+                      const protocol::CanFrameBytes& frame);
 
   // An EMCY with this error code was sent: the newest entry of 0x1003 (code 0, "error reset or
   // no error", is not recorded).

@@ -20,7 +20,6 @@
 #include "gateway/settings_adapters.hpp"
 #include "posix/can_link_info.hpp"
 #include "posix/errno_text.hpp"
-#include "protocol/canopen_pdo_mapping.hpp"
 #include "protocol/frame_presets.hpp"
 
 namespace gyrogate::gateway {
@@ -244,19 +243,6 @@ config::Settings Gateway::intended_settings() const {
   config::Settings s = settings_;
   if (pending_node_id_) config::set_node_id(s, *pending_node_id_);
   return s;
-}
-
-void Gateway::on_canopen_reset(const CanopenEvent& e, Clock::time_point now) {
-  next_heartbeat_ = now + std::chrono::milliseconds(settings_.can.heartbeat_period_ms);
-  if (pending_node_id_) {
-    spdlog::info("CANopen node id {} applies now (was {})", *pending_node_id_,
-                 settings_.can.node_id);
-    apply_settings(intended_settings(), now, /*apply_node_id=*/true);
-  }
-  // Obeyed before its log line (a log line may wait for the journal).
-  set_nmt_state_effects();
-  spdlog::info("CANopen NMT: state {} (reset, boot-up sent, node id {})",
-               static_cast<int>(e.nmt->state), canopen_.node_id());
 }
 
 void Gateway::apply_settings(const config::Settings& next, Clock::time_point now,
@@ -555,117 +541,6 @@ void Gateway::read_can(Clock::time_point now) {
   }
 }
 
-void Gateway::on_canopen_frame(const canfd_frame& f, Clock::time_point now) {
-  if ((f.can_id & CAN_RTR_FLAG) != 0) return;
-  const bool extended = (f.can_id & CAN_EFF_FLAG) != 0;
-  const canid_t id = f.can_id & (extended ? CAN_EFF_MASK : CAN_SFF_MASK);
-  canopen_.dictionary().set_value(protocol::kOdErrorRegister, 0, faults_.error_register());
-  refresh_pdo_values();
-  const CanopenEvent e = canopen_.handle(
-      id, extended, std::span<const std::uint8_t>(f.data, std::min<std::size_t>(f.len, 64)),
-      [this](const protocol::SdoWrite& w) { return check_sdo_write(w); });
-  apply_canopen_event(e, now);
-}
-
-void Gateway::take_nmt_commands(Clock::time_point now) {
-  NmtForward forward{};
-  while (links_.nmt_to_control.try_pop(forward)) {
-    // Counted before its effects publish links_.nmt_published (set_nmt_state_effects).
-    ++nmt_handled_;
-    const CanopenEvent e = canopen_.handle(protocol::kCanNmtCommandId, false, forward);
-    if (!e.nmt) {
-      // Addressed to another node id meanwhile (a reset moved the node): the serial thread's
-      // answer for it is replaced by this node's state.
-      set_nmt_state_effects();
-      continue;
-    }
-    apply_canopen_event(e, now);
-  }
-}
-
-void Gateway::apply_canopen_event(const CanopenEvent& e, Clock::time_point now) {
-  for (const protocol::CanFrameBytes& frame : e.frames) control_frames_.send_frame(frame);
-  if (e.nmt && e.nmt->reset_communication) {
-    on_canopen_reset(e, now);
-  } else if (e.nmt) {
-    // The serial thread obeyed the command for the PDOs already; the state's other effects
-    // first, the log line after: a log line may wait for the journal.
-    set_nmt_state_effects();
-    spdlog::info("CANopen NMT: state {}", static_cast<int>(e.nmt->state));
-  }
-  if (e.write) apply_sdo_write(*e.write, now);
-}
-
-ListenConfig Gateway::listen_config() const {
-  ListenConfig c;
-  c.node_id = canopen_.node_id();
-  c.sync = settings_.can.mode == config::CanTxMode::kSync;
-  c.sync_id = settings_.can.sync_id;
-  c.sync_every = std::max<std::uint32_t>(settings_.can.sync_every, 1);
-  return c;
-}
-
-void Gateway::refresh_pdo_values() {
-  const SerialState s = links_.serial_state.load();
-  protocol::CanHeartbeatValues diagnostic;
-  diagnostic.device_status = status_bits(s);
-  diagnostic.uptime_s = uptime_s_;
-  diagnostic.can_dropped = static_cast<std::uint16_t>(links_.can.dropped());
-  // The counter of the last rate frame sent (the sequence holds the next one's).
-  const auto counter =
-      static_cast<std::uint8_t>(sequence_->counter.load(std::memory_order_relaxed) - 1U);
-  const PdoFrames f = pdo_frames_of(path_options_, s.path, status_bits(s), counter, diagnostic);
-  const protocol::CanLayout& can = path_options_.can;
-  const std::array<std::pair<const protocol::CanFrameLayout*, const protocol::CanFrameBytes*>, 4>
-      pdos = {{{&can.rate, &f.rate},
-               {&can.aux, &f.aux},
-               {&can.rate_z, &f.rate_z},
-               {&can.diagnostic, &f.diagnostic}}};
-  protocol::ObjectDictionary& od = canopen_.dictionary();
-  for (std::size_t n = 0; n < pdos.size(); ++n) {
-    const auto index = static_cast<std::uint16_t>(protocol::kOdPdoValuesBase + n);
-    for (std::uint8_t sub = 1;; ++sub) {
-      const auto v = protocol::pdo_object_value(*pdos[n].first, sub, *pdos[n].second);
-      if (!v || !od.set_value(index, sub, *v)) break;
-    }
-  }
-}
-
-void Gateway::set_nmt_state_effects() {
-  links_.nmt_published.store((nmt_handled_ << 1) | (canopen_.pdo_allowed() ? 1U : 0U),
-                             std::memory_order_release);
-  if (emcy_held_ && canopen_.state() != protocol::NmtState::kStopped) {
-    // The fault state changed while stopped: its latest EMCY now.
-    emcy_held_ = false;
-    control_frames_.send_frame(protocol::encode_error_frame(path_options_.can, faults_.last()));
-    canopen_.record_emcy(static_cast<std::uint16_t>(faults_.last().fault_code));
-  }
-}
-
-std::uint32_t Gateway::check_sdo_write(const protocol::SdoWrite& w) {
-  if (w.index == protocol::kOdBiasCapture && w.subindex == protocol::kOdBiasCaptureCommand &&
-      bias_running_) {
-    return protocol::kSdoAbortDeviceState;  // a capture is running
-  }
-  if (w.index == protocol::kOdSyncCobId || w.index == protocol::kOdEmcyCobId) {
-    return cob_id_settings(w) ? 0 : protocol::kSdoAbortRange;
-  }
-  if (w.index == protocol::kOdStoreParameters && w.subindex == protocol::kOdStoreAll) {
-    // "save" (the signature was checked by the node): the running settings, with a pending
-    // node id, to the settings file, atomically (as the Modbus save command).
-    if (options_.config_path.empty()) {
-      spdlog::error("CANopen SDO: store refused: the gateway runs without a configuration file");
-      return protocol::kOdAbortStore;
-    }
-    if (Status st = config::save_settings_file(options_.config_path, intended_settings()); !st) {
-      spdlog::error("CANopen SDO: store failed, nothing saved: {}", st.error().message());
-      return protocol::kOdAbortStore;
-    }
-    spdlog::info("CANopen SDO: settings stored to {}", options_.config_path);
-  }
-  return 0;
-}
-
 bool Gateway::start_bias_capture(bool save, Clock::time_point now) {
   if (bias_running_) {
     spdlog::warn("bias capture refused: one is running");
@@ -743,95 +618,6 @@ void Gateway::check_bias_capture(Clock::time_point now) {
   }
   canopen_.dictionary().set_value(protocol::kOdBiasCapture, protocol::kOdBiasCaptureResult,
                                   static_cast<std::uint8_t>(bias_last_.result));
-}
-
-std::optional<config::Settings> Gateway::cob_id_settings(const protocol::SdoWrite& w) const {
-  Expected<config::Settings> next =
-      config::settings_with_cob_id(intended_settings(), w.index, w.value);
-  if (!next) {
-    spdlog::warn("CANopen SDO: 0x{:04X} = 0x{:08X} refused: {}", w.index, w.value,
-                 next.error().message());
-    return std::nullopt;
-  }
-  return std::move(next).value();
-}
-
-void Gateway::apply_sdo_write(const protocol::SdoWrite& w, Clock::time_point now) {
-  config::Settings next = intended_settings();
-  if (w.index == protocol::kOdSyncCobId || w.index == protocol::kOdEmcyCobId) {
-    if (const std::optional<config::Settings> s = cob_id_settings(w)) {
-      spdlog::info("CANopen SDO: {} 0x{:X}",
-                   w.index == protocol::kOdSyncCobId ? "SYNC id" : "EMCY id", w.value);
-      apply_settings(*s, now);
-      ++config_generation_;
-    }
-    return;
-  }
-  if (w.index == protocol::kOdRestoreDefaults && w.subindex == protocol::kOdStoreAll) {
-    // "load": what the dictionary lets a master change back to the defaults, applied now
-    // (saved only by a store).
-    const config::Settings d;
-    next.can.heartbeat_period_ms = d.can.heartbeat_period_ms;
-    next.can.mode = d.can.mode;
-    next.can.sync_every = d.can.sync_every;
-    next.can.inhibit_time_100us = d.can.inhibit_time_100us;
-    next.can.aux_period_ms = d.can.aux_period_ms;
-    next.model.bias_capture_s = d.model.bias_capture_s;
-    spdlog::info(
-        "CANopen SDO: defaults restored (heartbeat time, transmission type, inhibit time, event "
-        "timer, bias capture duration)");
-    apply_settings(next, now);
-    ++config_generation_;
-    return;
-  }
-  if ((w.index == protocol::kOdTpdo1Comm || w.index == protocol::kOdTpdo3Comm) &&
-      w.subindex == protocol::kOdTpdoInhibitTime) {
-    next.can.inhibit_time_100us = w.value;
-    spdlog::info("CANopen SDO: rate TPDO inhibit time {} x 100 us", w.value);
-    apply_settings(next, now);
-    ++config_generation_;
-    return;
-  }
-  if (w.index == protocol::kOdTpdo2Comm && w.subindex == protocol::kOdTpdoEventTimer) {
-    next.can.aux_period_ms = w.value;
-    spdlog::info("CANopen SDO: aux TPDO event timer {} ms", w.value);
-    apply_settings(next, now);
-    ++config_generation_;
-    next_aux_ = now + std::chrono::milliseconds(w.value);
-    return;
-  }
-  if (w.index == protocol::kOdBiasCapture) {
-    if (w.subindex == protocol::kOdBiasCaptureCommand) {
-      canopen_.dictionary().set_value(protocol::kOdBiasCapture, protocol::kOdBiasCaptureCommand, 0);
-      (void)start_bias_capture(w.value == 2, now);
-      canopen_.dictionary().set_value(protocol::kOdBiasCapture, protocol::kOdBiasCaptureResult,
-                                      static_cast<std::uint8_t>(BiasCaptureResult::kRunning));
-    } else if (w.subindex == protocol::kOdBiasCaptureDuration) {
-      next.model.bias_capture_s = w.value;
-      apply_settings(next, now);
-      ++config_generation_;
-    }
-  } else if (w.index == protocol::kOdHeartbeatTime) {
-    next.can.heartbeat_period_ms = w.value;
-    spdlog::info("CANopen SDO: heartbeat time {} ms", w.value);
-    apply_settings(next, now);
-    ++config_generation_;
-    next_heartbeat_ = now + std::chrono::milliseconds(w.value);
-  } else if ((w.index == protocol::kOdTpdo1Comm || w.index == protocol::kOdTpdo3Comm) &&
-             w.subindex == 2) {
-    if (w.value >= protocol::kTransmissionSync && w.value <= protocol::kTransmissionSyncMax) {
-      next.can.mode = config::CanTxMode::kSync;
-      next.can.sync_every = w.value;
-    } else if (next.can.mode == config::CanTxMode::kSync) {
-      next.can.mode = config::CanTxMode::kEverySample;
-    }
-    spdlog::info("CANopen SDO: rate TPDO transmission type 0x{:02X}: mode {}", w.value,
-                 config::to_string(next.can.mode));
-    if (next != settings_) {
-      apply_settings(next, now);
-      ++config_generation_;
-    }
-  }
 }
 
 void Gateway::handle_signals() {
