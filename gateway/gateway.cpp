@@ -16,6 +16,7 @@
 #include "config/identity.hpp"
 #include "config/settings_file.hpp"
 #include "gateway/log_level.hpp"
+#include "gateway/model_loading.hpp"
 #include "gateway/period_schedule.hpp"
 #include "gateway/settings_adapters.hpp"
 #include "posix/can_link_info.hpp"
@@ -352,56 +353,17 @@ void Gateway::load_model(bool at_start) {
   }
   PathCommand& p = pending();
   p.set_models = true;
-  p.models = {{models_.compensator("x"), models_.compensator("y"), models_.compensator("z")},
-              models_.gyro_compensator()};
+  p.models = path_models(models_);
   p.model_loaded = true;
   p.model_rejected = false;
   emit_fault(faults_.clear(CanFaultCode::kModelRejected));
-  spdlog::info("model loaded: {} (generation {}){}", models_.identity(), models_.generation(),
-               settings_.model.compensation ? "" : "; compensation is off");
-  if (models_.trained_only_on_constant_rates()) {
-    spdlog::warn(
-        "model file {} was trained on constant rates only (\"trained_only_on_constant_rates\": "
-        "true): it has never seen motion, and on a moving platform its errors may exceed the raw "
-        "gyro's; train it on recordings with motion about every axis",
-        file);
-  }
-  if (const model::GyroModelFile* g = models_.gyro_file();
-      g != nullptr &&
-      path_options_.frame.field_for(protocol::FrameFieldRole::kTemperature) == nullptr &&
-      (g->model.linear.bias_degree > 0 || g->model.envelope.has_temperature ||
-       g->model.linear.scale_temp_per_degC != decltype(g->model.linear.scale_temp_per_degC){})) {
-    spdlog::warn(
-        "the gyro's frames carry no temperature, but model file {} has temperature terms: they "
-        "are evaluated at its reference temperature, {} degC (a gyro far from it keeps that part "
-        "of its bias)",
-        file, g->model.linear.reference_temp_degC);
-  }
-  if (const model::GyroModelFile* g = models_.gyro_file(); g != nullptr) {
-    // What each axis' residual network takes (the residuals at work on the data path).
-    for (std::size_t a = 0; a < g->axis_names.size(); ++a) {
-      const auto& r = g->model.residual[a];
-      spdlog::info("model axis {}: {}", g->axis_names[a],
-                   r ? "residual network (L = " + std::to_string(r->elm.hidden_neurons()) +
-                           ") on " + r->inputs.describe(g->axis_names)
-                     : std::string("lead filter and linear stage, no residual network"));
+  for (const ModelLogLine& line :
+       model_load_report(models_, path_options_.frame, settings_.model.compensation, file)) {
+    if (line.warning) {
+      spdlog::warn("{}", line.text);
+    } else {
+      spdlog::info("{}", line.text);
     }
-  }
-  if (const model::GyroModelFile* g = models_.gyro_file();
-      g != nullptr && g->model.needs_acceleration() &&
-      path_options_.frame.field_for(protocol::FrameFieldRole::kAccX) == nullptr) {
-    spdlog::warn(
-        "the gyro's frames carry no accelerations, but model file {} has residual networks that "
-        "take them: those are skipped and the output is the lead filter and linear stage's (as "
-        "outside the trained envelope; Modbus status bit 9); use a frame layout with the "
-        "accelerometer (e.g. stim300_rate_acc_temp)",
-        file);
-  }
-  if (path_options_.frame.field_for(protocol::FrameFieldRole::kRateZ) != nullptr &&
-      !models_.has_axis("z")) {
-    spdlog::warn(
-        "the model file has no model for z (a two-axis model): z is published uncompensated "
-        "(Modbus status bit 11)");
   }
   push_pending();
 }

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "config/settings.hpp"
+#include "gateway/model_loading.hpp"
 #include "model/elm.hpp"
 #include "model/training/elm_training.hpp"
 #include "tests/gateway/test_model.hpp"
@@ -152,6 +154,23 @@ TEST_F(ModelStoreTest, AGyroModelMustFitTheFramesAxesAndSaysWhenItSawOnlyConstan
   EXPECT_EQ(v7.error().where, path_.string() + ": schema_version");
   EXPECT_NE(v7.error().what.find("versions 1 and 2"), std::string::npos) << v7.error().what;
   EXPECT_EQ(store.generation(), 1U);  // the good load in between
+}
+
+TEST_F(ModelStoreTest, TheLoadReportNamesTheModelAndWarnsOfAnAxisTheFileLacks) {
+  ModelStore store;
+  write(model_json(0.02));  // x, and a bypass entry for y
+  ASSERT_TRUE(store.load(path_, 3).ok());
+  protocol::FrameLayout frame = config::resolved_frame_layout(config::FrameSettings{});
+  ASSERT_NE(frame.field_for(protocol::FrameFieldRole::kRateZ), nullptr);
+  const std::vector<ModelLogLine> lines = model_load_report(store, frame, false, "m.json");
+  ASSERT_EQ(lines.size(), 2U);
+  EXPECT_EQ(lines[0], (ModelLogLine{false,
+                                    "model loaded: model.json (test) (generation 1); compensation "
+                                    "is off"}));
+  EXPECT_TRUE(lines[1].warning);
+  EXPECT_NE(lines[1].text.find("no model for z"), std::string::npos);
+  const PathModels models = path_models(store);
+  EXPECT_EQ(models.gyro.model(), nullptr);
 }
 
 }  // namespace
