@@ -298,6 +298,13 @@ class Gateway final {
   using SerialState = GatewaySerialState;
   using ControlState = GatewayControlState;
 
+  // The control thread's epoll tags (epoll_event::data.u64).
+  static constexpr std::uint64_t kTagCan = 2;
+  static constexpr std::uint64_t kTagSignals = 3;
+  static constexpr std::uint64_t kTagControl = 4;
+  static constexpr std::uint64_t kTagTimer = 5;
+  static constexpr std::uint64_t kTagWake = 6;
+
   // The control thread's frames (aux, heartbeat, SDO answers, boot-up, EMCY) to the CAN socket.
   class ControlFrames final : public DataPathOutput {
    public:
