@@ -159,10 +159,6 @@ DataPath::DataPath(const DataPathOptions& options)
   layout_axes_ = 1U | (has_y_ ? 2U : 0U) | (has_z_ ? 4U : 0U);
 }
 
-void DataPath::set_models(AxisCompensators compensators, bool model_loaded) {
-  set_models(PathModels{compensators, {}}, model_loaded);
-}
-
 void DataPath::set_models(PathModels models, bool model_loaded) {
   swap_models(models, model_loaded);
 }

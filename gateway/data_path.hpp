@@ -217,9 +217,10 @@ class DataPath {
   // CAN counter runs on).
   void reset_counters();
 
-  // Replaces the axes' compensators (x, y, z; fresh delay lines); `model_loaded` sets the
-  // status bit. The compensator of an axis the layout does not have is kept but never used.
-  void set_models(AxisCompensators compensators, bool model_loaded);
+  // Replaces the models (the per-axis compensators x, y, z, packed, or the per-gyro model; fresh
+  // delay lines); `model_loaded` sets the status bit. The compensator of an axis the layout does
+  // not have is kept but never used. Destroys the previous models (a whole model file, maybe):
+  // the serial thread uses swap_models().
   void set_models(PathModels models, bool model_loaded);
   // set_models() without destroying or allocating anything: `models` holds the previous ones
   // afterwards (whose destruction may free a whole model file). Runs one prediction of each new

@@ -79,7 +79,7 @@ DataPath make_path(const DataPathOptions& o, const std::shared_ptr<model::ModelF
     for (std::size_t a = 0; a < file->axes.size(); ++a) {
       c[a] = model::Compensator(std::shared_ptr<const model::ElmModel>(file, &*file->axes[a].elm));
     }
-    path.set_models(std::move(c), true);
+    path.set_models(PathModels{c, {}}, true);
   }
   return path;
 }
