@@ -1,7 +1,8 @@
 // The gateway's CANopen node (CiA 301 slave): the NMT state, the object dictionary and its SDO
-// server, and the frames these produce, as pure logic on the control thread (gateway/gateway.cpp
-// feeds it the received SDO requests and the NMT commands the serial thread obeyed for the PDOs
-// already; it opens nothing and reads no clock).
+// server, and the frames these produce, as pure logic on the control thread
+// (gateway/gateway_canopen.cpp feeds it the received SDO requests and the NMT commands the serial
+// thread obeyed for the PDOs already, and acts on what it reports; it opens nothing and reads no
+// clock).
 //
 // - At start (boot()) and after an NMT reset it sends the boot-up frame (0x700 + node, one byte
 //   0) and enters pre-operational, or operational when the node starts operational by itself

@@ -1,8 +1,9 @@
 // Requests from the Modbus thread to the gateway's control thread: new settings (validated
-// already), "reload the model", "reset the counters". The control thread applies them under the
-// gateway's data-path mutex, i.e. between two serial reads of the serial thread, so a change
-// takes effect atomically between two samples; the Modbus thread never reaches into the data
-// path from outside.
+// already), "reload the model", "reset the counters", "capture the bias", "restart the CANopen
+// node". The control thread prepares what they change and hands it to the serial thread, which
+// swaps it in between two serial reads (gateway/path_handover.hpp), so a change takes effect
+// atomically between two samples; the Modbus thread never reaches into the data path from
+// outside.
 //
 // Contract:
 // - post() (any thread, typically the Modbus thread) merges into the pending request: the newest

@@ -1,10 +1,12 @@
 // The gateway's real-time data path as pure logic: serial bytes in, CAN frames out.
 //
-//   bytes --FrameDecoder--> GyroSample --Compensator (x, y, z)--> corrected sample
-//         --transmission policy (every sample / decimated / averaged / on SYNC)--> rate frame
+//   bytes --FrameDecoder--> GyroSample --models (the per-axis compensators x, y, z, packed; or
+//         one per-gyro model)--> corrected sample --bias trim--> --transmission policy (every
+//         sample / decimated / averaged / on SYNC)--> rate frame (+ z frame)
 //
-// No I/O, no clock, no thread: the caller (gateway/gateway.hpp) reads the serial port, passes
-// the bytes in, and sends the frames the DataPath hands to its DataPathOutput. Each call runs to
+// No I/O, no clock, no thread: the caller (the gateway's serial thread,
+// gateway/serial_thread.hpp) reads the serial port, passes the bytes in, and sends the frames
+// the DataPath hands to its DataPathOutput. Each call runs to
 // completion without allocating, so the path can be tested byte for byte without a device.
 //
 // Rules (the integration tests check them end to end):

@@ -11,8 +11,9 @@
 // that became active (modulo 65536 on the wire); fault_detail is the detail given with the
 // code sent. A raise of an already active fault only updates its detail and sends nothing.
 //
-// Pure: no clock (callers pass `now`), no I/O. Not thread-safe: the gateway uses it under its
-// mutex (gateway/gateway.hpp).
+// Pure: no clock (callers pass `now`), no I/O. Not thread-safe: the gateway's control thread
+// owns it (the serial thread sets the fault bit of what it sees itself: gateway/gateway.hpp,
+// "Faults").
 #pragma once
 
 #include <array>

@@ -1,67 +1,88 @@
-// The gateway daemon's loop, on two threads that share no lock (plus a recording writer):
+// The gateway daemon: a serial gyro's samples to CANopen frames (and Modbus), on two threads
+// that share no lock (plus a recording writer; the Modbus server runs a thread of its own,
+// gateway/modbus_server.hpp, and talks to this class through snapshot() and a ControlMailbox).
 //
-//   serial thread (owns the data path: DataPath, decoder, compensators, the serial port, and
-//   its NMT / SYNC socket):
+//   serial thread (SerialThread, gateway/serial_thread.hpp; owns the data path: DataPath,
+//   decoder, compensators, the serial port, and its NMT / SYNC socket):
 //     poll() over the serial port and the NMT / SYNC socket:
-//       NMT / SYNC socket (kernel filters: id 0x000, and the SYNC id in mode "sync"; at most
-//         kListenFramesPerWake frames a wake-up, non-blocking): an NMT command to this node
-//         is obeyed for the PDOs at once (a stop: no rate frame of a later read) and forwarded
-//         to the control thread; a SYNC is answered here with the frame set of the latest
-//         sample (every can.sync_every-th, in operational only)
+//       NMT / SYNC socket (kernel filters: id 0x000, and the SYNC id in mode "sync"): an NMT
+//         command to this node is obeyed for the PDOs at once (a stop: no rate frame of a later
+//         read) and forwarded to the control thread; a SYNC is answered here with the frame set
+//         of the latest sample (every can.sync_every-th, in operational only)
 //       serial port: read() -> DataPath -> rate frames (sent at once) -> its Seqlock
-//         (SerialState: latest sample, status bits, decoder, serial and SYNC counters)
+//         (GatewaySerialState: latest sample, status bits, decoder, serial and SYNC counters)
 //   control thread (the caller of run(), waiting on epoll; owns the settings, the model store,
 //   the fault list, the CanopenNode (the one owner of the NMT state), the CAN sockets' lifetime
 //   and every log line about the data path):
 //     NMT queue (checked every pass; the wake fd wakes it): the commands the serial thread
 //                             obeyed, in order, through the CanopenNode (state, heartbeat byte,
 //                             resets and their boot-up, EMCY held while stopped, the log line)
-//     CAN fd    --EPOLLIN-->  this node's SDO requests, bus-off error frames
+//     CAN fd    --EPOLLIN-->  this node's SDO requests (answered by the CanopenNode; a
+//                             download applied to the settings), bus-off error frames
 //     signalfd  --EPOLLIN-->  SIGHUP: reload the model file; SIGTERM / SIGINT: stop
 //     mailbox   --EPOLLIN-->  settings and commands from the Modbus thread
 //     wake fd   --EPOLLIN-->  the serial thread saw something for the fault list (new frame
-//                             errors, gyro status, a dropped CAN frame, port opened or lost)
+//                             errors, gyro status, a dropped CAN frame, port opened or lost,
+//                             an NMT command)
 //     timerfd   --EPOLLIN-->  aux and heartbeat frames, gyro timeout, fault hold, CAN retries,
-//                             the rate-limited reports (CAN send errors, recording drops)
+//                             the end of a bias capture, the systemd watchdog, the rate-limited
+//                             reports (CAN send errors, recording drops)
 //   recording writer (RecordWriter, record mode only): formats and writes the CSV, flushes.
 //
-// What is handed over how (nothing the serial thread does can wait for another thread):
-// - control -> serial: a PathCommand (new DataPathOptions, new compensators, the "model
-//   rejected" bit, a counter reset, a new CAN socket) prepared completely on the control thread
-//   (the model file read, parsed and validated, the options checked, the socket opened), pushed
-//   through a lock-free SPSC queue (SpscQueue of unique_ptr, kCommandSlots deep) and applied by
-//   the serial thread between two reads with swaps only (no allocation, no free). The serial
-//   thread pushes the command back, now holding the objects it replaced, through a second
-//   queue; the control thread destroys them (an old model file is freed there). The control
-//   thread keeps at most kCommandSlots commands in flight, so the return queue never fills; a
-//   newer change waits merged in `pending_` meanwhile. While the serial port is closed the
-//   serial thread waits in poll() on serial_wake_ (an eventfd a push and the stop request write)
-//   and its NMT / SYNC socket, until the next reopen attempt.
+// Where each part lives (one concept a file):
+//   gateway.cpp                 create(), run()'s loop, settings applied while running,
+//                               counters reset, model reload, snapshot()
+//   serial_thread.*             the serial thread
+//   thread_links.hpp            everything the two threads share (lock-free), who writes what
+//   path_handover.*             data-path changes control -> serial and the replaced objects back
+//   can_output.*                the counted CAN sends of both threads on one socket
+//   gateway_can.cpp             the CAN interface: its two sockets, retries, bus budget, bus-off
+//   gateway_canopen.cpp         the CanopenNode's wiring: NMT taken, SDO checked and applied,
+//                               resets and a pending node id, the PDO value objects
+//   sdo_settings.*              which SDO object changes which setting (pure)
+//   gateway_faults.cpp          the fault list, EMCY frames, what the serial thread saw
+//   gateway_timers.cpp          deadlines, aux and heartbeat frames, READY=1 / WATCHDOG=1
+//   gateway_bias_capture.cpp    the bias capture's start, end and evaluation
+//   settings_adapters.*         settings -> serial port, data path, CANopen node options (pure)
+//   model_loading.*             a loaded store's models and what is logged about them (pure)
+//
+// What is handed over how (nothing the serial thread does can wait for another thread;
+// gateway/thread_links.hpp lists each link with its writer and readers):
+// - control -> serial: a PathCommand (new DataPathOptions, new models, the "model rejected"
+//   bit, a counter reset, new CAN sockets, the NMT / SYNC listening, a bias capture's start or
+//   stop) prepared completely on the control thread (the model file read, parsed and validated,
+//   the options checked, the sockets opened), handed over lock-free (gateway/path_handover.hpp,
+//   kCommandSlots in flight at most; a newer change waits merged meanwhile) and applied by the
+//   serial thread between two reads with swaps only (no allocation, no free); the replaced
+//   objects come back and are destroyed on the control thread (an old model file is freed
+//   there). While the serial port is closed the serial thread waits in poll() on its wake-up
+//   eventfd (a push and the stop request signal it) and its NMT / SYNC socket, until the next
+//   reopen attempt.
 // - serial -> control: counters and the latest state through the serial Seqlock; CAN counters,
-//   "CAN down" and the last send error through atomics; a wake-up through an eventfd, written
-//   only when wake_pending_ was clear (at most once per control pass, never per frame while the
-//   control thread is behind).
-// - control -> serial, immediate: fault_active_ (the fault list's "any active", OR-ed into the
-//   status bits before each read's processing) and gyro_timeout_active_ (the first sample after
-//   a timeout wakes the control thread, which clears the fault).
+//   "CAN down" and the last send error through atomics (gateway/can_output.hpp); a wake-up
+//   through an eventfd, written only when none is pending (at most once per control pass, never
+//   per frame while the control thread is behind).
+// - control -> serial, immediate: "any fault active" (OR-ed into the status bits before each
+//   read's processing) and "gyro timeout active" (the first sample after a timeout wakes the
+//   control thread, which clears the fault).
 // - serial -> recording writer: each raw sample through RecordWriter::push (bounded queue;
 //   full: dropped and counted, never waited for).
 // - CAN frames: both threads send on one socket (the kernel serialises them; CanSocket holds no
 //   user-space state). Rate frames (every mode) and SYNC answers come from the serial thread;
-//   aux (outside mode sync), heartbeat, SDO, boot-up and EMCY frames from the control thread,
-//   encoded from the latest SerialState. The numbering of rate frames is one RateFrameSequence
-//   (atomics). The serial thread receives on a socket of its own (NMT and SYNC only; opened by
-//   the control thread with the sending socket, handed over in the same PathCommand, destroyed
-//   on the control thread), so that NMT and SYNC wake the real-time thread directly (issue 24:
-//   handed over through the control thread, a loaded box obeyed them late); the control thread's
-//   socket no longer receives either.
-// - NMT, serial -> control: each NMT command to this node goes through nmt_to_control_ (SPSC,
-//   kNmtForwardSlots; full: dropped, counted, logged) with a wake-up; the control thread's
-//   CanopenNode applies it. control -> serial: nmt_published_ (one atomic word: commands taken,
-//   PDOs allowed); the serial thread follows it once the control thread has taken every command
-//   it forwarded, and meanwhile what its last command allows (only "start" lets PDOs out at
-//   once; after a reset they wait for the control thread's boot-up). So a stop stops the rate
-//   frames at the serial thread's next wake-up, whatever the control thread is doing.
+//   aux (outside mode sync), heartbeat, SDO answers, boot-up and EMCY frames from the control
+//   thread, encoded from the latest GatewaySerialState. The numbering of rate frames is one
+//   RateFrameSequence (atomics). The serial thread receives on a socket of its own (NMT and
+//   SYNC only; opened by the control thread with the sending socket, handed over in the same
+//   PathCommand, destroyed on the control thread), so that NMT and SYNC wake the real-time
+//   thread directly (issue 24: handed over through the control thread, a loaded box obeyed them
+//   late); the control thread's socket receives neither.
+// - NMT, serial -> control: each NMT command to this node goes through a lock-free queue
+//   (kNmtForwardSlots; full: dropped, counted, logged) with a wake-up; the control thread's
+//   CanopenNode applies it. control -> serial: one atomic word (commands taken, PDOs allowed);
+//   the serial thread follows it once the control thread has taken every command it forwarded,
+//   and meanwhile what its last command allows (only "start" lets PDOs out at once; after a
+//   reset they wait for the control thread's boot-up). So a stop stops the rate frames at the
+//   serial thread's next wake-up, whatever the control thread is doing.
 // - Faults: the control thread keeps the FaultMonitor and sends every EMCY frame; the serial
 //   thread sets the fault bit itself for what it sees (DataPathOptions::fault_bit_from_path: the
 //   frame after a gap, a bad gyro status), so a rate frame never waits for the control thread.
@@ -73,10 +94,10 @@
 // Cost per gyro frame (docs/performance.md): one poll(), one read() and the sends, nothing else:
 // the thread waits in poll() (at most 100 ms, so that it looks at the stop request) until bytes
 // or an NMT / SYNC frame arrive; per read one empty-queue check, the Seqlock store, and the clock
-// only when asked for the processing time (GatewayOptions) or for a recording (the arrival time
-// of each read). The poll() is what obeying NMT and SYNC on this thread costs (one system call
-// per read more than bench/minimal_relay, the reference of the latency benchmark; the system
-// calls of bench/minimal_node, the reference of the NMT / SYNC benchmark).
+// only when asked for the processing time (GatewayOptions), for a recording (the arrival time
+// of each read) or for an inhibit time. The poll() is what obeying NMT and SYNC on this thread
+// costs (one system call per read more than bench/minimal_relay, the reference of the latency
+// benchmark; the system calls of bench/minimal_node, the reference of the NMT / SYNC benchmark).
 //
 // Devices that fail are retried, never fatal:
 // - The serial device missing or gone (unplugged adapter): logged once per loss (by the serial
@@ -98,21 +119,26 @@
 // - No valid gyro frame while the port is open: kGyroTimeout, raised 200 to 250 ms after the
 //   last good sample (the control thread looks at the sample count every 50 ms).
 //
-// CANopen (the control thread's CanopenNode, NMT commands as the serial thread forwards them;
-// docs/configuration.md, "CANopen NMT and SDO"):
-// - SDO writes change the settings and apply at once (not saved): 0x1017, 0x1800 / 0x1802 sub 2
-//   (1-240: mode sync, can.sync_every; 0xFE / 0xFF: the other modes) and sub 3 (inhibit time),
-//   0x1801 sub 5 (aux period), 0x1005 (can.sync_id), 0x1014 (can.error_id), 0x2100. 0x1010 "save"
-//   writes the running settings (with a pending node id) to the settings file with
-//   config::save_settings_file (atomic, as the Modbus save), before the answer, so that a failure
-//   is the abort 0x08000020. 0x1011 "load" sets what SDO may change back to the defaults, at once
-//   (a later "save" stores them).
+// CANopen (the control thread's CanopenNode, gateway/canopen_node.hpp; NMT commands as the
+// serial thread forwards them; docs/configuration.md, "CANopen NMT and SDO"):
+// - SDO writes change the settings and apply at once (not saved; gateway/sdo_settings.hpp):
+//   0x1017, 0x1800 / 0x1802 sub 2 (1-240: mode sync, can.sync_every; 0xFE / 0xFF: the other
+//   modes) and sub 3 (inhibit time), 0x1801 sub 5 (aux period), 0x1005 (can.sync_id), 0x1014
+//   (can.error_id), 0x2100 (bias capture). 0x1010 "save" writes the running settings (with a
+//   pending node id) to the settings file with config::save_settings_file (atomic, as the Modbus
+//   save), before the answer, so that a failure is the abort 0x08000020. 0x1011 "load" sets what
+//   SDO may change back to the defaults, at once (a later "save" stores them).
 // - Every EMCY sent goes into 0x1003. SYNCs are answered (by the serial thread) every
 //   can.sync_every-th while operational (the count restarts when the settings change).
 // - A new can.node_id (Modbus holding register 32) is pending until an NMT reset node / reset
 //   communication or the Modbus restart command; then the node, the ids at their defaults and
 //   the CAN socket's filters move to it (and the boot-up goes out with the new heartbeat id).
 // - At start, one warning per [identity] value still at its "not set" default.
+//
+// Bias capture (Modbus command or SDO 0x2100; gateway/bias_capture.hpp): the control thread
+// starts it with a command, the serial thread's DataPath sums the published rates, the control
+// thread ends it after model.bias_capture_s, evaluates the sums, applies the trims (and saves
+// them when asked).
 //
 // Threads: run() runs the control thread on the calling thread and starts and joins the serial
 // thread and the recording writer (GatewayOptions::realtime_priority applies to the serial

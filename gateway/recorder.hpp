@@ -19,7 +19,7 @@
 // lost on a crash. A failed write keeps the rows (up to kMaxPendingBytes, then new rows are
 // dropped and counted) and flush() reports the error; a later flush retries.
 //
-// Not thread-safe: the gateway uses it under its mutex (gateway/gateway.hpp).
+// Not thread-safe: one thread uses it, the recording writer's (gateway/record_writer.hpp).
 #pragma once
 
 #include <array>

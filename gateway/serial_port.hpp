@@ -24,8 +24,9 @@
 // when nothing is there). With 1..255 open() clears O_NONBLOCK once the line is configured, and
 // read() blocks until at least one byte is there (and returns what is there, without waiting for
 // more) or until that many tenths of a second passed without a byte (kWouldBlock). The gateway's
-// serial thread uses VMIN 0, VTIME 1 (Gateway::kSerialReadTimeout_ds): it blocks in read() and
-// sees a stop request within 100 ms.
+// serial thread uses VMIN 0, VTIME 1 (Gateway::kSerialReadTimeout_ds): it waits in poll() on the
+// port (and its NMT / SYNC socket) for at most as long, reads what poll() found, and so sees a
+// stop request within 100 ms (gateway/serial_thread.hpp).
 //
 // Pseudo-terminals (checked on Linux 6.18): a pty accepts TCSETS2 with any BOTHER rate and
 // reports it back unchanged although it moves bytes at memory speed; it keeps CSTOPB and PARODD

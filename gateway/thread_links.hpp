@@ -11,7 +11,7 @@
 //   gyro_timeout_active (control writes): the serial thread wakes the control thread at the first
 //   sample after a timeout.
 // - NMT, serial -> control: nmt_to_control, each NMT command the serial thread obeyed
-//   (kNmtForward: command specifier, node id), in order; full: dropped and counted in
+//   (NmtForward: command specifier, node id), in order; full: dropped and counted in
 //   nmt_forward_dropped. control -> serial: nmt_published = (n << 1) | allowed, one atomic word
 //   (release store, acquire load): after the control thread's CanopenNode (the one owner of the
 //   NMT state) took the first n forwarded commands its state allows PDOs or not.

@@ -1,11 +1,12 @@
 // A one-shot deadline as a readable event, for the gateway's control thread. That thread waits on
 // epoll with no timeout; its deadlines (aux and heartbeat frames, the gyro-timeout check, fault
-// hold, CAN retries, recorder flush) reach it as this timerfd's readiness (CLOCK_MONOTONIC, the
-// clock of std::chrono::steady_clock on Linux), among its other descriptors (CAN socket,
-// signalfd, control mailbox), and are handled like them. The deadline is an absolute time
+// hold, CAN retries, the end of a bias capture, the systemd watchdog) reach it as this timerfd's
+// readiness (CLOCK_MONOTONIC, the clock of std::chrono::steady_clock on Linux), among its other
+// descriptors (CAN socket, signalfd, control mailbox, the serial thread's wake-up), and are
+// handled like them. The deadline is an absolute time
 // (TFD_TIMER_ABSTIME): it stays armed across waits that other events end, and the control thread
 // sets it again only when its earliest deadline moves earlier or after it fired. The serial
-// thread does not use it (it blocks in read()).
+// thread does not use it (it waits in poll(), at most the serial port's read timeout).
 //
 // Ownership: move-only; owns the timerfd (closed once). Not thread-safe: one thread (the
 // control thread) uses it.
