@@ -21,7 +21,7 @@
 
 #include "base/expected.hpp"
 #include "config/settings.hpp"
-#include "posix/unique_fd.hpp"
+#include "gateway/event_fd.hpp"
 
 namespace gyrogate::gateway {
 
@@ -46,12 +46,12 @@ class ControlMailbox {
 
   void post(ControlRequest request);
   [[nodiscard]] ControlRequest take();
-  [[nodiscard]] int fd() const noexcept { return event_.get(); }
+  [[nodiscard]] int fd() const noexcept { return event_.fd(); }
 
  private:
-  explicit ControlMailbox(posix::UniqueFd event) : event_(std::move(event)) {}
+  explicit ControlMailbox(EventFd event) : event_(std::move(event)) {}
 
-  posix::UniqueFd event_;
+  EventFd event_;
   std::mutex mutex_;
   ControlRequest pending_;
 };

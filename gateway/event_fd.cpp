@@ -5,14 +5,17 @@
 
 #include <cerrno>
 #include <cstdint>
+#include <string>
 
 #include "posix/errno_text.hpp"
 
 namespace gyrogate::gateway {
 
-Expected<EventFd> EventFd::create() {
+Expected<EventFd> EventFd::create(std::string_view where) {
   posix::UniqueFd fd(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC));
-  if (!fd.valid()) return Error{"gateway", "eventfd failed: " + posix::describe_errno(errno)};
+  if (!fd.valid()) {
+    return Error{std::string(where), "eventfd failed: " + posix::describe_errno(errno)};
+  }
   return EventFd(std::move(fd));
 }
 

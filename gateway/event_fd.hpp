@@ -9,6 +9,8 @@
 // does nothing: it is non-blocking).
 #pragma once
 
+#include <string_view>
+
 #include "base/expected.hpp"
 #include "posix/unique_fd.hpp"
 
@@ -16,8 +18,8 @@ namespace gyrogate::gateway {
 
 class EventFd {
  public:
-  // A non-blocking, close-on-exec eventfd, not signalled.
-  [[nodiscard]] static Expected<EventFd> create();
+  // A non-blocking, close-on-exec eventfd, not signalled; the Error names `where` (its user).
+  [[nodiscard]] static Expected<EventFd> create(std::string_view where = "gateway");
 
   // Makes fd() readable (no system call beyond one write()).
   void signal() const noexcept;
