@@ -8,8 +8,6 @@
 // systemd), gateway_bias_capture.cpp; the serial thread is gateway/serial_thread.hpp.
 #include "gateway/gateway.hpp"
 
-#include <pthread.h>
-#include <sched.h>
 #include <signal.h>
 
 #include <algorithm>
@@ -23,6 +21,7 @@
 #include "config/identity.hpp"
 #include "gateway/log_level.hpp"
 #include "gateway/model_loading.hpp"
+#include "gateway/realtime_priority.hpp"
 #include "gateway/settings_adapters.hpp"
 
 namespace gyrogate::gateway {
@@ -185,9 +184,7 @@ GatewaySnapshot Gateway::snapshot() const {
 void Gateway::apply_control_priority() const {
   const int priority = options_.realtime_priority - 1;
   if (priority <= 0) return;
-  sched_param param{};
-  param.sched_priority = priority;
-  if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); e != 0) {
+  if (const int e = request_fifo_priority(priority); e != 0) {
     spdlog::warn(
         "control thread: SCHED_FIFO priority {} refused ({}); SDO and the heartbeat are handled "
         "at the normal policy (late on a loaded box)",

@@ -2,8 +2,6 @@
 
 #include <linux/can.h>
 #include <poll.h>
-#include <pthread.h>
-#include <sched.h>
 
 #include <algorithm>
 #include <cstring>
@@ -11,6 +9,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "gateway/realtime_priority.hpp"
 #include "protocol/canopen_nmt.hpp"
 
 namespace gyrogate::gateway {
@@ -38,9 +37,7 @@ void SerialThread::join() {
 void SerialThread::apply_realtime_priority() const {
   const int priority = options_.realtime_priority;
   if (priority <= 0) return;
-  sched_param param{};
-  param.sched_priority = priority;
-  if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); e != 0) {
+  if (const int e = request_fifo_priority(priority); e != 0) {
     // Not fatal: the data path works with the normal policy, only its latency under load is
     // worse; stopping would take the gyro's rates off the bus for a deployment detail.
     spdlog::warn(

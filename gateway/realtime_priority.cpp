@@ -1,0 +1,14 @@
+#include "gateway/realtime_priority.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+
+namespace gyrogate::gateway {
+
+int request_fifo_priority(int priority) {
+  sched_param param{};
+  param.sched_priority = priority;
+  return pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+}
+
+}  // namespace gyrogate::gateway
