@@ -1,7 +1,6 @@
 #include "gateway/serial_thread.hpp"
 
 #include <linux/can.h>
-#include <poll.h>
 
 #include <algorithm>
 #include <cstring>
@@ -9,6 +8,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "gateway/ready_wait.hpp"
 #include "gateway/realtime_priority.hpp"
 #include "protocol/canopen_nmt.hpp"
 
@@ -74,16 +74,15 @@ void SerialThread::loop() {
     // One wait on the gyro's port and the NMT / SYNC socket (up to the read timeout, so that
     // a stop request is seen); NMT and SYNC first, so that a stop that came with a gyro frame
     // is obeyed before that frame, and SYNC is answered without waiting for the gyro.
-    std::array<pollfd, 2> waits{pollfd{serial_->fd(), POLLIN, 0}, pollfd{-1, POLLIN, 0}};
-    if (listen_can_) waits[1].fd = listen_can_->fd();
     const int wait_ms = options_.port.read_timeout_ds * 100;
-    const int ready = ::poll(waits.data(), waits.size(), wait_ms);
-    if (ready > 0 && waits[1].revents != 0) {
+    const Readiness ready =
+        wait_readable(serial_->fd(), listen_can_ ? listen_can_->fd() : -1, wait_ms);
+    if (ready.second) {
       apply_commands();  // a new node id or socket first
       if (read_listen()) publish_state();
     }
-    if (ready <= 0 || waits[0].revents == 0) {  // 100 ms without a byte, or only NMT / SYNC
-      if (ready == 0) publish_state();          // the commands applied meanwhile
+    if (!ready.first) {                       // 100 ms without a byte, or only NMT / SYNC
+      if (ready.ready == 0) publish_state();  // the commands applied meanwhile
       continue;
     }
     const ReadResult r = serial_->read(buffer);
@@ -115,8 +114,7 @@ void SerialThread::loop() {
   // (it sends again within a frame period, so a blocking read would never time out).
   const Clock::time_point drain_end = Clock::now() + kShutdownDrainLimit;
   while (serial_ && Clock::now() < drain_end) {
-    pollfd p{serial_->fd(), POLLIN, 0};
-    if (::poll(&p, 1, 0) <= 0 || (p.revents & POLLIN) == 0) break;
+    if (!readable_now(serial_->fd())) break;
     const ReadResult r = serial_->read(buffer);
     if (r.status != ReadStatus::kData) break;
     read_samples_before_ = samples_;
@@ -281,11 +279,11 @@ bool SerialThread::wait_for_serial_retry() {
   const auto left = serial_retry_at_ - Clock::now();
   const int timeout_ms = static_cast<int>(std::clamp<std::int64_t>(
       std::chrono::ceil<std::chrono::milliseconds>(left).count(), 0, 1000));
-  std::array<pollfd, 2> waits{pollfd{links_.serial_wake.fd(), POLLIN, 0}, pollfd{-1, POLLIN, 0}};
-  if (listen_can_) waits[1].fd = listen_can_->fd();
-  if (!links_.serial_stop_requested() && ::poll(waits.data(), waits.size(), timeout_ms) > 0) {
-    if (waits[0].revents != 0) links_.serial_wake.drain();
-    if (waits[1].revents != 0) {
+  if (!links_.serial_stop_requested()) {
+    const Readiness ready =
+        wait_readable(links_.serial_wake.fd(), listen_can_ ? listen_can_->fd() : -1, timeout_ms);
+    if (ready.first) links_.serial_wake.drain();
+    if (ready.second) {
       apply_commands();
       if (read_listen()) publish_state();
     }
