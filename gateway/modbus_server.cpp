@@ -6,7 +6,6 @@
 #include <netinet/tcp.h>
 #include <pthread.h>
 #include <spdlog/spdlog.h>
-#include <sys/eventfd.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -27,6 +26,7 @@
 #include "config/modbus_settings.hpp"
 #include "config/settings_file.hpp"
 #include "gateway/epoll.hpp"
+#include "gateway/event_fd.hpp"
 #include "gateway/modbus_input_values.hpp"
 #include "gateway/serial_port.hpp"
 #include "posix/errno_text.hpp"
@@ -179,10 +179,7 @@ class ModbusServer::Loop {
 
   void run();
 
-  void request_stop() noexcept {
-    const std::uint64_t one = 1;
-    (void)!::write(stop_.get(), &one, sizeof one);
-  }
+  void request_stop() noexcept { stop_.signal(); }
 
   [[nodiscard]] ModbusServerCounters counters() const {
     ModbusServerCounters c;
@@ -223,8 +220,7 @@ class ModbusServer::Loop {
 
   Loop(const config::Settings& settings, std::filesystem::path config_path,
        SnapshotFunction snapshot, ControlMailbox& mailbox, const ModbusServerOptions& options,
-       std::vector<config::Ipv4Network> allow, Epoll epoll, posix::UniqueFd stop,
-       ModbusMapping mapping)
+       std::vector<config::Ipv4Network> allow, Epoll epoll, EventFd stop, ModbusMapping mapping)
       : options_(options),
         config_path_(std::move(config_path)),
         snapshot_(std::move(snapshot)),
@@ -272,7 +268,7 @@ class ModbusServer::Loop {
   ControlMailbox& mailbox_;
   const std::vector<config::Ipv4Network> allow_;
   Epoll epoll_;
-  posix::UniqueFd stop_;
+  EventFd stop_;
   ModbusMapping mapping_;
 
   posix::UniqueFd listen_;
@@ -310,20 +306,21 @@ Expected<std::unique_ptr<ModbusServer::Loop>> ModbusServer::Loop::create(
   Expected<std::vector<config::Ipv4Network>> allow = config::modbus_allow_list(modbus);
   if (!allow) return allow.error();
 
-  posix::UniqueFd stop(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC));
-  if (!stop.valid()) return call_failed("modbus server", "eventfd", errno);
+  Expected<EventFd> stop = EventFd::create("modbus server");
+  if (!stop) return stop.error();
   Expected<Epoll> epoll = Epoll::create();
   if (!epoll) return epoll.error();
-  if (Status s = epoll.value().add(stop.get(), EPOLLIN, kTagStop); !s) return s.error();
+  if (Status s = epoll.value().add(stop.value().fd(), EPOLLIN, kTagStop); !s) return s.error();
 
   ModbusMapping mapping(modbus_mapping_new_start_address(0, 0, 0, 0, 0,
                                                          protocol::kModbusHoldingRegisterCount, 0,
                                                          protocol::kModbusInputRegisterCount));
   if (!mapping) return libmodbus_failed("modbus server", "modbus_mapping_new_start_address", errno);
 
-  std::unique_ptr<Loop> loop(new Loop(
-      settings, std::move(config_path), std::move(snapshot), mailbox, options,
-      std::move(allow).value(), std::move(epoll).value(), std::move(stop), std::move(mapping)));
+  std::unique_ptr<Loop> loop(new Loop(settings, std::move(config_path), std::move(snapshot),
+                                      mailbox, options, std::move(allow).value(),
+                                      std::move(epoll).value(), std::move(stop).value(),
+                                      std::move(mapping)));
   if (modbus.tcp_enabled) {
     Expected<posix::UniqueFd> listening = listen_tcp(modbus);
     if (!listening) return listening.error();
