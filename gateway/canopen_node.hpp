@@ -1,7 +1,8 @@
 // The gateway's CANopen node (CiA 301 slave): the NMT state, the object dictionary and its SDO
-// server, and the frames these produce, as pure logic on the control thread (gateway/gateway.cpp
-// feeds it the received SDO requests and the NMT commands the serial thread obeyed for the PDOs
-// already; it opens nothing and reads no clock).
+// server, and the frames these produce, as pure logic on the control thread
+// (gateway/gateway_canopen.cpp feeds it the received SDO requests and the NMT commands the serial
+// thread obeyed for the PDOs already, and acts on what it reports; it opens nothing and reads no
+// clock).
 //
 // - At start (boot()) and after an NMT reset it sends the boot-up frame (0x700 + node, one byte
 //   0) and enters pre-operational, or operational when the node starts operational by itself
@@ -24,6 +25,7 @@
 // Thread: one thread (the control thread); not thread-safe.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -85,6 +87,12 @@ class CanopenNode {
   // A reset node asked locally (the Modbus restart command): what an NMT reset node to this node
   // does, the event as handle() gives it.
   [[nodiscard]] CanopenEvent restart();
+
+  // The PDO value objects 0x2000 + `pdo` (0: rate, 1: aux, 2: rate z, 3: diagnostic; what SDO
+  // reads of them show, protocol/canopen_pdo_mapping.hpp), sub 1.. from the signals of `frame`
+  // (laid out as `layout`), up to the first sub-index that maps no signal.
+  void set_pdo_values(std::size_t pdo, const protocol::CanFrameLayout& layout,
+                      const protocol::CanFrameBytes& frame);
 
   // An EMCY with this error code was sent: the newest entry of 0x1003 (code 0, "error reset or
   // no error", is not recorded).

@@ -1,12 +1,14 @@
+// The Gateway's control thread: create() (settings checked, the data path built, the model
+// loaded, the recording opened), run() (the serial thread and the recording writer started and
+// joined; the epoll loop over the CAN socket, the signalfd, the control mailbox, the serial
+// thread's wake-up and the timerfd), the settings applied while running, the counters reset, the
+// model reloaded, snapshot(). The rest of the control thread's work lives beside it, one concept
+// a file: gateway_can.cpp (the CAN interface), gateway_canopen.cpp (the CANopen node's wiring),
+// gateway_faults.cpp (faults and what the serial thread saw), gateway_timers.cpp (deadlines,
+// systemd), gateway_bias_capture.cpp; the serial thread is gateway/serial_thread.hpp.
 #include "gateway/gateway.hpp"
 
-#include <linux/can/error.h>
-#include <poll.h>
-#include <pthread.h>
-#include <sched.h>
 #include <signal.h>
-#include <sys/eventfd.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -17,88 +19,14 @@
 
 #include "config/canopen_objects.hpp"
 #include "config/identity.hpp"
-#include "config/settings_file.hpp"
-#include "gateway/can_frame_bytes.hpp"
 #include "gateway/log_level.hpp"
-#include "gateway/period_schedule.hpp"
-#include "posix/can_link_info.hpp"
-#include "posix/errno_text.hpp"
-#include "protocol/canopen_pdo_mapping.hpp"
-#include "protocol/frame_presets.hpp"
+#include "gateway/model_loading.hpp"
+#include "gateway/realtime_priority.hpp"
+#include "gateway/settings_adapters.hpp"
 
 namespace gyrogate::gateway {
 
-namespace {
-
 using protocol::CanFaultCode;
-
-constexpr std::uint64_t kTagCan = 2;
-constexpr std::uint64_t kTagSignals = 3;
-constexpr std::uint64_t kTagControl = 4;
-constexpr std::uint64_t kTagTimer = 5;
-constexpr std::uint64_t kTagWake = 6;
-
-std::uint32_t saturate_u32(std::uint64_t v) {
-  return v > 0xFFFFFFFFULL ? 0xFFFFFFFFU : static_cast<std::uint32_t>(v);
-}
-
-SerialOptions serial_options(const config::SerialLineSettings& s) {
-  SerialOptions o;
-  o.read_timeout_ds = Gateway::kSerialReadTimeout_ds;
-  o.path = s.device;
-  o.baud = s.baud;
-  o.parity = s.parity;
-  o.stop_bits = s.stop_bits == 2 ? StopBits::kTwo : StopBits::kOne;
-  // Bytes that waited in the driver while nobody read are a stale burst: keep them (they are
-  // real samples, and the decoder handles what is damaged).
-  o.discard_pending_input = false;
-  return o;
-}
-
-DataPathOptions data_path_options(const config::Settings& settings) {
-  DataPathOptions options;
-  options.frame = config::resolved_frame_layout(settings.frame);
-  options.can = config::can_layout(settings.can);
-  options.mode = settings.can.mode;
-  options.decimation = settings.can.decimation;
-  options.compensation = settings.model.compensation;
-  options.bias_trim_x_dps = settings.model.bias_trim_x_dps;
-  options.bias_trim_y_dps = settings.model.bias_trim_y_dps;
-  options.bias_trim_z_dps = settings.model.bias_trim_z_dps;
-  options.z_frame = settings.can.z_frame;
-  options.fault_bit_from_path = true;  // the gateway's rule: see gateway.hpp, "Faults"
-  options.inhibit_time_us = std::chrono::microseconds(100 * settings.can.inhibit_time_100us);
-  return options;
-}
-
-CanopenNodeOptions canopen_options(const config::Settings& settings) {
-  CanopenNodeOptions o;
-  o.objects = config::canopen_object_params(settings);
-  o.heartbeat_id = settings.can.heartbeat_id;
-  o.extended_ids = settings.can.extended_ids;
-  o.start_operational = settings.can.start_operational;
-  return o;
-}
-
-// Record mode's sample clock: the frame counter times 1 / record.sample_rate_hz, when that is set
-// and the frame has a counter; otherwise time_s stays the arrival time (warned when the rate is
-// set for a frame without a counter).
-std::optional<SampleClock> record_sample_clock(const config::Settings& settings,
-                                               const protocol::FrameLayout& frame) {
-  if (settings.record.sample_rate_hz <= 0.0) return std::nullopt;
-  for (const protocol::FrameField& f : frame.fields) {
-    if (f.role != protocol::FrameFieldRole::kCounter) continue;
-    const std::uint64_t full = std::uint64_t{1} << (8 * protocol::field_size_bytes(f.type));
-    return SampleClock(1.0 / settings.record.sample_rate_hz,
-                       f.counter_modulus == 0 ? full : f.counter_modulus, f.counter_step);
-  }
-  spdlog::warn(
-      "record.sample_rate_hz is set but the frame has no counter: the recording's time_s is the "
-      "arrival time");
-  return std::nullopt;
-}
-
-}  // namespace
 
 Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& settings,
                                                    SignalFd signals, GatewayOptions options) {
@@ -114,52 +42,57 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
   if (!timer) return timer.error();
   auto backoff = ReconnectBackoff::create();
   if (!backoff) return backoff.error();
-  posix::UniqueFd wake(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC));
-  if (!wake.valid()) return Error{"gateway", "eventfd failed: " + posix::describe_errno(errno)};
-  posix::UniqueFd serial_wake(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC));
-  if (!serial_wake.valid())
-    return Error{"gateway", "eventfd failed: " + posix::describe_errno(errno)};
-  std::unique_ptr<Gateway> g(new Gateway(
-      settings, options, std::move(path).value(), std::move(signals), std::move(epoll).value(),
-      std::move(timer).value(), backoff.value(), std::move(wake), std::move(serial_wake)));
+  auto wake = EventFd::create();
+  if (!wake) return wake.error();
+  auto serial_wake = EventFd::create();
+  if (!serial_wake) return serial_wake.error();
+  std::unique_ptr<Gateway> g(new Gateway(settings, options, std::move(path).value(),
+                                         std::move(signals), std::move(epoll).value(),
+                                         std::move(timer).value(), backoff.value(),
+                                         std::move(wake).value(), std::move(serial_wake).value()));
   g->budget_ = g->evaluate_budget(settings, /*query=*/true);
   if (g->budget_.verdict == config::BusBudgetVerdict::kRefused) {
     return Error{"can", g->budget_.summary};
   }
   if (Status s = g->epoll_.add(g->signals_.fd(), EPOLLIN, kTagSignals); !s) return s.error();
   if (Status s = g->epoll_.add(g->timer_.fd(), EPOLLIN, kTagTimer); !s) return s.error();
-  if (Status s = g->epoll_.add(g->wake_.get(), EPOLLIN, kTagWake); !s) return s.error();
+  if (Status s = g->epoll_.add(g->links_.control_wake.fd(), EPOLLIN, kTagWake); !s)
+    return s.error();
   if (!settings.record.path.empty()) {
     const protocol::FrameLayout layout = config::resolved_frame_layout(settings.frame);
-    auto rec = Recorder::open(settings.record.path, g->path_.has_z(),
-                              record_sample_clock(settings, layout),
+    std::optional<SampleClock> clock = record_sample_clock(settings, layout);
+    if (!clock && settings.record.sample_rate_hz > 0.0) {
+      spdlog::warn(
+          "record.sample_rate_hz is set but the frame has no counter: the recording's time_s is "
+          "the arrival time");
+    }
+    auto rec = Recorder::open(settings.record.path, g->serial_.path().has_z(), clock,
                               layout.field_for(protocol::FrameFieldRole::kAccX) != nullptr);
     if (!rec) return rec.error();
     g->recorder_ = std::make_unique<RecordWriter>(std::move(rec).value());
+    g->serial_.set_recorder(g->recorder_.get());
     spdlog::info("recording raw samples to {}", settings.record.path);
   }
   g->set_nmt_state_effects();
   g->load_model(/*at_start=*/true);
   // No thread yet: the control thread's first commands apply at once.
-  g->apply_commands();
-  g->collect_returned();
-  g->publish_serial_state();
+  g->serial_.apply_commands();
+  g->links_.commands.collect();
+  g->serial_.publish_state();
   g->publish_control_state();
   return g;
 }
 
 Gateway::Gateway(const config::Settings& settings, GatewayOptions options, DataPath path,
                  SignalFd signals, Epoll epoll, TimerFd timer, ReconnectBackoff backoff,
-                 posix::UniqueFd wake, posix::UniqueFd serial_wake)
+                 EventFd wake, EventFd serial_wake)
     : options_(options),
-      serial_options_(serial_options(settings.serial)),
       started_(Clock::now()),
       sequence_(path.rate_sequence()),
-      wake_(std::move(wake)),
-      serial_wake_(std::move(serial_wake)),
-      path_(std::move(path)),
-      preset_detector_(path_.options().frame),
-      backoff_(backoff),
+      links_(kCommandSlots, kNmtForwardSlots, std::move(wake), std::move(serial_wake)),
+      serial_({serial_options(settings.serial, kSerialReadTimeout_ds),
+               options.measure_processing_time, options.realtime_priority},
+              std::move(path), backoff, links_),
       settings_(settings),
       path_options_(data_path_options(settings)),
       canopen_(canopen_options(settings)),
@@ -168,7 +101,7 @@ Gateway::Gateway(const config::Settings& settings, GatewayOptions options, DataP
       timer_(std::move(timer)) {}
 
 Gateway::~Gateway() {
-  join_serial_thread();
+  serial_.join();
   if (recorder_) recorder_->stop();
 }
 
@@ -179,7 +112,7 @@ Status Gateway::attach_control(ControlMailbox& mailbox) {
 }
 
 GatewaySnapshot Gateway::snapshot() const {
-  const SerialState sp = serial_state_.load();
+  const SerialState sp = links_.serial_state.load();
   const ControlState cp = control_state_.load();
   GatewaySnapshot s;
   const CompensatedSample& latest = sp.path.latest;
@@ -206,8 +139,8 @@ GatewaySnapshot Gateway::snapshot() const {
   s.decoder = sp.decoder;
   s.samples = sp.samples;
   s.rate_frames = sp.rate_frames;
-  s.can_frames_sent = can_sent_.load(std::memory_order_relaxed);
-  s.can_frames_dropped = can_dropped_.load(std::memory_order_relaxed);
+  s.can_frames_sent = links_.can.sent();
+  s.can_frames_dropped = links_.can.dropped();
   s.serial_opens = sp.serial_opens;
   s.serial_losses = sp.serial_losses;
   s.sync_frames = sp.sync_frames;
@@ -241,67 +174,17 @@ GatewaySnapshot Gateway::snapshot() const {
   s.can_bus_load_permille = cp.can_bus_load_permille;
   s.can_frames_per_s = cp.can_frames_per_s;
   s.can_bitrate_bps = cp.can_bitrate_bps;
-  s.can_queue_full_drops = can_queue_full_.load(std::memory_order_relaxed);
+  s.can_queue_full_drops = links_.can.queue_full();
   return s;
 }
 
 // ---------------------------------------------------------------------------------------------
-// Either thread
-
-void Gateway::send_on(CanSocket* socket, const protocol::CanFrameBytes& frame, bool from_serial) {
-  if (socket == nullptr) {
-    can_dropped_.fetch_add(1, std::memory_order_relaxed);
-    return;
-  }
-  const SendResult r =
-      socket->can_fd() ? socket->send(to_canfd_frame(frame)) : socket->send(to_can_frame(frame));
-  if (r.ok()) {
-    can_sent_.fetch_add(1, std::memory_order_relaxed);
-    if (can_down_.load(std::memory_order_relaxed)) {
-      can_down_.store(false, std::memory_order_relaxed);
-      if (from_serial) notify_control();
-    }
-    return;
-  }
-  can_dropped_.fetch_add(1, std::memory_order_relaxed);
-  if (r.status == SendStatus::kQueueFull) {
-    can_queue_full_.fetch_add(1, std::memory_order_relaxed);  // logged by check_serial
-  } else if (r.status == SendStatus::kInterfaceDown) {
-    can_down_.store(true, std::memory_order_relaxed);
-  } else if (r.status == SendStatus::kError) {
-    can_last_errno_.store(r.error_number, std::memory_order_relaxed);
-    can_send_errors_.fetch_add(1, std::memory_order_release);
-  }
-  if (from_serial) notify_control();
-}
-
-// ---------------------------------------------------------------------------------------------
-// Serial thread
-
-void Gateway::apply_realtime_priority() const {
-  const int priority = options_.realtime_priority;
-  if (priority <= 0) return;
-  sched_param param{};
-  param.sched_priority = priority;
-  if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); e != 0) {
-    // Not fatal: the data path works with the normal policy, only its latency under load is
-    // worse; stopping would take the gyro's rates off the bus for a deployment detail.
-    spdlog::warn(
-        "--realtime-priority {}: SCHED_FIFO refused ({}); running with the normal policy. "
-        "It needs CAP_SYS_NICE or RLIMIT_RTPRIO >= {} (systemd: LimitRTPRIO={} and "
-        "RestrictRealtime=no)",
-        priority, std::strerror(e), priority, priority);
-  } else {
-    spdlog::info("serial-to-CAN thread runs with SCHED_FIFO priority {}", priority);
-  }
-}
+// Control thread
 
 void Gateway::apply_control_priority() const {
   const int priority = options_.realtime_priority - 1;
   if (priority <= 0) return;
-  sched_param param{};
-  param.sched_priority = priority;
-  if (const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); e != 0) {
+  if (const int e = request_fifo_priority(priority); e != 0) {
     spdlog::warn(
         "control thread: SCHED_FIFO priority {} refused ({}); SDO and the heartbeat are handled "
         "at the normal policy (late on a loaded box)",
@@ -314,374 +197,12 @@ void Gateway::apply_control_priority() const {
   }
 }
 
-void Gateway::serial_loop() {
-  apply_realtime_priority();
-  std::array<std::uint8_t, 4096> buffer;
-  // The clock is read after a read only when something needs the time of the data.
-  const bool stamp = options_.measure_processing_time || recorder_ != nullptr;
-  // The inhibit time (a setting that may change while running) needs it too.
-  const auto read_time = [this, stamp] {
-    return stamp || path_.options().inhibit_time_us.count() > 0 ? Clock::now()
-                                                                : Clock::time_point{};
-  };
-  while (!stopping_.load(std::memory_order_acquire)) {
-    // One writer: a plain increment, no read-modify-write on the bus.
-    serial_progress_.store(serial_progress_.load(std::memory_order_relaxed) + 1,
-                           std::memory_order_relaxed);
-    apply_commands();
-    if (!serial_) {
-      if (!wait_for_serial_retry()) break;
-      apply_commands();
-      if (Clock::now() >= serial_retry_at_) try_open_serial();
-      continue;
-    }
-    // One wait on the gyro's port and the NMT / SYNC socket (up to the read timeout, so that
-    // a stop request is seen); NMT and SYNC first, so that a stop that came with a gyro frame
-    // is obeyed before that frame, and SYNC is answered without waiting for the gyro.
-    std::array<pollfd, 2> waits{pollfd{serial_->fd(), POLLIN, 0}, pollfd{-1, POLLIN, 0}};
-    if (listen_can_) waits[1].fd = listen_can_->fd();
-    constexpr int kWait_ms = kSerialReadTimeout_ds * 100;
-    const int ready = ::poll(waits.data(), waits.size(), kWait_ms);
-    if (ready > 0 && waits[1].revents != 0) {
-      apply_commands();  // a new node id or socket first
-      if (read_listen()) publish_serial_state();
-    }
-    if (ready <= 0 || waits[0].revents == 0) {  // 100 ms without a byte, or only NMT / SYNC
-      if (ready == 0) publish_serial_state();   // the commands applied meanwhile
-      continue;
-    }
-    const ReadResult r = serial_->read(buffer);
-    if (r.status == ReadStatus::kWouldBlock) {
-      publish_serial_state();
-      continue;
-    }
-    if (r.status != ReadStatus::kData) {
-      close_serial(r.message());
-      continue;
-    }
-    // A backlog (the gyro's frames piled up while this thread could not run) is processed in
-    // slices, with a look at the NMT / SYNC socket between them: a stop that arrives meanwhile
-    // stops the rate frames of the rest of the read (one receive call per slice, only when a
-    // read brought more than one slice).
-    std::span<const std::uint8_t> rest(buffer.data(), r.bytes);
-    const Clock::time_point read_done = read_time();
-    read_samples_before_ = samples_;
-    while (rest.size() > kListenCheckBytes && listen_can_) {
-      process_bytes(rest.first(kListenCheckBytes), read_done, /*end_of_read=*/false);
-      rest = rest.subspan(kListenCheckBytes);
-      if (read_listen()) publish_serial_state();
-    }
-    process_bytes(rest, read_done);
-  }
-  // Shutdown: what the gyro already sent is processed. Read while bytes are there at once
-  // (poll() without waiting, which on a tty also moves what the driver still holds in its flip
-  // buffer), for at most kShutdownDrainLimit: a gyro that keeps sending must not hold the stop
-  // (it sends again within a frame period, so a blocking read would never time out).
-  const Clock::time_point drain_end = Clock::now() + kShutdownDrainLimit;
-  while (serial_ && Clock::now() < drain_end) {
-    pollfd p{serial_->fd(), POLLIN, 0};
-    if (::poll(&p, 1, 0) <= 0 || (p.revents & POLLIN) == 0) break;
-    const ReadResult r = serial_->read(buffer);
-    if (r.status != ReadStatus::kData) break;
-    read_samples_before_ = samples_;
-    process_bytes(std::span(buffer.data(), r.bytes), read_time());
-  }
-}
-
-void Gateway::process_bytes(std::span<const std::uint8_t> bytes, Clock::time_point read_done,
-                            bool end_of_read) {
-  // Changes that arrived while this thread waited in read() apply before these bytes.
-  apply_commands();
-  path_.set_fault_active(fault_active_.load(std::memory_order_relaxed));
-  path_.set_pdo_enabled(pdo_gate());
-  pass_time_ = read_done;
-  path_.set_time(read_done);
-  const std::uint64_t before = samples_;
-  path_.on_bytes(bytes, *this);
-  // Bytes that gave no sample may be another preset's frames (a STIM300 sending 0x93 read as
-  // 0x90): the control thread names that preset (check_gyro_progress).
-  if (samples_ == before) {
-    preset_detector_.feed(bytes);
-  } else {
-    preset_detector_.reset();
-  }
-  // Per read (all its slices): from the read's return to the last send of its samples.
-  if (options_.measure_processing_time && end_of_read && samples_ != read_samples_before_) {
-    processing_.record(static_cast<std::uint64_t>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - read_done).count()));
-  }
-  // What the control thread's fault list needs to hear of (at most one wake-up per pass).
-  const protocol::FrameDecoderCounters& c = path_.decoder_counters();
-  const std::uint64_t errors = c.lost_frames + c.damaged_frames();
-  const bool gyro_ok = path_.latest().gyro_status_ok;
-  if (errors != errors_notified_ || gyro_ok != gyro_ok_notified_ ||
-      (samples_ != before && gyro_timeout_active_.load(std::memory_order_relaxed))) {
-    errors_notified_ = errors;
-    gyro_ok_notified_ = gyro_ok;
-    publish_serial_state();
-    notify_control();
-    return;
-  }
-  publish_serial_state();
-}
-
-void Gateway::on_sample(const CompensatedSample& sample) {
-  ++samples_;
-  if (recorder_) {
-    const double t = std::chrono::duration<double>(pass_time_.time_since_epoch()).count();
-    (void)recorder_->push({t,
-                           sample.raw.rate_x_dps,
-                           sample.raw.rate_y_dps,
-                           sample.raw.temp_degC,
-                           sample.raw.rate_z_dps,
-                           sample.raw.counter,
-                           {sample.raw.acc_x_g, sample.raw.acc_y_g, sample.raw.acc_z_g}});
-  }
-}
-
-void Gateway::send_frame(const protocol::CanFrameBytes& frame) {
-  send_on(serial_can_.get(), frame, /*from_serial=*/true);
-}
-
-void Gateway::send_frames(std::span<const protocol::CanFrameBytes> frames) {
-  CanSocket* socket = serial_can_.get();
-  constexpr std::size_t kBatch = 2;
-  if (socket == nullptr || frames.size() > kBatch) {
-    for (const protocol::CanFrameBytes& f : frames) send_on(socket, f, /*from_serial=*/true);
-    return;
-  }
-  std::size_t sent = 0;
-  if (socket->can_fd()) {
-    std::array<canfd_frame, kBatch> batch;
-    for (std::size_t i = 0; i < frames.size(); ++i) batch[i] = to_canfd_frame(frames[i]);
-    sent = socket->send_many(std::span(batch.data(), frames.size()));
-  } else {
-    std::array<can_frame, kBatch> batch;
-    for (std::size_t i = 0; i < frames.size(); ++i) batch[i] = to_can_frame(frames[i]);
-    sent = socket->send_many(std::span(batch.data(), frames.size()));
-  }
-  if (sent > 0) {
-    can_sent_.fetch_add(sent, std::memory_order_relaxed);
-    if (can_down_.load(std::memory_order_relaxed)) {
-      can_down_.store(false, std::memory_order_relaxed);
-      notify_control();
-    }
-  }
-  // What the batch did not send goes one by one, so that each failure is classified and counted.
-  for (std::size_t i = sent; i < frames.size(); ++i) send_on(socket, frames[i], true);
-}
-
-void Gateway::notify_control() {
-  if (wake_pending_.exchange(true, std::memory_order_acq_rel)) return;
-  const std::uint64_t one = 1;
-  (void)!::write(wake_.get(), &one, sizeof one);  // EAGAIN only when already readable
-}
-
-void Gateway::apply_commands() {
-  CommandPtr c;
-  while (to_serial_.try_pop(c)) {
-    apply_command(*c);
-    // Never full: at most kCommandSlots are in flight (see gateway.hpp).
-    (void)from_serial_.try_push(c);
-  }
-}
-
-void Gateway::apply_command(PathCommand& c) {
-  if (c.options) (void)path_.reconfigure_swap(*c.options);  // checked by the control thread
-  if (c.set_models) path_.swap_models(c.models, c.model_loaded);
-  if (c.model_rejected) path_.set_model_rejected(*c.model_rejected);
-  if (c.reset_counters) {
-    path_.reset_counters();
-    samples_ = 0;
-    errors_notified_ = 0;
-    sync_frames_ = 0;
-  }
-  if (c.set_can) {
-    std::swap(serial_can_, c.can);
-    std::swap(listen_can_, c.listen);
-  }
-  if (c.listen_config) {
-    listen_ = *c.listen_config;
-    syncs_since_answer_ = 0;
-  }
-  if (c.bias_start) path_.start_bias_capture(*c.bias_start);
-  if (c.bias_stop) path_.stop_bias_capture();
-}
-
-void Gateway::publish_serial_state() {
-  SerialState s;
-  s.path = path_.state();
-  s.decoder = path_.decoder_counters();
-  s.samples = samples_;
-  s.rate_frames = path_.rate_frames_published();
-  s.serial_opens = serial_opens_;
-  s.serial_losses = serial_losses_;
-  s.serial_open_failures = serial_open_failures_;
-  s.sync_frames = sync_frames_;
-  s.serial_open = serial_open_;
-  s.recognised_preset = preset_detector_.recognised();
-  serial_state_.store(s);
-}
-
-bool Gateway::read_listen() {
-  bool took = false;
-  for (int i = 0; i < kListenFramesPerWake && listen_can_; ++i) {
-    canfd_frame f{};
-    // Would block, interface down, an error: nothing for this thread to do (the control
-    // thread's socket reports the interface's state).
-    if (!listen_can_->receive(f).ok()) break;
-    took = true;
-    if ((f.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) != 0) continue;
-    const canid_t id = f.can_id & CAN_SFF_MASK;
-    if (id == protocol::kCanNmtCommandId) {
-      on_nmt_frame(std::span<const std::uint8_t>(f.data, std::min<std::size_t>(f.len, 8)));
-    } else if (listen_.sync && id == listen_.sync_id) {
-      on_sync_frame();
-    }
-  }
-  return took;
-}
-
-void Gateway::on_nmt_frame(std::span<const std::uint8_t> payload) {
-  const auto command =
-      protocol::parse_nmt_command(protocol::kCanNmtCommandId, false, payload, listen_.node_id);
-  if (!command) return;
-  NmtForward forward{payload[0], payload[1]};
-  if (!nmt_to_control_.try_push(forward)) {
-    nmt_forward_dropped_.fetch_add(1, std::memory_order_relaxed);  // logged by check_serial
-  } else {
-    ++nmt_forwarded_;
-    nmt_fast_pdo_ = protocol::nmt_command_allows_pdo(*command);
-    // Obeyed here: the next gyro frame's rate frame goes out or not by this command.
-    path_.set_pdo_enabled(pdo_gate());
-  }
-  notify_control();
-}
-
-void Gateway::on_sync_frame() {
-  ++sync_frames_;
-  if (!pdo_gate()) return;  // NMT: synchronous PDOs only in operational
-  // Transmission type n (can.sync_every): every n-th SYNC.
-  if (++syncs_since_answer_ < listen_.sync_every) return;
-  syncs_since_answer_ = 0;
-  // The frame set of the latest sample (none before the first), with the status bits as the
-  // next rate frame would have them.
-  path_.set_fault_active(fault_active_.load(std::memory_order_relaxed));
-  path_.on_sync(*this);
-}
-
-bool Gateway::pdo_gate() const {
-  const std::uint64_t published = nmt_published_.load(std::memory_order_acquire);
-  if ((published >> 1) == nmt_forwarded_) return (published & 1U) != 0;
-  return nmt_fast_pdo_;
-}
-
-bool Gateway::wait_for_serial_retry() {
-  const auto left = serial_retry_at_ - Clock::now();
-  const int timeout_ms = static_cast<int>(std::clamp<std::int64_t>(
-      std::chrono::ceil<std::chrono::milliseconds>(left).count(), 0, 1000));
-  std::array<pollfd, 2> waits{pollfd{serial_wake_.get(), POLLIN, 0}, pollfd{-1, POLLIN, 0}};
-  if (listen_can_) waits[1].fd = listen_can_->fd();
-  if (!stopping_.load(std::memory_order_acquire) &&
-      ::poll(waits.data(), waits.size(), timeout_ms) > 0) {
-    if (waits[0].revents != 0) {
-      std::uint64_t count = 0;
-      (void)!::read(serial_wake_.get(), &count, sizeof count);
-    }
-    if (waits[1].revents != 0) {
-      apply_commands();
-      if (read_listen()) publish_serial_state();
-    }
-  }
-  return !stopping_.load(std::memory_order_acquire);
-}
-
-void Gateway::wake_serial() {
-  const std::uint64_t one = 1;
-  (void)!::write(serial_wake_.get(), &one, sizeof one);  // EAGAIN only at 2^64 - 2
-}
-
-void Gateway::request_serial_stop() {
-  stopping_.store(true, std::memory_order_release);
-  wake_serial();
-}
-
-void Gateway::join_serial_thread() {
-  if (!serial_thread_.joinable()) return;
-  request_serial_stop();
-  serial_thread_.join();
-}
-
-void Gateway::try_open_serial() {
-  auto port = SerialPort::open(serial_options_);
-  const auto now = Clock::now();
-  if (!port) {
-    const auto delay = backoff_.on_failure(now);
-    serial_retry_at_ = now + delay;
-    // Logged here: with the port closed this thread has no frame to process.
-    if (!serial_failure_logged_) {
-      spdlog::warn("{}; retrying (every {} ms at most)", port.error().message(), 1000);
-      serial_failure_logged_ = true;
-    } else {
-      spdlog::debug("{}; next attempt in {} ms", port.error().message(),
-                    std::chrono::duration_cast<std::chrono::milliseconds>(delay).count());
-    }
-    ++serial_open_failures_;
-    publish_serial_state();
-    notify_control();
-    return;
-  }
-  serial_.emplace(std::move(port).value());
-  backoff_.on_success();
-  serial_failure_logged_ = false;
-  spdlog::info("serial device {} open ({} bit/s{})", serial_->path(), serial_->applied().baud,
-               serial_->is_pseudo_terminal() ? ", pseudo-terminal" : "");
-  serial_open_ = true;
-  ++serial_opens_;
-  path_.reset_stream();
-  publish_serial_state();
-  notify_control();
-}
-
-void Gateway::close_serial(const std::string& why) {
-  spdlog::warn("serial device {} lost ({}); reopening with backoff", serial_->path(), why);
-  serial_.reset();
-  const auto now = Clock::now();
-  serial_retry_at_ = now + backoff_.on_failure(now);
-  serial_open_ = false;
-  ++serial_losses_;
-  publish_serial_state();
-  notify_control();
-}
-
-// ---------------------------------------------------------------------------------------------
-// Control thread
-
 void Gateway::ControlFrames::send_frame(const protocol::CanFrameBytes& frame) {
-  g_.send_on(g_.can_.get(), frame, /*from_serial=*/false);
-}
-
-Gateway::PathCommand& Gateway::pending() {
-  if (!pending_) pending_ = std::make_unique<PathCommand>();
-  return *pending_;
+  (void)g_.links_.can.send(g_.can_.get(), frame);
 }
 
 void Gateway::push_pending() {
-  collect_returned();
-  if (!pending_ || in_flight_ >= kCommandSlots) return;
-  if (!to_serial_.try_push(pending_)) return;
-  pending_.reset();
-  ++in_flight_;
-  // Wakes the serial thread if it waits with the port closed (not on the data path).
-  wake_serial();
-}
-
-void Gateway::collect_returned() {
-  CommandPtr c;
-  while (from_serial_.try_pop(c)) {
-    c.reset();  // the replaced options, compensators (maybe a whole model file), socket
-    --in_flight_;
-  }
+  if (links_.commands.push()) links_.wake_serial();
 }
 
 void Gateway::apply_control(Clock::time_point now) {
@@ -708,19 +229,6 @@ config::Settings Gateway::intended_settings() const {
   config::Settings s = settings_;
   if (pending_node_id_) config::set_node_id(s, *pending_node_id_);
   return s;
-}
-
-void Gateway::on_canopen_reset(const CanopenEvent& e, Clock::time_point now) {
-  next_heartbeat_ = now + std::chrono::milliseconds(settings_.can.heartbeat_period_ms);
-  if (pending_node_id_) {
-    spdlog::info("CANopen node id {} applies now (was {})", *pending_node_id_,
-                 settings_.can.node_id);
-    apply_settings(intended_settings(), now, /*apply_node_id=*/true);
-  }
-  // Obeyed before its log line (a log line may wait for the journal).
-  set_nmt_state_effects();
-  spdlog::info("CANopen NMT: state {} (reset, boot-up sent, node id {})",
-               static_cast<int>(e.nmt->state), canopen_.node_id());
 }
 
 void Gateway::apply_settings(const config::Settings& next, Clock::time_point now,
@@ -799,9 +307,7 @@ void Gateway::apply_settings(const config::Settings& next, Clock::time_point now
 
 void Gateway::reset_counters() {
   pending().reset_counters = true;
-  can_sent_.store(0, std::memory_order_relaxed);
-  can_dropped_.store(0, std::memory_order_relaxed);
-  can_queue_full_.store(0, std::memory_order_relaxed);
+  links_.can.reset();
   queue_full_reported_ = 0;
   dropped_seen_ = 0;
   errors_seen_ = 0;
@@ -832,485 +338,19 @@ void Gateway::load_model(bool at_start) {
   }
   PathCommand& p = pending();
   p.set_models = true;
-  p.models = {{models_.compensator("x"), models_.compensator("y"), models_.compensator("z")},
-              models_.gyro_compensator()};
+  p.models = path_models(models_);
   p.model_loaded = true;
   p.model_rejected = false;
   emit_fault(faults_.clear(CanFaultCode::kModelRejected));
-  spdlog::info("model loaded: {} (generation {}){}", models_.identity(), models_.generation(),
-               settings_.model.compensation ? "" : "; compensation is off");
-  if (models_.trained_only_on_constant_rates()) {
-    spdlog::warn(
-        "model file {} was trained on constant rates only (\"trained_only_on_constant_rates\": "
-        "true): it has never seen motion, and on a moving platform its errors may exceed the raw "
-        "gyro's; train it on recordings with motion about every axis",
-        file);
-  }
-  if (const model::GyroModelFile* g = models_.gyro_file();
-      g != nullptr &&
-      path_options_.frame.field_for(protocol::FrameFieldRole::kTemperature) == nullptr &&
-      (g->model.linear.bias_degree > 0 || g->model.envelope.has_temperature ||
-       g->model.linear.scale_temp_per_degC != decltype(g->model.linear.scale_temp_per_degC){})) {
-    spdlog::warn(
-        "the gyro's frames carry no temperature, but model file {} has temperature terms: they "
-        "are evaluated at its reference temperature, {} degC (a gyro far from it keeps that part "
-        "of its bias)",
-        file, g->model.linear.reference_temp_degC);
-  }
-  if (const model::GyroModelFile* g = models_.gyro_file(); g != nullptr) {
-    // What each axis' residual network takes (the residuals at work on the data path).
-    if (g->model.linear.uses_acceleration()) {
-      spdlog::info("model: linear stage with an acceleration sensitivity (on acc_x, acc_y, acc_z)");
-    }
-    for (std::size_t a = 0; a < g->axis_names.size(); ++a) {
-      const auto& r = g->model.residual[a];
-      spdlog::info("model axis {}: {}", g->axis_names[a],
-                   r ? "residual network (L = " + std::to_string(r->elm.hidden_neurons()) +
-                           ") on " + r->inputs.describe(g->axis_names)
-                     : std::string("lead filter and linear stage, no residual network"));
-    }
-  }
-  if (const model::GyroModelFile* g = models_.gyro_file();
-      g != nullptr && g->model.needs_acceleration() &&
-      path_options_.frame.field_for(protocol::FrameFieldRole::kAccX) == nullptr) {
-    spdlog::warn(
-        "the gyro's frames carry no accelerations, but model file {} has residual networks that "
-        "take them: those are skipped and the output is the lead filter and linear stage's (as "
-        "outside the trained envelope; Modbus status bit 9); use a frame layout with the "
-        "accelerometer (e.g. stim300_rate_acc_temp)",
-        file);
-  }
-  if (const model::GyroModelFile* g = models_.gyro_file();
-      g != nullptr && g->model.linear.uses_acceleration() &&
-      path_options_.frame.field_for(protocol::FrameFieldRole::kAccX) == nullptr) {
-    spdlog::warn(
-        "the gyro's frames carry no accelerations, but model file {}'s linear stage has an "
-        "acceleration sensitivity: it is left out and the stage is the one at its calibration's "
-        "rest attitude (a tilted or shaken gyro keeps that part of its bias); use a frame layout "
-        "with the accelerometer (e.g. stim300_rate_acc_temp)",
-        file);
-  }
-  if (path_options_.frame.field_for(protocol::FrameFieldRole::kRateZ) != nullptr &&
-      !models_.has_axis("z")) {
-    spdlog::warn(
-        "the model file has no model for z (a two-axis model): z is published uncompensated "
-        "(Modbus status bit 11)");
-  }
-  push_pending();
-}
-
-void Gateway::try_open_can(Clock::time_point now) {
-  // Two sockets on the interface. This thread's: this node's SDO requests (11-bit data frames)
-  // and the controller's bus-off / restart error frames; it sends everything but the serial
-  // thread's frames. The serial thread's (receive only): NMT commands, and SYNC in mode sync.
-  constexpr canid_t kExact = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
-  CanSocketOptions o;
-  o.can_fd = settings_.can.fd;
-  o.filters = std::vector<CanFilter>{{protocol::kCanSdoRequestBaseId + canopen_.node_id(), kExact}};
-  o.error_mask = CAN_ERR_BUSOFF | CAN_ERR_RESTARTED;
-  CanSocketOptions lo;
-  std::vector<CanFilter> listen_filters = {{protocol::kCanNmtCommandId, kExact}};
-  if (settings_.can.mode == config::CanTxMode::kSync) {
-    listen_filters.push_back({settings_.can.sync_id, kExact});
-  }
-  lo.filters = std::move(listen_filters);
-  auto socket = CanSocket::open(settings_.can.interface, o);
-  Expected<CanSocket> listen =
-      socket ? CanSocket::open(settings_.can.interface, lo) : Expected<CanSocket>(socket.error());
-  if (socket && !listen) socket = listen.error();
-  if (!socket) {
-    // A fault at once (Modbus fault_code 0x8140, status bits "fault" and "CAN down"); its EMCY
-    // goes out when the interface is back.
-    emit_fault(faults_.raise(CanFaultCode::kCanRecoveredBusOff, 0, now));
-    can_retry_at_ = now + kCanRetryPeriod;
-    if (!can_failure_logged_) {
-      spdlog::warn("{}; retrying every {} ms, frames are dropped meanwhile",
-                   socket.error().message(), kCanRetryPeriod.count());
-      can_failure_logged_ = true;
-    }
-    return;
-  }
-  auto opened = std::make_shared<CanSocket>(std::move(socket).value());
-  if (Status s = epoll_.add(opened->fd(), EPOLLIN, kTagCan); !s) {
-    spdlog::error("{}", s.error().message());
-    can_retry_at_ = now + kCanRetryPeriod;
-    return;
-  }
-  can_ = opened;
-  if (!booted_) {
-    // CiA 301: the boot-up message first, then the node's state (PDOs only in operational).
-    control_frames_.send_frame(canopen_.boot());
-    booted_ = true;
-    next_heartbeat_ = now + std::chrono::milliseconds(settings_.can.heartbeat_period_ms);
-    set_nmt_state_effects();
-    const auto since_start = Clock::now() - options_.program_start.value_or(started_);
-    spdlog::info("CANopen node {}: boot-up sent {:.1f} ms after the program's start, NMT {}",
-                 canopen_.node_id(), std::chrono::duration<double, std::milli>(since_start).count(),
-                 canopen_.pdo_allowed() ? "operational" : "pre-operational");
-  }
-  report_can_back();
-  if (budget_query_failed_) {
-    // The interface was missing when the budget was evaluated: now the kernel can say.
-    budget_ = evaluate_budget(settings_, /*query=*/true);
-    if (budget_.verdict == config::BusBudgetVerdict::kRefused) {
-      spdlog::error(
-          "{} (the interface appeared after the start: the output goes on; change the "
-          "settings)",
-          budget_.summary);
-    }
-  }
-  PathCommand& c = pending();
-  c.set_can = true;
-  c.can = std::move(opened);
-  c.listen = std::make_unique<CanSocket>(std::move(listen).value());
-  c.listen_config = listen_config();
-  push_pending();
-  can_failure_logged_ = false;
-  spdlog::info("CAN interface {} open ({}, mode {})", can_->interface_name(),
-               can_->can_fd() ? "CAN FD" : "classic frames", config::to_string(settings_.can.mode));
-}
-
-config::BusBudget Gateway::evaluate_budget(const config::Settings& settings, bool query) {
-  if (query || settings.can.interface != budget_interface_) {
-    budget_interface_ = settings.can.interface;
-    kernel_bitrates_.reset();
-    const auto info = posix::query_can_link(settings.can.interface);
-    budget_query_failed_ = !info;
-    if (!info) {
-      spdlog::info("{}: the bus budget has no bit rate from the kernel", info.error().message());
-    } else if (const auto& rates = info.value().bitrates) {
-      kernel_bitrates_ = config::CanBitrates{rates->nominal_bps, rates->data_bps};
-    }
-  }
-  if (kernel_bitrates_ && settings.can.bitrate_bps != 0 &&
-      settings.can.bitrate_bps != kernel_bitrates_->nominal_bps) {
-    spdlog::warn("can.bitrate_bps {} is not the bit rate of {}, {} bit/s: the kernel's is used",
-                 settings.can.bitrate_bps, settings.can.interface, kernel_bitrates_->nominal_bps);
-  }
-  config::BusBudget b = config::evaluate_bus_budget(settings, kernel_bitrates_);
-  if (b.verdict == config::BusBudgetVerdict::kHigh ||
-      b.verdict == config::BusBudgetVerdict::kForced) {
-    spdlog::warn("{}", b.summary);
-  } else if (b.verdict != config::BusBudgetVerdict::kRefused) {  // the caller says "refused"
-    spdlog::info("{}", b.summary);
-  }
-  return b;
-}
-
-void Gateway::close_can() {
-  if (!can_) return;
-  epoll_.remove(can_->fd());
-  can_.reset();  // the serial thread's reference goes when it takes the next socket
-  PathCommand& c = pending();
-  c.set_can = true;
-  c.can.reset();
-  c.listen.reset();
-}
-
-void Gateway::read_can(Clock::time_point now) {
-  for (int i = 0; i < 64 && can_; ++i) {
-    canfd_frame f{};
-    const ReceiveResult r = can_->receive(f);
-    if (r.status == ReceiveStatus::kWouldBlock) return;
-    if (r.status == ReceiveStatus::kInterfaceDown) {
-      can_down_.store(true, std::memory_order_relaxed);  // logged and raised by check_serial
-      continue;
-    }
-    if (r.status == ReceiveStatus::kError) {
-      spdlog::error("CAN receive on {} failed: {}", can_->interface_name(), r.message());
-      return;
-    }
-    if ((f.can_id & CAN_ERR_FLAG) != 0) {
-      if ((f.can_id & CAN_ERR_BUSOFF) != 0) {
-        spdlog::warn("CAN controller of {} is bus-off", can_->interface_name());
-        emit_fault(faults_.raise(CanFaultCode::kCanRecoveredBusOff, 0, now));
-      } else if ((f.can_id & CAN_ERR_RESTARTED) != 0) {
-        spdlog::info("CAN controller of {} restarted", can_->interface_name());
-        emit_fault(faults_.clear(CanFaultCode::kCanRecoveredBusOff));
-      }
-      continue;
-    }
-    on_canopen_frame(f, now);
-  }
-}
-
-void Gateway::on_canopen_frame(const canfd_frame& f, Clock::time_point now) {
-  if ((f.can_id & CAN_RTR_FLAG) != 0) return;
-  const bool extended = (f.can_id & CAN_EFF_FLAG) != 0;
-  const canid_t id = f.can_id & (extended ? CAN_EFF_MASK : CAN_SFF_MASK);
-  canopen_.dictionary().set_value(protocol::kOdErrorRegister, 0, faults_.error_register());
-  refresh_pdo_values();
-  const CanopenEvent e = canopen_.handle(
-      id, extended, std::span<const std::uint8_t>(f.data, std::min<std::size_t>(f.len, 64)),
-      [this](const protocol::SdoWrite& w) { return check_sdo_write(w); });
-  apply_canopen_event(e, now);
-}
-
-void Gateway::take_nmt_commands(Clock::time_point now) {
-  NmtForward forward{};
-  while (nmt_to_control_.try_pop(forward)) {
-    // Counted before its effects publish nmt_published_ (set_nmt_state_effects).
-    ++nmt_handled_;
-    const CanopenEvent e = canopen_.handle(protocol::kCanNmtCommandId, false, forward);
-    if (!e.nmt) {
-      // Addressed to another node id meanwhile (a reset moved the node): the serial thread's
-      // answer for it is replaced by this node's state.
-      set_nmt_state_effects();
-      continue;
-    }
-    apply_canopen_event(e, now);
-  }
-}
-
-void Gateway::apply_canopen_event(const CanopenEvent& e, Clock::time_point now) {
-  for (const protocol::CanFrameBytes& frame : e.frames) control_frames_.send_frame(frame);
-  if (e.nmt && e.nmt->reset_communication) {
-    on_canopen_reset(e, now);
-  } else if (e.nmt) {
-    // The serial thread obeyed the command for the PDOs already; the state's other effects
-    // first, the log line after: a log line may wait for the journal.
-    set_nmt_state_effects();
-    spdlog::info("CANopen NMT: state {}", static_cast<int>(e.nmt->state));
-  }
-  if (e.write) apply_sdo_write(*e.write, now);
-}
-
-Gateway::ListenConfig Gateway::listen_config() const {
-  ListenConfig c;
-  c.node_id = canopen_.node_id();
-  c.sync = settings_.can.mode == config::CanTxMode::kSync;
-  c.sync_id = settings_.can.sync_id;
-  c.sync_every = std::max<std::uint32_t>(settings_.can.sync_every, 1);
-  return c;
-}
-
-void Gateway::refresh_pdo_values() {
-  const SerialState s = serial_state_.load();
-  protocol::CanHeartbeatValues diagnostic;
-  diagnostic.device_status = status_bits(s);
-  diagnostic.uptime_s = uptime_s_;
-  diagnostic.can_dropped = static_cast<std::uint16_t>(can_dropped_.load(std::memory_order_relaxed));
-  // The counter of the last rate frame sent (the sequence holds the next one's).
-  const auto counter =
-      static_cast<std::uint8_t>(sequence_->counter.load(std::memory_order_relaxed) - 1U);
-  const PdoFrames f = pdo_frames_of(path_options_, s.path, status_bits(s), counter, diagnostic);
-  const protocol::CanLayout& can = path_options_.can;
-  const std::array<std::pair<const protocol::CanFrameLayout*, const protocol::CanFrameBytes*>, 4>
-      pdos = {{{&can.rate, &f.rate},
-               {&can.aux, &f.aux},
-               {&can.rate_z, &f.rate_z},
-               {&can.diagnostic, &f.diagnostic}}};
-  protocol::ObjectDictionary& od = canopen_.dictionary();
-  for (std::size_t n = 0; n < pdos.size(); ++n) {
-    const auto index = static_cast<std::uint16_t>(protocol::kOdPdoValuesBase + n);
-    for (std::uint8_t sub = 1;; ++sub) {
-      const auto v = protocol::pdo_object_value(*pdos[n].first, sub, *pdos[n].second);
-      if (!v || !od.set_value(index, sub, *v)) break;
-    }
-  }
-}
-
-void Gateway::set_nmt_state_effects() {
-  nmt_published_.store((nmt_handled_ << 1) | (canopen_.pdo_allowed() ? 1U : 0U),
-                       std::memory_order_release);
-  if (emcy_held_ && canopen_.state() != protocol::NmtState::kStopped) {
-    // The fault state changed while stopped: its latest EMCY now.
-    emcy_held_ = false;
-    control_frames_.send_frame(protocol::encode_error_frame(path_options_.can, faults_.last()));
-    canopen_.record_emcy(static_cast<std::uint16_t>(faults_.last().fault_code));
-  }
-}
-
-std::uint32_t Gateway::check_sdo_write(const protocol::SdoWrite& w) {
-  if (w.index == protocol::kOdBiasCapture && w.subindex == protocol::kOdBiasCaptureCommand &&
-      bias_running_) {
-    return protocol::kSdoAbortDeviceState;  // a capture is running
-  }
-  if (w.index == protocol::kOdSyncCobId || w.index == protocol::kOdEmcyCobId) {
-    return cob_id_settings(w) ? 0 : protocol::kSdoAbortRange;
-  }
-  if (w.index == protocol::kOdStoreParameters && w.subindex == protocol::kOdStoreAll) {
-    // "save" (the signature was checked by the node): the running settings, with a pending
-    // node id, to the settings file, atomically (as the Modbus save command).
-    if (options_.config_path.empty()) {
-      spdlog::error("CANopen SDO: store refused: the gateway runs without a configuration file");
-      return protocol::kOdAbortStore;
-    }
-    if (Status st = config::save_settings_file(options_.config_path, intended_settings()); !st) {
-      spdlog::error("CANopen SDO: store failed, nothing saved: {}", st.error().message());
-      return protocol::kOdAbortStore;
-    }
-    spdlog::info("CANopen SDO: settings stored to {}", options_.config_path);
-  }
-  return 0;
-}
-
-bool Gateway::start_bias_capture(bool save, Clock::time_point now) {
-  if (bias_running_) {
-    spdlog::warn("bias capture refused: one is running");
-    return false;
-  }
-  bias_running_ = true;
-  bias_stopping_ = false;
-  bias_save_ = save;
-  bias_started_ = now;
-  bias_end_ = now + std::chrono::seconds(settings_.model.bias_capture_s);
-  pending().bias_start = ++bias_id_;
-  push_pending();
-  bias_last_ = BiasEstimate{};
-  bias_last_.result = BiasCaptureResult::kRunning;
-  spdlog::info("bias capture {}: averaging {} s of the published rates{}", bias_id_,
-               settings_.model.bias_capture_s, save ? ", then saving" : "");
-  return true;
-}
-
-void Gateway::check_bias_capture(Clock::time_point now) {
-  if (!bias_running_) return;
-  if (!bias_stopping_) {
-    if (now < bias_end_) return;
-    pending().bias_stop = true;
-    push_pending();
-    bias_stopping_ = true;
-    bias_end_ = now;
-  }
-  const SerialState s = serial_state_.load();
-  // The serial thread took the stop (its state says so after its next read, or after its read
-  // timeout of 100 ms while the gyro is quiet).
-  if (s.path.bias.capture_id != bias_id_ || s.path.bias.active) {
-    if (s.serial_open && now - bias_end_ < std::chrono::seconds(1)) {
-      return;
-    }
-  }
-  bias_running_ = false;
-  bias_stopping_ = false;
-  const double seconds = std::chrono::duration<double>(bias_end_ - bias_started_).count();
-  BiasNoise noise;
-  noise.white_dps_per_sqrt_hz = settings_.model.bias_capture_noise_dps_per_sqrt_hz;
-  noise.quantisation_dps = protocol::kCanRateFactorDpsPerLsb;
-  BiasSums sums = s.path.bias;
-  if (sums.capture_id != bias_id_) sums = BiasSums{};  // the serial thread never ran it
-  bias_last_ =
-      evaluate_bias_capture(sums, seconds,
-                            {settings_.model.bias_trim_x_dps, settings_.model.bias_trim_y_dps,
-                             settings_.model.bias_trim_z_dps},
-                            noise);
-  spdlog::info(
-      "bias capture {}: result {}, {} samples in {:.3f} s, bias x {:.6f} +- {:.6f} deg/s, y "
-      "{:.6f} +- {:.6f} deg/s (variance x {:.3g}, y {:.3g}, allowed {:.3g} (deg/s)^2)",
-      bias_id_, static_cast<int>(bias_last_.result), bias_last_.samples, seconds,
-      bias_last_.bias_dps[0], bias_last_.u_dps[0], bias_last_.bias_dps[1], bias_last_.u_dps[1],
-      bias_last_.variance_dps2[0], bias_last_.variance_dps2[1], bias_last_.allowed_variance_dps2);
-  if (bias_last_.result != BiasCaptureResult::kDone) return;
-  config::Settings next = intended_settings();
-  next.model.bias_trim_x_dps = bias_last_.bias_dps[0];
-  next.model.bias_trim_y_dps = bias_last_.bias_dps[1];
-  if (sums.axes == 3) next.model.bias_trim_z_dps = bias_last_.bias_dps[2];
-  apply_settings(next, now);
-  ++config_generation_;
-  if (bias_save_) {
-    if (options_.config_path.empty()) {
-      spdlog::error("bias capture: cannot save, the gateway runs without a configuration file");
-      bias_last_.result = BiasCaptureResult::kSaveFailed;
-    } else if (Status st = config::save_settings_file(options_.config_path, intended_settings());
-               !st) {
-      spdlog::error("bias capture: saving failed: {}", st.error().message());
-      bias_last_.result = BiasCaptureResult::kSaveFailed;
+  for (const ModelLogLine& line :
+       model_load_report(models_, path_options_.frame, settings_.model.compensation, file)) {
+    if (line.warning) {
+      spdlog::warn("{}", line.text);
     } else {
-      bias_last_.result = BiasCaptureResult::kDoneSaved;
-      spdlog::info("bias capture: trims saved to {}", options_.config_path);
+      spdlog::info("{}", line.text);
     }
   }
-  canopen_.dictionary().set_value(protocol::kOdBiasCapture, protocol::kOdBiasCaptureResult,
-                                  static_cast<std::uint8_t>(bias_last_.result));
-}
-
-std::optional<config::Settings> Gateway::cob_id_settings(const protocol::SdoWrite& w) const {
-  Expected<config::Settings> next =
-      config::settings_with_cob_id(intended_settings(), w.index, w.value);
-  if (!next) {
-    spdlog::warn("CANopen SDO: 0x{:04X} = 0x{:08X} refused: {}", w.index, w.value,
-                 next.error().message());
-    return std::nullopt;
-  }
-  return std::move(next).value();
-}
-
-void Gateway::apply_sdo_write(const protocol::SdoWrite& w, Clock::time_point now) {
-  config::Settings next = intended_settings();
-  if (w.index == protocol::kOdSyncCobId || w.index == protocol::kOdEmcyCobId) {
-    if (const std::optional<config::Settings> s = cob_id_settings(w)) {
-      spdlog::info("CANopen SDO: {} 0x{:X}",
-                   w.index == protocol::kOdSyncCobId ? "SYNC id" : "EMCY id", w.value);
-      apply_settings(*s, now);
-      ++config_generation_;
-    }
-    return;
-  }
-  if (w.index == protocol::kOdRestoreDefaults && w.subindex == protocol::kOdStoreAll) {
-    // "load": what the dictionary lets a master change back to the defaults, applied now
-    // (saved only by a store).
-    const config::Settings d;
-    next.can.heartbeat_period_ms = d.can.heartbeat_period_ms;
-    next.can.mode = d.can.mode;
-    next.can.sync_every = d.can.sync_every;
-    next.can.inhibit_time_100us = d.can.inhibit_time_100us;
-    next.can.aux_period_ms = d.can.aux_period_ms;
-    next.model.bias_capture_s = d.model.bias_capture_s;
-    spdlog::info(
-        "CANopen SDO: defaults restored (heartbeat time, transmission type, inhibit time, event "
-        "timer, bias capture duration)");
-    apply_settings(next, now);
-    ++config_generation_;
-    return;
-  }
-  if ((w.index == protocol::kOdTpdo1Comm || w.index == protocol::kOdTpdo3Comm) &&
-      w.subindex == protocol::kOdTpdoInhibitTime) {
-    next.can.inhibit_time_100us = w.value;
-    spdlog::info("CANopen SDO: rate TPDO inhibit time {} x 100 us", w.value);
-    apply_settings(next, now);
-    ++config_generation_;
-    return;
-  }
-  if (w.index == protocol::kOdTpdo2Comm && w.subindex == protocol::kOdTpdoEventTimer) {
-    next.can.aux_period_ms = w.value;
-    spdlog::info("CANopen SDO: aux TPDO event timer {} ms", w.value);
-    apply_settings(next, now);
-    ++config_generation_;
-    next_aux_ = now + std::chrono::milliseconds(w.value);
-    return;
-  }
-  if (w.index == protocol::kOdBiasCapture) {
-    if (w.subindex == protocol::kOdBiasCaptureCommand) {
-      canopen_.dictionary().set_value(protocol::kOdBiasCapture, protocol::kOdBiasCaptureCommand, 0);
-      (void)start_bias_capture(w.value == 2, now);
-      canopen_.dictionary().set_value(protocol::kOdBiasCapture, protocol::kOdBiasCaptureResult,
-                                      static_cast<std::uint8_t>(BiasCaptureResult::kRunning));
-    } else if (w.subindex == protocol::kOdBiasCaptureDuration) {
-      next.model.bias_capture_s = w.value;
-      apply_settings(next, now);
-      ++config_generation_;
-    }
-  } else if (w.index == protocol::kOdHeartbeatTime) {
-    next.can.heartbeat_period_ms = w.value;
-    spdlog::info("CANopen SDO: heartbeat time {} ms", w.value);
-    apply_settings(next, now);
-    ++config_generation_;
-    next_heartbeat_ = now + std::chrono::milliseconds(w.value);
-  } else if ((w.index == protocol::kOdTpdo1Comm || w.index == protocol::kOdTpdo3Comm) &&
-             w.subindex == 2) {
-    if (w.value >= protocol::kTransmissionSync && w.value <= protocol::kTransmissionSyncMax) {
-      next.can.mode = config::CanTxMode::kSync;
-      next.can.sync_every = w.value;
-    } else if (next.can.mode == config::CanTxMode::kSync) {
-      next.can.mode = config::CanTxMode::kEverySample;
-    }
-    spdlog::info("CANopen SDO: rate TPDO transmission type 0x{:02X}: mode {}", w.value,
-                 config::to_string(next.can.mode));
-    if (next != settings_) {
-      apply_settings(next, now);
-      ++config_generation_;
-    }
-  }
+  push_pending();
 }
 
 void Gateway::handle_signals() {
@@ -1325,241 +365,6 @@ void Gateway::handle_signals() {
   }
 }
 
-std::uint8_t Gateway::status_bits(const SerialState& s) const {
-  return static_cast<std::uint8_t>((s.path.status_bits & ~protocol::kCanStatusFault) |
-                                   (faults_.any_active() ? protocol::kCanStatusFault : 0));
-}
-
-void Gateway::emit_fault(const std::optional<protocol::CanErrorValues>& values) {
-  fault_active_.store(faults_.any_active(), std::memory_order_relaxed);
-  if (!values) return;
-  if (values->fault_code == CanFaultCode::kNone) {
-    spdlog::info("faults cleared");
-  }
-  if (canopen_.state() == protocol::NmtState::kStopped) {
-    // CiA 301: a stopped node sends NMT error control (heartbeat) only; the latest EMCY goes
-    // out when the node leaves the stopped state (set_nmt_state_effects).
-    emcy_held_ = true;
-    return;
-  }
-  control_frames_.send_frame(protocol::encode_error_frame(path_options_.can, *values));
-  canopen_.record_emcy(static_cast<std::uint16_t>(values->fault_code));
-}
-
-void Gateway::report_can_back() {
-  if (!faults_.active(CanFaultCode::kCanRecoveredBusOff)) return;
-  // Back after being missing or down: the EMCY of the fault (0x8140), then its clearing.
-  protocol::CanErrorValues v = faults_.last();
-  v.fault_code = CanFaultCode::kCanRecoveredBusOff;
-  emit_fault(v);
-  emit_fault(faults_.clear(CanFaultCode::kCanRecoveredBusOff));
-}
-
-void Gateway::check_serial(Clock::time_point now) {
-  const SerialState s = serial_state_.load();
-  // The serial device.
-  if (s.serial_open) {
-    emit_fault(faults_.clear(CanFaultCode::kGyroDeviceLost));
-  } else if (s.serial_losses + s.serial_open_failures > 0) {
-    emit_fault(faults_.raise(CanFaultCode::kGyroDeviceLost, saturate_u32(s.serial_losses), now));
-  }
-  // Frames lost or damaged (an event, held kEventHold after the last).
-  if (s.path.frame_errors > errors_seen_) {
-    emit_fault(faults_.raise_event(CanFaultCode::kGyroFrameErrors,
-                                   saturate_u32(s.path.frame_errors), now));
-  }
-  errors_seen_ = s.path.frame_errors;
-  // NMT commands the serial thread could not forward (the queue was full): neither obeyed nor
-  // taken by the node.
-  if (const std::uint64_t n = nmt_forward_dropped_.load(std::memory_order_relaxed);
-      n != nmt_dropped_reported_) {
-    spdlog::warn("CANopen NMT: {} command(s) dropped, {} queued for this thread already",
-                 n - nmt_dropped_reported_, kNmtForwardSlots);
-    nmt_dropped_reported_ = n;
-  }
-  // The gyro's own status.
-  const bool gyro_fault = faults_.active(CanFaultCode::kGyroStatus);
-  if (s.path.has_sample && !s.path.latest.gyro_status_ok && !gyro_fault) {
-    emit_fault(faults_.raise(CanFaultCode::kGyroStatus, s.path.latest.raw.status, now));
-  } else if (s.path.latest.gyro_status_ok && gyro_fault) {
-    emit_fault(faults_.clear(CanFaultCode::kGyroStatus));
-  }
-  // CAN frames dropped (by either thread). While the interface is missing or down, that fault
-  // (0x8140) explains the drops: they are counted, not raised as an overrun as well.
-  const bool down = can_down_.load(std::memory_order_relaxed);
-  const std::uint64_t dropped = can_dropped_.load(std::memory_order_relaxed);
-  if (dropped > dropped_seen_ && can_ && !down) {
-    emit_fault(faults_.raise_event(CanFaultCode::kCanOverrun, saturate_u32(dropped), now));
-  }
-  dropped_seen_ = dropped;
-  // The log lines the serial thread leaves to this thread.
-  if (can_ && down != can_down_logged_) {
-    if (down) {
-      // The fault at once (Modbus fault_code 0x8140, status bits "fault" and "CAN down"); its
-      // EMCY cannot go out on a down interface and is sent when it is back.
-      spdlog::warn("CAN interface {} is down: dropping frames", can_->interface_name());
-      emit_fault(faults_.raise(CanFaultCode::kCanRecoveredBusOff, 0, now));
-    } else {
-      spdlog::info("CAN output on {} resumed", can_->interface_name());
-      report_can_back();
-    }
-    can_down_logged_ = down;
-  }
-  const std::uint64_t send_errors = can_send_errors_.load(std::memory_order_acquire);
-  if (send_errors > send_errors_seen_) {
-    const std::uint64_t n = send_errors - send_errors_seen_;
-    send_errors_seen_ = send_errors;
-    if (const auto d = can_error_log_.allow(now); d.log) {
-      const std::uint64_t since = n + d.suppressed;
-      spdlog::error("CAN send on {} failed: {}{}", can_ ? can_->interface_name() : "(closed)",
-                    posix::describe_errno(can_last_errno_.load(std::memory_order_relaxed)),
-                    since > 1 ? fmt::format(" ({} failed sends since the last report)", since)
-                              : std::string());
-    }
-  }
-  const std::uint64_t queue_full = can_queue_full_.load(std::memory_order_relaxed);
-  if (queue_full > queue_full_reported_) {
-    if (const auto d = queue_full_log_.allow(now); d.log) {
-      spdlog::warn(
-          "CAN transmit queue of {} full: {} frames dropped since the last report, {} in all "
-          "(the bus or the queue cannot carry the output: {} frames/s configured, worst case "
-          "{:.1f} % of the bus; see can.mode, can.decimation, txqueuelen)",
-          can_ ? can_->interface_name() : settings_.can.interface,
-          queue_full - queue_full_reported_, queue_full, budget_.load.frames_per_s,
-          100.0 * budget_.load.load);
-      queue_full_reported_ = queue_full;
-    }
-  }
-  if (recorder_) {
-    const std::uint64_t dropped_rows = recorder_->dropped();
-    if (dropped_rows > record_dropped_seen_) {
-      if (const auto d = record_drop_log_.allow(now); d.log) {
-        spdlog::warn("recording {}: {} samples dropped so far (the writer fell behind)",
-                     recorder_->path(), dropped_rows);
-        record_dropped_seen_ = dropped_rows;
-      }
-    }
-  }
-  check_gyro_progress(now, s);
-}
-
-void Gateway::check_gyro_progress(Clock::time_point now, const SerialState& s) {
-  // A new sample or a new opening of the port restarts the timeout.
-  const std::uint64_t progress = s.samples + s.serial_opens;
-  if (progress != progress_seen_) {
-    progress_seen_ = progress;
-    last_progress_ = now;
-  }
-  // A sample clears the timeout.
-  if (s.samples != samples_seen_) {
-    samples_seen_ = s.samples;
-    if (faults_.active(CanFaultCode::kGyroTimeout)) {
-      gyro_timeout_active_.store(false, std::memory_order_relaxed);
-      emit_fault(faults_.clear(CanFaultCode::kGyroTimeout));
-    }
-  }
-  if (now < next_progress_check_) return;
-  next_progress_check_ = now + kProgressCheckPeriod;
-  if (s.serial_open && now - last_progress_ >= kGyroTimeout &&
-      !faults_.active(CanFaultCode::kGyroTimeout)) {
-    spdlog::warn("no valid gyro frame for {} ms", kGyroTimeout.count());
-    gyro_timeout_active_.store(true, std::memory_order_relaxed);
-    emit_fault(faults_.raise(CanFaultCode::kGyroTimeout, 0, now));
-  }
-  if (s.serial_open && now - last_progress_ >= kGyroTimeout && !s.recognised_preset.empty() &&
-      (s.recognised_preset != preset_hinted_ || now >= next_preset_hint_)) {
-    const std::string_view p = s.recognised_preset;
-    spdlog::warn(
-        "gyro frames look like {}, not the configured frame format '{}': set frame.preset = "
-        "\"{}\" (command line: --frame-preset {})",
-        protocol::frame_preset_title(p), path_options_.frame.name, p, p);
-    preset_hinted_ = p;
-    next_preset_hint_ = now + kPresetHintPeriod;
-  }
-}
-
-void Gateway::on_timers(Clock::time_point now) {
-  uptime_s_ = static_cast<std::uint32_t>(
-      std::chrono::duration_cast<std::chrono::seconds>(now - started_).count());
-  const auto& can = settings_.can;
-  // Missed periods (a suspended process, a loaded host) are skipped, not sent in a burst.
-  const auto every = [&](Clock::time_point& next, std::uint32_t period_ms) {
-    return take_due(next, std::chrono::milliseconds(period_ms), now);
-  };
-  const bool aux_due = every(next_aux_, can.aux_period_ms);
-  const bool heartbeat_due = every(next_heartbeat_, can.heartbeat_period_ms);
-  if (aux_due || heartbeat_due) {
-    const SerialState s = serial_state_.load();
-    // The aux frame of the latest sample (none before the first, none in sync mode, where it
-    // follows the SYNC answer).
-    if (aux_due && canopen_.pdo_allowed() && path_options_.mode != config::CanTxMode::kSync &&
-        s.path.has_sample) {
-      control_frames_.send_frame(protocol::encode_aux_frame(
-          path_options_.can, s.path.aux_temp_degC, s.path.aux_raw_x_dps, s.path.aux_raw_y_dps));
-    }
-    if (heartbeat_due && booted_) {
-      // CiA 301 heartbeat (one byte, every state); the diagnostic TPDO with it when operational.
-      control_frames_.send_frame(canopen_.heartbeat());
-      if (canopen_.pdo_allowed()) {
-        protocol::CanHeartbeatValues v;
-        v.device_status = status_bits(s);
-        v.uptime_s = uptime_s_;
-        v.can_dropped = static_cast<std::uint16_t>(can_dropped_.load(std::memory_order_relaxed));
-        control_frames_.send_frame(protocol::encode_diagnostic_frame(path_options_.can, v));
-      }
-    }
-  }
-  check_serial(now);
-  check_bias_capture(now);
-  while (const auto values = faults_.tick(now)) emit_fault(values);
-  feed_watchdog(now);
-}
-
-void Gateway::feed_watchdog(Clock::time_point now) {
-  if (!watchdog_) return;
-  const std::uint64_t withheld = watchdog_->withheld();
-  if (watchdog_->check(now, serial_progress_.load(std::memory_order_relaxed))) {
-    if (Status s = options_.notifier->send("WATCHDOG=1"); !s) {
-      spdlog::error("systemd watchdog: {}", s.error().message());
-    }
-    if (watchdog_withheld_logged_) spdlog::info("systemd watchdog: the serial thread runs again");
-    watchdog_withheld_logged_ = false;
-  } else if (watchdog_->withheld() != withheld && !watchdog_withheld_logged_) {
-    spdlog::error(
-        "systemd watchdog: the serial thread made no progress since the last WATCHDOG=1: not "
-        "feeding the watchdog (systemd restarts the unit after WatchdogSec=)");
-    watchdog_withheld_logged_ = true;
-  }
-}
-
-Gateway::Clock::time_point Gateway::next_deadline(Clock::time_point now) const {
-  Clock::time_point t = now + std::chrono::seconds(1);
-  const auto& can = settings_.can;
-  if (can.aux_period_ms != 0) t = std::min(t, next_aux_);
-  if (can.heartbeat_period_ms != 0) t = std::min(t, next_heartbeat_);
-  if (!can_) t = std::min(t, can_retry_at_);
-  if (!faults_.active(CanFaultCode::kGyroTimeout)) t = std::min(t, next_progress_check_);
-  if (bias_running_) t = std::min(t, bias_stopping_ ? now + kProgressCheckPeriod : bias_end_);
-  if (watchdog_) t = std::min(t, watchdog_->next_check());
-  // A change waiting for a free slot, a held event fault: look again soon.
-  if (pending_ || in_flight_ > 0 || faults_.any_active()) {
-    t = std::min(t, now + kProgressCheckPeriod);
-  }
-  return t;
-}
-
-std::chrono::nanoseconds Gateway::arm_deadline(Clock::time_point now) {
-  const Clock::time_point deadline = next_deadline(now);
-  if (deadline <= now) return std::chrono::nanoseconds::zero();
-  // An earlier setting is kept, fires early, finds nothing due and is then set to the deadline
-  // of that time.
-  if (!timer_at_ || deadline < *timer_at_) {
-    timer_.arm_at(deadline);
-    timer_at_ = deadline;
-  }
-  return std::chrono::nanoseconds(-1);
-}
-
 void Gateway::publish_control_state() {
   ControlState s;
   s.fault_code = static_cast<std::uint16_t>(faults_.last().fault_code);
@@ -1570,7 +375,7 @@ void Gateway::publish_control_state() {
   s.uptime_s = uptime_s_;
   s.can_open = can_ != nullptr;
   s.nmt_state = static_cast<std::uint8_t>(canopen_.state());
-  s.can_down = can_ == nullptr || can_down_.load(std::memory_order_relaxed);
+  s.can_down = can_ == nullptr || links_.can.down();
   s.bias_running = bias_running_;
   s.bias = bias_last_;
   s.config_generation = config_generation_;
@@ -1598,31 +403,14 @@ void Gateway::publish_control_state() {
   control_state_.store(s);
 }
 
-void Gateway::notify_ready(Clock::time_point now) {
-  const posix::SystemdNotifier* n = options_.notifier;
-  if (n == nullptr || !n->enabled()) return;
-  if (Status s = n->send("READY=1"); !s) {
-    spdlog::error("systemd notification: {}", s.error().message());
-  }
-  if (const auto interval = n->watchdog_interval()) {
-    watchdog_.emplace(*interval, now);
-    spdlog::info(
-        "systemd watchdog: WatchdogSec {} ms, WATCHDOG=1 every {} ms while the serial "
-        "thread runs",
-        std::chrono::duration_cast<std::chrono::milliseconds>(*interval).count(),
-        std::chrono::duration_cast<std::chrono::milliseconds>(*interval / 2).count());
-  }
-}
-
 Status Gateway::run() {
   Clock::time_point now = Clock::now();
   next_aux_ = now + std::chrono::milliseconds(settings_.can.aux_period_ms);
   next_heartbeat_ = now;  // after the boot-up (try_open_can), one heartbeat period later
   last_progress_ = now;
   try_open_can(now);
-  serial_retry_at_ = now;
   if (recorder_) recorder_->start();
-  serial_thread_ = std::thread([this] { serial_loop(); });
+  serial_.start();
   // After the threads that must not inherit it started (the Modbus thread before run()).
   apply_control_priority();
   notify_ready(now);
@@ -1652,12 +440,9 @@ Status Gateway::run() {
         case kTagControl:
           if (control_) apply_control(now);
           break;
-        case kTagWake: {
-          std::uint64_t count = 0;
-          (void)!::read(wake_.get(), &count, sizeof count);
-          wake_pending_.store(false, std::memory_order_release);
+        case kTagWake:
+          links_.control_woken();
           break;  // on_timers() -> check_serial() looks at what the serial thread published
-        }
         case kTagTimer:
           timer_.clear();
           timer_at_.reset();
@@ -1670,22 +455,24 @@ Status Gateway::run() {
   // Shutdown: the serial thread processes what the gyro already sent; then this thread owns the
   // data path: the changes still queued are applied, the recording is drained and flushed.
   if (options_.notifier != nullptr) (void)options_.notifier->send("STOPPING=1");
-  join_serial_thread();
+  serial_.join();
   push_pending();
-  apply_commands();
-  if (pending_) apply_command(*pending_);
-  pending_.reset();
-  collect_returned();
+  serial_.apply_commands();
+  if (const PathHandover::CommandPtr last = links_.commands.take_pending()) {
+    serial_.apply_command(*last);
+  }
+  links_.commands.collect();
   if (recorder_) recorder_->stop();
   now = Clock::now();
   check_serial(now);
   uptime_s_ = static_cast<std::uint32_t>(
       std::chrono::duration_cast<std::chrono::seconds>(now - started_).count());
-  publish_serial_state();
+  serial_.publish_state();
   publish_control_state();
   if (result) {
-    spdlog::info("stopped: {} samples, {} rate frames, {} CAN frames sent, {} dropped", samples_,
-                 path_.rate_frames_published(), can_sent_.load(), can_dropped_.load());
+    spdlog::info("stopped: {} samples, {} rate frames, {} CAN frames sent, {} dropped",
+                 serial_.samples(), serial_.path().rate_frames_published(), links_.can.sent(),
+                 links_.can.dropped());
   }
   return result;
 }

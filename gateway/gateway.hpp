@@ -1,67 +1,88 @@
-// The gateway daemon's loop, on two threads that share no lock (plus a recording writer):
+// The gateway daemon: a serial gyro's samples to CANopen frames (and Modbus), on two threads
+// that share no lock (plus a recording writer; the Modbus server runs a thread of its own,
+// gateway/modbus_server.hpp, and talks to this class through snapshot() and a ControlMailbox).
 //
-//   serial thread (owns the data path: DataPath, decoder, compensators, the serial port, and
-//   its NMT / SYNC socket):
+//   serial thread (SerialThread, gateway/serial_thread.hpp; owns the data path: DataPath,
+//   decoder, compensators, the serial port, and its NMT / SYNC socket):
 //     poll() over the serial port and the NMT / SYNC socket:
-//       NMT / SYNC socket (kernel filters: id 0x000, and the SYNC id in mode "sync"; at most
-//         kListenFramesPerWake frames a wake-up, non-blocking): an NMT command to this node
-//         is obeyed for the PDOs at once (a stop: no rate frame of a later read) and forwarded
-//         to the control thread; a SYNC is answered here with the frame set of the latest
-//         sample (every can.sync_every-th, in operational only)
+//       NMT / SYNC socket (kernel filters: id 0x000, and the SYNC id in mode "sync"): an NMT
+//         command to this node is obeyed for the PDOs at once (a stop: no rate frame of a later
+//         read) and forwarded to the control thread; a SYNC is answered here with the frame set
+//         of the latest sample (every can.sync_every-th, in operational only)
 //       serial port: read() -> DataPath -> rate frames (sent at once) -> its Seqlock
-//         (SerialState: latest sample, status bits, decoder, serial and SYNC counters)
+//         (GatewaySerialState: latest sample, status bits, decoder, serial and SYNC counters)
 //   control thread (the caller of run(), waiting on epoll; owns the settings, the model store,
 //   the fault list, the CanopenNode (the one owner of the NMT state), the CAN sockets' lifetime
 //   and every log line about the data path):
 //     NMT queue (checked every pass; the wake fd wakes it): the commands the serial thread
 //                             obeyed, in order, through the CanopenNode (state, heartbeat byte,
 //                             resets and their boot-up, EMCY held while stopped, the log line)
-//     CAN fd    --EPOLLIN-->  this node's SDO requests, bus-off error frames
+//     CAN fd    --EPOLLIN-->  this node's SDO requests (answered by the CanopenNode; a
+//                             download applied to the settings), bus-off error frames
 //     signalfd  --EPOLLIN-->  SIGHUP: reload the model file; SIGTERM / SIGINT: stop
 //     mailbox   --EPOLLIN-->  settings and commands from the Modbus thread
 //     wake fd   --EPOLLIN-->  the serial thread saw something for the fault list (new frame
-//                             errors, gyro status, a dropped CAN frame, port opened or lost)
+//                             errors, gyro status, a dropped CAN frame, port opened or lost,
+//                             an NMT command)
 //     timerfd   --EPOLLIN-->  aux and heartbeat frames, gyro timeout, fault hold, CAN retries,
-//                             the rate-limited reports (CAN send errors, recording drops)
+//                             the end of a bias capture, the systemd watchdog, the rate-limited
+//                             reports (CAN send errors, recording drops)
 //   recording writer (RecordWriter, record mode only): formats and writes the CSV, flushes.
 //
-// What is handed over how (nothing the serial thread does can wait for another thread):
-// - control -> serial: a PathCommand (new DataPathOptions, new compensators, the "model
-//   rejected" bit, a counter reset, a new CAN socket) prepared completely on the control thread
-//   (the model file read, parsed and validated, the options checked, the socket opened), pushed
-//   through a lock-free SPSC queue (SpscQueue of unique_ptr, kCommandSlots deep) and applied by
-//   the serial thread between two reads with swaps only (no allocation, no free). The serial
-//   thread pushes the command back, now holding the objects it replaced, through a second
-//   queue; the control thread destroys them (an old model file is freed there). The control
-//   thread keeps at most kCommandSlots commands in flight, so the return queue never fills; a
-//   newer change waits merged in `pending_` meanwhile. While the serial port is closed the
-//   serial thread waits in poll() on serial_wake_ (an eventfd a push and the stop request write)
-//   and its NMT / SYNC socket, until the next reopen attempt.
+// Where each part lives (one concept a file):
+//   gateway.cpp                 create(), run()'s loop, settings applied while running,
+//                               counters reset, model reload, snapshot()
+//   serial_thread.*             the serial thread
+//   thread_links.hpp            everything the two threads share (lock-free), who writes what
+//   path_handover.*             data-path changes control -> serial and the replaced objects back
+//   can_output.*                the counted CAN sends of both threads on one socket
+//   gateway_can.cpp             the CAN interface: its two sockets, retries, bus budget, bus-off
+//   gateway_canopen.cpp         the CanopenNode's wiring: NMT taken, SDO checked and applied,
+//                               resets and a pending node id, the PDO value objects
+//   sdo_settings.*              which SDO object changes which setting (pure)
+//   gateway_faults.cpp          the fault list, EMCY frames, what the serial thread saw
+//   gateway_timers.cpp          deadlines, aux and heartbeat frames, READY=1 / WATCHDOG=1
+//   gateway_bias_capture.cpp    the bias capture's start, end and evaluation
+//   settings_adapters.*         settings -> serial port, data path, CANopen node options (pure)
+//   model_loading.*             a loaded store's models and what is logged about them (pure)
+//
+// What is handed over how (nothing the serial thread does can wait for another thread;
+// gateway/thread_links.hpp lists each link with its writer and readers):
+// - control -> serial: a PathCommand (new DataPathOptions, new models, the "model rejected"
+//   bit, a counter reset, new CAN sockets, the NMT / SYNC listening, a bias capture's start or
+//   stop) prepared completely on the control thread (the model file read, parsed and validated,
+//   the options checked, the sockets opened), handed over lock-free (gateway/path_handover.hpp,
+//   kCommandSlots in flight at most; a newer change waits merged meanwhile) and applied by the
+//   serial thread between two reads with swaps only (no allocation, no free); the replaced
+//   objects come back and are destroyed on the control thread (an old model file is freed
+//   there). While the serial port is closed the serial thread waits in poll() on its wake-up
+//   eventfd (a push and the stop request signal it) and its NMT / SYNC socket, until the next
+//   reopen attempt.
 // - serial -> control: counters and the latest state through the serial Seqlock; CAN counters,
-//   "CAN down" and the last send error through atomics; a wake-up through an eventfd, written
-//   only when wake_pending_ was clear (at most once per control pass, never per frame while the
-//   control thread is behind).
-// - control -> serial, immediate: fault_active_ (the fault list's "any active", OR-ed into the
-//   status bits before each read's processing) and gyro_timeout_active_ (the first sample after
-//   a timeout wakes the control thread, which clears the fault).
+//   "CAN down" and the last send error through atomics (gateway/can_output.hpp); a wake-up
+//   through an eventfd, written only when none is pending (at most once per control pass, never
+//   per frame while the control thread is behind).
+// - control -> serial, immediate: "any fault active" (OR-ed into the status bits before each
+//   read's processing) and "gyro timeout active" (the first sample after a timeout wakes the
+//   control thread, which clears the fault).
 // - serial -> recording writer: each raw sample through RecordWriter::push (bounded queue;
 //   full: dropped and counted, never waited for).
 // - CAN frames: both threads send on one socket (the kernel serialises them; CanSocket holds no
 //   user-space state). Rate frames (every mode) and SYNC answers come from the serial thread;
-//   aux (outside mode sync), heartbeat, SDO, boot-up and EMCY frames from the control thread,
-//   encoded from the latest SerialState. The numbering of rate frames is one RateFrameSequence
-//   (atomics). The serial thread receives on a socket of its own (NMT and SYNC only; opened by
-//   the control thread with the sending socket, handed over in the same PathCommand, destroyed
-//   on the control thread), so that NMT and SYNC wake the real-time thread directly (issue 24:
-//   handed over through the control thread, a loaded box obeyed them late); the control thread's
-//   socket no longer receives either.
-// - NMT, serial -> control: each NMT command to this node goes through nmt_to_control_ (SPSC,
-//   kNmtForwardSlots; full: dropped, counted, logged) with a wake-up; the control thread's
-//   CanopenNode applies it. control -> serial: nmt_published_ (one atomic word: commands taken,
-//   PDOs allowed); the serial thread follows it once the control thread has taken every command
-//   it forwarded, and meanwhile what its last command allows (only "start" lets PDOs out at
-//   once; after a reset they wait for the control thread's boot-up). So a stop stops the rate
-//   frames at the serial thread's next wake-up, whatever the control thread is doing.
+//   aux (outside mode sync), heartbeat, SDO answers, boot-up and EMCY frames from the control
+//   thread, encoded from the latest GatewaySerialState. The numbering of rate frames is one
+//   RateFrameSequence (atomics). The serial thread receives on a socket of its own (NMT and
+//   SYNC only; opened by the control thread with the sending socket, handed over in the same
+//   PathCommand, destroyed on the control thread), so that NMT and SYNC wake the real-time
+//   thread directly (issue 24: handed over through the control thread, a loaded box obeyed them
+//   late); the control thread's socket receives neither.
+// - NMT, serial -> control: each NMT command to this node goes through a lock-free queue
+//   (kNmtForwardSlots; full: dropped, counted, logged) with a wake-up; the control thread's
+//   CanopenNode applies it. control -> serial: one atomic word (commands taken, PDOs allowed);
+//   the serial thread follows it once the control thread has taken every command it forwarded,
+//   and meanwhile what its last command allows (only "start" lets PDOs out at once; after a
+//   reset they wait for the control thread's boot-up). So a stop stops the rate frames at the
+//   serial thread's next wake-up, whatever the control thread is doing.
 // - Faults: the control thread keeps the FaultMonitor and sends every EMCY frame; the serial
 //   thread sets the fault bit itself for what it sees (DataPathOptions::fault_bit_from_path: the
 //   frame after a gap, a bad gyro status), so a rate frame never waits for the control thread.
@@ -73,10 +94,10 @@
 // Cost per gyro frame (docs/performance.md): one poll(), one read() and the sends, nothing else:
 // the thread waits in poll() (at most 100 ms, so that it looks at the stop request) until bytes
 // or an NMT / SYNC frame arrive; per read one empty-queue check, the Seqlock store, and the clock
-// only when asked for the processing time (GatewayOptions) or for a recording (the arrival time
-// of each read). The poll() is what obeying NMT and SYNC on this thread costs (one system call
-// per read more than bench/minimal_relay, the reference of the latency benchmark; the system
-// calls of bench/minimal_node, the reference of the NMT / SYNC benchmark).
+// only when asked for the processing time (GatewayOptions), for a recording (the arrival time
+// of each read) or for an inhibit time. The poll() is what obeying NMT and SYNC on this thread
+// costs (one system call per read more than bench/minimal_relay, the reference of the latency
+// benchmark; the system calls of bench/minimal_node, the reference of the NMT / SYNC benchmark).
 //
 // Devices that fail are retried, never fatal:
 // - The serial device missing or gone (unplugged adapter): logged once per loss (by the serial
@@ -98,21 +119,26 @@
 // - No valid gyro frame while the port is open: kGyroTimeout, raised 200 to 250 ms after the
 //   last good sample (the control thread looks at the sample count every 50 ms).
 //
-// CANopen (the control thread's CanopenNode, NMT commands as the serial thread forwards them;
-// docs/configuration.md, "CANopen NMT and SDO"):
-// - SDO writes change the settings and apply at once (not saved): 0x1017, 0x1800 / 0x1802 sub 2
-//   (1-240: mode sync, can.sync_every; 0xFE / 0xFF: the other modes) and sub 3 (inhibit time),
-//   0x1801 sub 5 (aux period), 0x1005 (can.sync_id), 0x1014 (can.error_id), 0x2100. 0x1010 "save"
-//   writes the running settings (with a pending node id) to the settings file with
-//   config::save_settings_file (atomic, as the Modbus save), before the answer, so that a failure
-//   is the abort 0x08000020. 0x1011 "load" sets what SDO may change back to the defaults, at once
-//   (a later "save" stores them).
+// CANopen (the control thread's CanopenNode, gateway/canopen_node.hpp; NMT commands as the
+// serial thread forwards them; docs/configuration.md, "CANopen NMT and SDO"):
+// - SDO writes change the settings and apply at once (not saved; gateway/sdo_settings.hpp):
+//   0x1017, 0x1800 / 0x1802 sub 2 (1-240: mode sync, can.sync_every; 0xFE / 0xFF: the other
+//   modes) and sub 3 (inhibit time), 0x1801 sub 5 (aux period), 0x1005 (can.sync_id), 0x1014
+//   (can.error_id), 0x2100 (bias capture). 0x1010 "save" writes the running settings (with a
+//   pending node id) to the settings file with config::save_settings_file (atomic, as the Modbus
+//   save), before the answer, so that a failure is the abort 0x08000020. 0x1011 "load" sets what
+//   SDO may change back to the defaults, at once (a later "save" stores them).
 // - Every EMCY sent goes into 0x1003. SYNCs are answered (by the serial thread) every
 //   can.sync_every-th while operational (the count restarts when the settings change).
 // - A new can.node_id (Modbus holding register 32) is pending until an NMT reset node / reset
 //   communication or the Modbus restart command; then the node, the ids at their defaults and
 //   the CAN socket's filters move to it (and the boot-up goes out with the new heartbeat id).
 // - At start, one warning per [identity] value still at its "not set" default.
+//
+// Bias capture (Modbus command or SDO 0x2100; gateway/bias_capture.hpp): the control thread
+// starts it with a command, the serial thread's DataPath sums the published rates, the control
+// thread ends it after model.bias_capture_s, evaluates the sums, applies the trims (and saves
+// them when asked).
 //
 // Threads: run() runs the control thread on the calling thread and starts and joins the serial
 // thread and the recording writer (GatewayOptions::realtime_priority applies to the serial
@@ -147,13 +173,16 @@
 #include "gateway/latency_histogram.hpp"
 #include "gateway/log_throttle.hpp"
 #include "gateway/model_store.hpp"
+#include "gateway/path_handover.hpp"
 #include "gateway/reconnect.hpp"
 #include "gateway/record_writer.hpp"
 #include "gateway/recorder.hpp"
 #include "gateway/seqlock.hpp"
 #include "gateway/serial_port.hpp"
+#include "gateway/serial_thread.hpp"
 #include "gateway/signal_fd.hpp"
 #include "gateway/spsc_queue.hpp"
+#include "gateway/thread_links.hpp"
 #include "gateway/timer_fd.hpp"
 #include "gateway/watchdog_feed.hpp"
 #include "posix/systemd_notify.hpp"
@@ -189,21 +218,6 @@ struct GatewayOptions {
   const posix::SystemdNotifier* notifier = nullptr;
 };
 
-// Gateway's own (snapshot()): the serial thread's part of the snapshot (its Seqlock's only writer).
-struct GatewaySerialState {
-  DataPathState path;
-  protocol::FrameDecoderCounters decoder;
-  std::uint64_t samples = 0;
-  std::uint64_t rate_frames = 0;
-  std::uint64_t serial_opens = 0;
-  std::uint64_t serial_losses = 0;
-  std::uint64_t serial_open_failures = 0;
-  std::uint64_t sync_frames = 0;  // SYNC frames received (mode sync; any NMT state)
-  bool serial_open = false;
-  // A built-in preset whose frames the bytes the decoder skips hold (protocol::
-  // FramePresetDetector; a name of static storage), or empty.
-  std::string_view recognised_preset;
-};
 // The control thread's part of the snapshot.
 struct GatewayControlState {
   std::uint16_t fault_code = 0;
@@ -233,7 +247,7 @@ struct GatewayControlState {
   std::uint32_t can_bitrate_bps = 0;
 };
 
-class Gateway final : private DataPathOutput {
+class Gateway final {
  public:
   using Clock = std::chrono::steady_clock;
 
@@ -248,7 +262,8 @@ class Gateway final : private DataPathOutput {
   // The serial thread's longest wait in poll() / read(): how soon it sees a stop request.
   static constexpr std::uint8_t kSerialReadTimeout_ds = 1;
   // At SIGTERM / SIGINT the bytes already received are processed for at most this long.
-  static constexpr std::chrono::milliseconds kShutdownDrainLimit{500};
+  static constexpr std::chrono::milliseconds kShutdownDrainLimit =
+      SerialThread::kShutdownDrainLimit;
   // Prepared data-path changes in flight to the serial thread at most.
   static constexpr std::size_t kCommandSlots = 8;
   // NMT commands the serial thread obeyed and the control thread has not taken yet, at most
@@ -257,10 +272,10 @@ class Gateway final : private DataPathOutput {
   static constexpr std::size_t kNmtForwardSlots = 64;
   // Frames the serial thread takes from its NMT / SYNC socket per wake-up at most (bounded work
   // between two reads of the gyro; the rest waits for the next turn).
-  static constexpr int kListenFramesPerWake = 16;
+  static constexpr int kListenFramesPerWake = SerialThread::kListenFramesPerWake;
   // A read of more bytes than this (a backlog) is processed in slices of this size, with a look
   // at the NMT / SYNC socket between two (about 14 STIM300 frames, 1-2 ms of sends in UML).
-  static constexpr std::size_t kListenCheckBytes = 256;
+  static constexpr std::size_t kListenCheckBytes = SerialThread::kListenCheckBytes;
   // Rate-limited reports: lines a second (and burst).
   static constexpr double kCanErrorLogsPerSecond = 2.0;
   static constexpr double kRecordDropLogsPerSecond = 1.0;
@@ -278,7 +293,7 @@ class Gateway final : private DataPathOutput {
 
   Gateway(const Gateway&) = delete;
   Gateway& operator=(const Gateway&) = delete;
-  ~Gateway() override;
+  ~Gateway();
 
   // Requests from the Modbus thread arrive here (call before run(); the mailbox must outlive
   // run()). New settings are applied between two serial reads: the data path is reconfigured
@@ -298,44 +313,25 @@ class Gateway final : private DataPathOutput {
   // returning to the last CAN send of those samples returning (steady clock). Empty unless
   // GatewayOptions::measure_processing_time. Belongs to the serial thread: read it after run()
   // returned.
-  [[nodiscard]] const LatencyHistogram& processing_time() const { return processing_; }
+  [[nodiscard]] const LatencyHistogram& processing_time() const {
+    return serial_.processing_time();
+  }
 
   // Latest values and counters; safe from any thread.
   [[nodiscard]] GatewaySnapshot snapshot() const;
 
  private:
-  // What the serial thread needs to obey NMT commands and SYNC on its own socket.
-  struct ListenConfig {
-    std::uint8_t node_id = 1;  // NMT commands to this node or to all
-    bool sync = false;         // mode sync: SYNC frames are answered
-    std::uint32_t sync_id = 0x080;
-    std::uint32_t sync_every = 1;  // can.sync_every (transmission type 1-240)
-  };
-  // What the control thread prepares for the serial thread (see above). Each member is applied
-  // when set; afterwards it holds what it replaced, and travels back to be destroyed.
-  struct PathCommand {
-    std::optional<DataPathOptions> options;
-    bool set_models = false;
-    PathModels models;  // x, y, z, or the gyro model
-    bool model_loaded = false;
-    std::optional<bool> model_rejected;
-    bool reset_counters = false;
-    bool set_can = false;
-    std::shared_ptr<CanSocket> can;     // the sending socket (shared with the control thread)
-    std::unique_ptr<CanSocket> listen;  // NMT and SYNC, the serial thread's only (with set_can)
-    std::optional<ListenConfig> listen_config;  // also restarts the can.sync_every count
-    std::optional<std::uint32_t> bias_start;    // start capture of this id
-    bool bias_stop = false;
-  };
-  using CommandPtr = std::unique_ptr<PathCommand>;
-  // An NMT command frame's two data bytes (command specifier, node id), as the serial thread
-  // received and obeyed it, for the control thread's CanopenNode.
-  using NmtForward = std::array<std::uint8_t, 2>;
-
   using SerialState = GatewaySerialState;
   using ControlState = GatewayControlState;
 
-  // The control thread's frames (SYNC answers, aux, heartbeat, EMCY) to the CAN socket.
+  // The control thread's epoll tags (epoll_event::data.u64).
+  static constexpr std::uint64_t kTagCan = 2;
+  static constexpr std::uint64_t kTagSignals = 3;
+  static constexpr std::uint64_t kTagControl = 4;
+  static constexpr std::uint64_t kTagTimer = 5;
+  static constexpr std::uint64_t kTagWake = 6;
+
+  // The control thread's frames (aux, heartbeat, SDO answers, boot-up, EMCY) to the CAN socket.
   class ControlFrames final : public DataPathOutput {
    public:
     explicit ControlFrames(Gateway& g) : g_(g) {}
@@ -347,58 +343,16 @@ class Gateway final : private DataPathOutput {
   };
 
   Gateway(const config::Settings& settings, GatewayOptions options, DataPath path, SignalFd signals,
-          Epoll epoll, TimerFd timer, ReconnectBackoff backoff, posix::UniqueFd wake,
-          posix::UniqueFd serial_wake);
+          Epoll epoll, TimerFd timer, ReconnectBackoff backoff, EventFd wake, EventFd serial_wake);
 
-  // DataPathOutput of the serial thread's DataPath (serial thread; no call into the DataPath)
-  void send_frame(const protocol::CanFrameBytes& frame) override;
-  // A rate frame and its z frame: one sendmmsg() (CanSocket::send_many).
-  void send_frames(std::span<const protocol::CanFrameBytes> frames) override;
-  void on_sample(const CompensatedSample& sample) override;
-
-  // --- either thread ---
-  // Sends on `socket` (null: dropped) and counts; the serial thread's failures wake the
-  // control thread (kCanOverrun, the log line).
-  void send_on(CanSocket* socket, const protocol::CanFrameBytes& frame, bool from_serial);
-
-  // --- serial thread ---
-  void serial_loop();
-  void apply_realtime_priority() const;
   // The control thread's SCHED_FIFO at realtime_priority - 1 (see GatewayOptions).
   void apply_control_priority() const;
-  void try_open_serial();
-  void close_serial(const std::string& why);
-  // Feeds one read's bytes to the data path; `read_done` is the clock after the read (epoch
-  // when neither the processing time nor a recording needs it).
-  // `end_of_read`: the last (or only) slice of the read (the processing time is recorded then,
-  // for the samples since read_samples_before_).
-  void process_bytes(std::span<const std::uint8_t> bytes, Clock::time_point read_done,
-                     bool end_of_read = true);
-  // Applies the commands that arrived (the serial thread, or the control thread after the join).
-  void apply_commands();
-  void apply_command(PathCommand& c);
-  void publish_serial_state();
-  void notify_control();
-  // Up to kListenFramesPerWake frames of the NMT / SYNC socket (non-blocking): NMT commands to
-  // this node obeyed for the PDOs at once and forwarded to the control thread, SYNC answered.
-  // True when a frame was taken.
-  bool read_listen();
-  void on_nmt_frame(std::span<const std::uint8_t> payload);
-  void on_sync_frame();
-  // Whether PDOs may go out now (see nmt_published_).
-  [[nodiscard]] bool pdo_gate() const;
-  // Waits until the next reopen attempt is due, a command arrives or a stop is requested, and
-  // meanwhile obeys NMT and SYNC (read_listen); false: stop.
-  [[nodiscard]] bool wait_for_serial_retry();
-  void request_serial_stop();
-  void join_serial_thread();
-  // Wakes the serial thread's wait while its port is closed (control thread).
-  void wake_serial();
 
   // --- control thread ---
-  PathCommand& pending();
+  // The command being prepared for the serial thread (PathHandover::pending()).
+  PathCommand& pending() { return links_.commands.pending(); }
+  // Sends it when a slot is free, and wakes the serial thread if it waits with its port closed.
   void push_pending();
-  void collect_returned();
   void load_model(bool at_start);
   void try_open_can(Clock::time_point now);
   // The bus budget of `settings` with the kernel's bit rate of its interface (asked again when
@@ -462,73 +416,15 @@ class Gateway final : private DataPathOutput {
 
   // Constant after create().
   const GatewayOptions options_;
-  const SerialOptions serial_options_;
   const Clock::time_point started_;
   std::shared_ptr<RateFrameSequence> sequence_;  // the DataPath's, shared with SYNC answers
 
-  // Shared between threads: lock-free only.
-  Seqlock<SerialState> serial_state_;                 // written by the serial thread
-  Seqlock<ControlState> control_state_;               // written by the control thread
-  SpscQueue<CommandPtr> to_serial_{kCommandSlots};    // control -> serial
-  SpscQueue<CommandPtr> from_serial_{kCommandSlots};  // serial -> control (to destroy)
+  // Shared between the threads: lock-free only (gateway/thread_links.hpp).
+  ThreadLinks links_;
+  Seqlock<ControlState> control_state_;  // the control thread's part of the snapshot (its writer)
   std::unique_ptr<RecordWriter> recorder_;  // set by create() only; push() by the serial thread
-  std::atomic<std::uint64_t> can_sent_{0};
-  std::atomic<std::uint64_t> can_dropped_{0};
-  std::atomic<std::uint64_t> can_send_errors_{0};  // kError sends of the serial thread
-  std::atomic<std::uint64_t> can_queue_full_{0};   // kQueueFull sends (either thread)
-  std::atomic<int> can_last_errno_{0};
-  std::atomic<bool> can_down_{false};
-  std::atomic<bool> fault_active_{false};
-  std::atomic<bool> gyro_timeout_active_{false};
-  // NMT, serial -> control: the commands the serial thread obeyed (NmtForward, in order), and
-  // those it dropped because the queue was full.
-  SpscQueue<NmtForward> nmt_to_control_{kNmtForwardSlots};
-  std::atomic<std::uint64_t> nmt_forward_dropped_{0};
-  // NMT, control -> serial: (n << 1) | allowed, one atomic word: after the control thread's
-  // CanopenNode (the one owner of the NMT state) took the first n forwarded commands, its state
-  // allows PDOs (operational) or not. The serial thread follows it when n equals the commands
-  // it forwarded, and otherwise (a command the control thread has not taken yet) what its own
-  // last command allows (protocol::nmt_command_allows_pdo): a stop is obeyed by the serial
-  // thread at once, and the state the control thread reaches later (a reset's boot-up, a node
-  // that starts operational, the Modbus restart) applies when it has caught up. Release store,
-  // acquire load. The serial thread gets the CAN socket only after the boot-up frame went out.
-  std::atomic<std::uint64_t> nmt_published_{0};
-  std::atomic<bool> wake_pending_{false};
-  // serial -> control: +1 per turn of the serial loop (the watchdog's sign of life).
-  std::atomic<std::uint64_t> serial_progress_{0};
-  posix::UniqueFd wake_;  // eventfd: serial -> control
-  // eventfd: control -> serial, written with a pushed command and the stop request; waited on
-  // only while the serial port is closed (wait_for_serial_retry).
-  posix::UniqueFd serial_wake_;
-
-  // Serial thread only (the control thread's after join_serial_thread()).
-  std::thread serial_thread_;
-  DataPath path_;
-  protocol::FramePresetDetector preset_detector_;  // fed the reads that gave no sample
-  std::shared_ptr<CanSocket> serial_can_;
-  std::unique_ptr<CanSocket> listen_can_;  // NMT and SYNC only (kernel filters)
-  ListenConfig listen_;
-  std::uint64_t nmt_forwarded_ = 0;  // NMT commands pushed to nmt_to_control_
-  bool nmt_fast_pdo_ = false;        // nmt_command_allows_pdo of the last of them
-  std::uint64_t sync_frames_ = 0;
-  std::uint32_t syncs_since_answer_ = 0;  // SYNCs counted towards can.sync_every
-  std::optional<SerialPort> serial_;
-  ReconnectBackoff backoff_;
-  Clock::time_point serial_retry_at_{};
-  Clock::time_point pass_time_{};  // the current read's read_done, for on_sample
-  bool serial_failure_logged_ = false;
-  bool serial_open_ = false;
-  std::uint64_t samples_ = 0;
-  std::uint64_t read_samples_before_ = 0;  // samples_ when the current read returned
-  std::uint64_t serial_opens_ = 0;
-  std::uint64_t serial_losses_ = 0;
-  std::uint64_t serial_open_failures_ = 0;
-  std::uint64_t errors_notified_ = 0;
-  bool gyro_ok_notified_ = true;
-  LatencyHistogram processing_;
-
-  // The stop request to the serial thread (with serial_wake_ written).
-  std::atomic<bool> stopping_{false};
+  // The serial thread: the data path and the serial port (gateway/serial_thread.hpp).
+  SerialThread serial_;
 
   // Control thread only.
   config::Settings settings_;
@@ -546,8 +442,6 @@ class Gateway final : private DataPathOutput {
   Clock::time_point bias_started_{}, bias_end_{};
   BiasEstimate bias_last_;
   std::uint32_t config_generation_ = 0;
-  CommandPtr pending_;         // not pushed yet (the queue had kCommandSlots in flight)
-  std::size_t in_flight_ = 0;  // pushed, not returned yet
   SignalFd signals_;
   Epoll epoll_;
   TimerFd timer_;
