@@ -1,6 +1,7 @@
 #include "model/compensator_pack.hpp"
 
 #include <algorithm>
+#include <span>
 #include <vector>
 
 #include "model/elm_kernel.hpp"
@@ -93,25 +94,9 @@ void CompensatorPack::correct(const Rates& raw_dps, double temp_degC, unsigned a
   for (std::size_t a = 0; a < kMaxAxes; ++a) {
     if ((modelled & (1U << a)) == 0) continue;
     const Block::Axis& m = b.axis[a];
-    const int k = m.taps;
-    if ((filled_ & (1U << a)) == 0) {
-      for (int t = 0; t < k; ++t) history_[static_cast<std::size_t>(t)][a] = raw_dps[a];
-      filled_ |= 1U << a;
-    } else {
-      for (int t = k - 1; t > 0; --t) {
-        history_[static_cast<std::size_t>(t)][a] = history_[static_cast<std::size_t>(t - 1)][a];
-      }
-      history_[0][a] = raw_dps[a];
-    }
     double* xa = x[a];
-    for (int j = 0; j < k; ++j) {
-      const auto jj = static_cast<std::size_t>(j);
-      xa[jj] = (history_[jj][a] - m.input_offset[jj]) / m.input_scale[jj];
-    }
-    if (m.temperature) {
-      const auto kk = static_cast<std::size_t>(k);
-      xa[kk] = (temp_degC - m.input_offset[kk]) / m.input_scale[kk];
-    }
+    normalise_inputs(lines_[a].push(raw_dps[a], m.taps), m.temperature, temp_degC, m.input_offset,
+                     m.input_scale, xa);
     networks[n] = &m.network;
     inputs[n] = xa;
     axis_of[n] = a;

@@ -1,6 +1,7 @@
 // The per-axis Compensators of one gyro (model/compensator.hpp, schema-1 models) run as one,
-// for the data path: every model's numbers copied into one block of memory, every axis' delay
-// line in the same few cache lines, and one kernel call per sample for all the axes
+// for the data path: every model's numbers copied into one block of memory, the axes' delay
+// lines (model/delay_line.hpp) side by side in the pack, and one kernel call per sample for all
+// the axes
 // (model/elm_kernel.hpp elm_outputs). A sample's work after the serial thread slept in read()
 // is mostly cache misses; the pack makes the third axis cost a few contiguous lines instead of
 // a model, its weights and a compensator spread over the heap.
@@ -19,6 +20,7 @@
 #include <memory>
 
 #include "model/compensator.hpp"
+#include "model/delay_line.hpp"
 #include "model/input_layout.hpp"
 
 namespace gyrogate::model {
@@ -40,17 +42,17 @@ class CompensatorPack {
   void correct(const Rates& raw_dps, double temp_degC, unsigned axes, Rates& rate_dps) noexcept;
 
   // Forgets the delay lines (as Compensator::reset on every axis).
-  void reset() noexcept { filled_ = 0; }
+  void reset() noexcept {
+    for (auto& line : lines_) line.reset();
+  }
 
   [[nodiscard]] bool is_bypass(std::size_t axis) const;
 
  private:
   struct Block;
   std::shared_ptr<const Block> block_;  // null: every axis bypass
-  unsigned filled_ = 0;                 // bit a: axis a's delay line holds samples
-  // history_[t][a]: axis a's raw rate t samples ago (a row per tap: one line holds the newest
-  // sample of every axis).
-  alignas(64) std::array<std::array<double, 4>, InputLayout::kMaxDelayTaps> history_{};
+  // lines_[a]: axis a's raw rates [deg/s].
+  alignas(64) std::array<DelayLine<double, InputLayout::kMaxDelayTaps>, kMaxAxes> lines_{};
 };
 
 }  // namespace gyrogate::model

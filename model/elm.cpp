@@ -40,17 +40,20 @@ Eigen::VectorXd ElmModel::predict(const Eigen::MatrixXd& inputs) const {
 
 double ElmModel::predict_one(std::span<const double> inputs) const {
   assert(static_cast<int>(inputs.size()) == layout.dimension());
+  const auto k = static_cast<std::size_t>(layout.delay_taps);
+  return predict_one(inputs.first(k), layout.temperature ? inputs[k] : 0.0);
+}
+
+double ElmModel::predict_one(std::span<const double> taps, double temp_degC) const {
+  assert(static_cast<int>(taps.size()) == layout.delay_taps);
   double x[InputLayout::max_dimension()];  // stack: no heap allocation on this path
-  for (std::size_t j = 0; j < inputs.size(); ++j) {
-    const auto jj = static_cast<Eigen::Index>(j);
-    x[j] = (inputs[j] - normalisation.input_offset(jj)) / normalisation.input_scale(jj);
-  }
-  const double y =
-      elm_output(input_weights.data(), hidden_biases.data(), output_weights.data(),
-                 static_cast<std::size_t>(output_weights.size()), x, inputs.size(), activation) +
-      output_bias;
-  return y * normalisation.target_scale + normalisation.target_offset +
-         (residual ? inputs[0] : 0.0);
+  normalise_inputs(taps, layout.temperature, temp_degC, normalisation.input_offset.data(),
+                   normalisation.input_scale.data(), x);
+  const double y = elm_output(input_weights.data(), hidden_biases.data(), output_weights.data(),
+                              static_cast<std::size_t>(output_weights.size()), x,
+                              static_cast<std::size_t>(layout.dimension()), activation) +
+                   output_bias;
+  return y * normalisation.target_scale + normalisation.target_offset + (residual ? taps[0] : 0.0);
 }
 
 Status ElmModel::validate() const {

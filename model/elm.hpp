@@ -50,6 +50,18 @@ struct Normalisation {
   double target_scale = 1.0;  // > 0
 };
 
+// The normalisation of one sample's inputs, the one copy of it on the per-sample path (ElmModel
+// and the CompensatorPack): x[j] = (taps[j] - offset[j]) / scale[j] for the delay line's taps
+// (model/delay_line.hpp), then the same for the sensor temperature [degC] at index taps.size()
+// when `temperature`. offset and scale hold taps.size() (+ 1 with temperature) entries, x room
+// for as many. Allocation-free.
+inline void normalise_inputs(std::span<const double> taps, bool temperature, double temp_degC,
+                             const double* offset, const double* scale, double* x) noexcept {
+  const std::size_t k = taps.size();
+  for (std::size_t j = 0; j < k; ++j) x[j] = (taps[j] - offset[j]) / scale[j];
+  if (temperature) x[k] = (temp_degC - offset[k]) / scale[k];
+}
+
 // A trained network: everything needed to reproduce its output. Immutable once trained; every
 // member function is const and safe to call from several threads at once.
 struct ElmModel {
@@ -79,6 +91,9 @@ struct ElmModel {
   [[nodiscard]] Eigen::VectorXd predict(const Eigen::MatrixXd& inputs) const;
   // One sample, allocation-free: inputs.size() must equal layout.dimension() (checked by assert).
   [[nodiscard]] double predict_one(std::span<const double> inputs) const;
+  // The same with the delay taps (layout.delay_taps of them, newest first, as a DelayLine gives
+  // them) and the temperature [degC] (read only when layout.temperature) apart.
+  [[nodiscard]] double predict_one(std::span<const double> taps, double temp_degC) const;
 
   // Shapes consistent, values finite, scales positive, L within bounds.
   [[nodiscard]] Status validate() const;

@@ -17,17 +17,7 @@ GyroOutput GyroCompensator::correct(std::span<const double, GyroModel::kMaxAxes>
   const double temp_degC = given.temp_degC;
   const std::array<double, GyroModel::kMaxAxes> now{raw_dps[0], raw_dps[1], raw_dps[2]};
   if (!model_) return {now, false};
-  const int rows = rows_;
-  if (!filled_) {
-    for (int t = 0; t < 2 * rows; ++t) ring_[static_cast<std::size_t>(t)] = now;
-    p_ = 0;
-    filled_ = true;
-  } else {
-    p_ = p_ == 0 ? rows - 1 : p_ - 1;
-    ring_[static_cast<std::size_t>(p_)] = now;
-    ring_[static_cast<std::size_t>(p_ + rows)] = now;
-  }
-  const std::span<const Row> history(ring_.data() + p_, static_cast<std::size_t>(rows));
+  const std::span<const Row> history = line_.push(now, rows_);
   // GyroModel::evaluate() with the residuals packed (see the header).
   const std::span<const double, GyroModel::kMaxAxes> current(history[0]);
   const LeadFilter& lead = model_->lead;

@@ -1,6 +1,7 @@
 // Applies a GyroModel (model/gyro_model.hpp) to a stream of raw samples of one gyro, one at a
-// time. The model is immutable and shared; the compensator's state is the delay line of the last
-// history_rows() raw samples of every axis (for the lead filter and the residuals' taps) and the
+// time. The model is immutable and shared; the compensator's state is the delay line
+// (model/delay_line.hpp) of the last history_rows() raw samples of every axis (for the lead
+// filter and the residuals' taps) and the
 // temperature-rate estimator (model/temperature_rate.hpp, the model's filter). On a fresh or reset
 // compensator the delay line is filled with the first sample it sees (as model/input_layout.hpp
 // does for a recording's start). A compensator without a model passes the raw rates through
@@ -17,6 +18,7 @@
 #include <memory>
 #include <span>
 
+#include "model/delay_line.hpp"
 #include "model/gyro_model.hpp"
 #include "model/residual_kernel.hpp"
 
@@ -38,7 +40,7 @@ class GyroCompensator {
                                    const SensorContext& context) noexcept;
 
   void reset() noexcept {
-    filled_ = false;
+    line_.reset();
     temp_rate_.reset();
   }
 
@@ -55,13 +57,8 @@ class GyroCompensator {
   [[gnu::noinline]] bool add_with_context(std::span<const Row> history, const SensorContext& given,
                                           Row& rate_dps) noexcept;
 
-  int rows_ = 1;  // model_->history_rows()
-  // The delay line as a doubled ring: each sample is written at ring_[p] and ring_[p + rows_],
-  // p moving down, so ring_[p + t] is the sample t ago for every t < rows_ and the history is
-  // always one contiguous span, without shifting rows_ rows per sample.
-  std::array<Row, 2 * kMaxRows> ring_{};
-  int p_ = 0;
-  bool filled_ = false;
+  int rows_ = 1;                   // model_->history_rows()
+  DelayLine<Row, kMaxRows> line_;  // one row of raw rates [deg/s] per sample
   TemperatureRateEstimator temp_rate_;
   bool needs_acc_ = false;        // model_->needs_acceleration()
   bool needs_temp_rate_ = false;  // model_->needs_temperature_rate()
