@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <memory>
 
+#include "base/axes.hpp"
 #include "model/compensator.hpp"
 #include "model/delay_line.hpp"
 #include "model/input_layout.hpp"
@@ -27,7 +28,7 @@ namespace gyrogate::model {
 
 class CompensatorPack {
  public:
-  static constexpr std::size_t kMaxAxes = 3;
+  static constexpr std::size_t kMaxAxes = gyrogate::kMaxAxes;  // base/axes.hpp
   using Rates = std::array<double, kMaxAxes>;
 
   // Every axis bypass.

@@ -20,13 +20,14 @@
 #include <array>
 #include <span>
 
+#include "base/axes.hpp"
 #include "base/expected.hpp"
 #include "model/sensor_dynamics.hpp"
 
 namespace gyrogate::model {
 
 struct LeadFilter {
-  static constexpr int kMaxAxes = 3;
+  static constexpr int kMaxAxes = static_cast<int>(gyrogate::kMaxAxes);  // base/axes.hpp, as an int
   static constexpr int kMaxTaps = 32;
 
   int axes = 1;  // in [1, 3]

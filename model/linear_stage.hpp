@@ -31,12 +31,13 @@
 #include <array>
 #include <span>
 
+#include "base/axes.hpp"
 #include "base/expected.hpp"
 
 namespace gyrogate::model {
 
 struct LinearStage {
-  static constexpr int kMaxAxes = 3;
+  static constexpr int kMaxAxes = static_cast<int>(gyrogate::kMaxAxes);  // base/axes.hpp, as an int
   static constexpr int kMaxBiasDegree = 3;
 
   int axes = 1;         // n in [1, 3]

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <string>
 
+#include "base/axes.hpp"
+
 namespace gyrogate::model {
 
 int ResidualInputs::max_taps() const {
@@ -28,13 +30,13 @@ std::string ResidualInputs::describe(std::span<const std::string> axis_names) co
   for (int a = 0; a < kMaxAxes; ++a) {
     if (rate_taps[a] == 0) continue;
     const auto i = static_cast<std::size_t>(a);
-    std::string name = i < axis_names.size() ? axis_names[i] : std::string(1, "xyz"[a]);
+    std::string name = i < axis_names.size() ? axis_names[i] : std::string(axis_name(i));
     if (rate_taps[a] > 1) name += " (" + std::to_string(rate_taps[a]) + " taps)";
     add(name);
   }
   if (temperature_rate) add("dT/dt");
   for (int a = 0; a < kMaxAxes; ++a) {
-    if (acceleration[a]) add(std::string("acc_") + "xyz"[a]);
+    if (acceleration[a]) add("acc_" + std::string(axis_name(static_cast<std::size_t>(a))));
   }
   if (temperature) add("T");
   return out;

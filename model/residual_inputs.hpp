@@ -18,6 +18,7 @@
 #include <span>
 #include <string>
 
+#include "base/axes.hpp"
 #include "base/expected.hpp"
 #include "model/input_layout.hpp"
 #include "model/sensor_context.hpp"
@@ -25,8 +26,8 @@
 namespace gyrogate::model {
 
 struct ResidualInputs {
-  static constexpr int kMaxAxes = 3;
-  static constexpr int kMaxTaps = 16;  // per axis
+  static constexpr int kMaxAxes = static_cast<int>(gyrogate::kMaxAxes);  // base/axes.hpp, as an int
+  static constexpr int kMaxTaps = 16;                                    // per axis
   static constexpr int kMaxDimension = kMaxAxes * kMaxTaps + 1 + kMaxAxes + 1;
 
   std::array<int, kMaxAxes> rate_taps{1, 0, 0};

@@ -18,6 +18,7 @@
 #include <array>
 #include <span>
 
+#include "base/axes.hpp"
 #include "base/expected.hpp"
 #include "model/sensor_context.hpp"
 
@@ -30,7 +31,7 @@ struct SeenRange {
 };
 
 struct TrainedEnvelope {
-  static constexpr int kMaxAxes = 3;
+  static constexpr int kMaxAxes = static_cast<int>(gyrogate::kMaxAxes);  // base/axes.hpp, as an int
 
   int axes = 1;                                    // rate axes recorded, in [1, 3]
   std::array<SeenRange, kMaxAxes> rate_range_dps;  // raw rates seen [deg/s]; entries >= axes unused

@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 
+#include "base/axes.hpp"
 #include "model/gyro_compensator.hpp"
 #include "model/training/elm_training.hpp"
 #include "model/training/stage_inverse.hpp"
@@ -170,10 +171,10 @@ struct Candidates {
     return acceleration[static_cast<std::size_t>(g - axes - 2)];
   }
   [[nodiscard]] std::string name(int g) const {
-    if (g < axes) return std::string(1, "xyz"[g]);
+    if (g < axes) return std::string(axis_name(static_cast<std::size_t>(g)));
     if (g == temperature_group()) return "T";
     if (g == rate_group()) return "dT/dt";
-    return std::string("acc_") + "xyz"[g - axes - 2];
+    return "acc_" + std::string(axis_name(static_cast<std::size_t>(g - axes - 2)));
   }
   [[nodiscard]] std::vector<bool> all() const {
     std::vector<bool> chosen(static_cast<std::size_t>(groups()));
@@ -568,7 +569,8 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
   }
 
   GyroModelFile& file = report.file;
-  for (int a = 0; a < n; ++a) file.axis_names.push_back(std::string(1, "xyz"[a]));
+  for (int a = 0; a < n; ++a)
+    file.axis_names.push_back(std::string(axis_name(static_cast<std::size_t>(a))));
   file.model.linear = report.linear.stage;
   file.model.envelope = envelope;
   file.trained_only_on_constant_rates = constant_rates;
@@ -657,7 +659,8 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
     ElmSearchOptions so = o.search, sel = o.selection_search;
     so.residual = sel.residual = false;  // the targets are already the corrections
     for (int i = 0; i < n; ++i) {
-      const std::string at = std::string("axis ") + "xyz"[i] + " residual: ";
+      const std::string at =
+          "axis " + std::string(axis_name(static_cast<std::size_t>(i))) + " residual: ";
       AxisResidualReport ar;
       ar.samples = static_cast<std::size_t>(count);
       double held = 0.0;
@@ -789,8 +792,7 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
           << "validation MSE without -> with:";
     for (int a = 0; a < n; ++a) {
       const SensorDynamics& d = report.lead->filter.sensor[static_cast<std::size_t>(a)];
-      notes << " "
-            << "xyz"[a] << " ";
+      notes << " " << axis_name(static_cast<std::size_t>(a)) << " ";
       if (d.none()) {
         notes << "no lag";
       } else {
@@ -810,8 +812,7 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
         << (cand.temperature_rate ? ", its rate" : "");
   for (int a = 0; a < 3; ++a) {
     if (cand.acceleration[static_cast<std::size_t>(a)])
-      notes << ", acc_"
-            << "xyz"[a];
+      notes << ", acc_" << axis_name(static_cast<std::size_t>(a));
   }
   notes << (o.select_inputs ? ", forward selection" : ", all") << "; pso swarm "
         << o.search.pso.swarm_size << ", iterations " << o.search.pso.iterations << ", seed "
@@ -825,8 +826,7 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
     s.mae_dps += report.training_error[a].mae / n;
     const auto& ar = report.residual[a];
     if (!ar) {
-      notes << "; "
-            << "xyz"[a] << ": linear stage only"
+      notes << "; " << axis_name(static_cast<std::size_t>(a)) << ": linear stage only"
             << (!o.residuals     ? ""
                 : constant_rates ? " (constant rates only: a network would learn the training "
                                    "rates, not the gyro)"
@@ -835,18 +835,14 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
       fitness += report.linear_training_error[a].mse / n;
       continue;
     }
-    notes << "; "
-          << "xyz"[a] << ": inputs";
+    notes << "; " << axis_name(static_cast<std::size_t>(a)) << ": inputs";
     for (int j = 0; j < n; ++j) {
-      if (ar->inputs.rate_taps[j] > 0)
-        notes << " "
-              << "xyz"[j];
+      if (ar->inputs.rate_taps[j] > 0) notes << " " << axis_name(static_cast<std::size_t>(j));
     }
     if (ar->inputs.temperature_rate) notes << " dT/dt";
     for (int j = 0; j < 3; ++j) {
       if (ar->inputs.acceleration[static_cast<std::size_t>(j)])
-        notes << " acc_"
-              << "xyz"[j];
+        notes << " acc_" << axis_name(static_cast<std::size_t>(j));
     }
     if (ar->inputs.temperature) notes << " T";
     if (ar->inputs.leading_inputs() == 0) {

@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 
+#include "base/axes.hpp"
 #include "model/training/barrier_solver.hpp"
 #include "model/training/sensor_identification.hpp"
 
@@ -280,7 +281,7 @@ Expected<LeadFitResult> fit_lead_filter(std::span<const LeadFitSeries> series,
   bool any = false;
   for (int a = 0; a < o.axes; ++a) {
     const auto ai = static_cast<std::size_t>(a);
-    const char axis = "xyz"[a];
+    const char axis = axis_name(ai)[0];
     result.noise_gain[ai] = 1.0;
     result.filter.sensor[ai] = id.sensor[ai];
     if (id.sensor[ai].none()) {
@@ -376,7 +377,8 @@ Expected<LeadFilter> design_lead_filter(
     ConvexProblem p = contract_constraints(sensor[ai], o);
     const double raw_lag = lead_response(sensor[ai], std::vector<double>{1.0}).raw_group_delay_ms *
                            o.sample_rate_hz / 1000.0;
-    auto x = solve(p, all.a, all.c, all.yy, all.rows, "xyz"[a], raw_lag, o.lag_weight);
+    auto x = solve(p, all.a, all.c, all.yy, all.rows, axis_name(static_cast<std::size_t>(a))[0],
+                   raw_lag, o.lag_weight);
     if (!x && x.error().where == "start") continue;  // nothing known inside: the identity
     if (!x) return x.error();
     const std::vector<double> c = coefficients_of(x.value());
