@@ -314,6 +314,632 @@ Expected<double> blocked_validation_mse(const Dataset& d, const InputLayout& lay
   return sq / static_cast<double>(n);
 }
 
+// The checked series and the temperature rate of their rows: what every step reads.
+struct TrainingRows {
+  std::vector<Checked> series;
+  bool has_temp = false, has_acc = false;
+  // temp_rates[si][r]: row r's temperature rate, estimated from the series' first row on as a
+  // GyroCompensator does from the start of a stream (empty without temperature).
+  std::vector<std::vector<double>> temp_rates;
+};
+
+Expected<TrainingRows> training_rows(std::span<const GyroSeries> series, int n,
+                                     const TemperatureRateFilter& rate_filter) {
+  TrainingRows t;
+  auto checked = check_series(series, n, &t.has_temp, &t.has_acc);
+  if (!checked) return checked.error();
+  t.series = std::move(checked).value();
+  t.temp_rates.resize(t.series.size());
+  if (t.has_temp) {
+    for (std::size_t si = 0; si < t.series.size(); ++si) {
+      TemperatureRateEstimator estimator(rate_filter);
+      t.temp_rates[si].resize(t.series[si].end);
+      for (std::size_t r = 0; r < t.series[si].end; ++r) {
+        t.temp_rates[si][r] = estimator.update(t.series[si].s->temp_degC[r]);
+      }
+    }
+  }
+  return t;
+}
+
+// 2. What the training rows cover: the trained envelope (computed first: step 1 uses its
+// ranges), the temperatures' span and whether every series' reference is constant (step 4).
+struct Coverage {
+  TrainedEnvelope envelope;
+  std::size_t rows = 0;  // training rows
+  double t_lo = 0.0, t_hi = 0.0;
+  bool constant_rates = true;
+};
+
+Coverage training_coverage(const TrainingRows& t, int n) {
+  Coverage cov;
+  cov.envelope.axes = n;
+  cov.envelope.has_temperature = t.has_temp;
+  for (std::size_t si = 0; si < t.series.size(); ++si) {
+    const Checked& c = t.series[si];
+    for (std::size_t r = c.begin; r < c.end; ++r, ++cov.rows) {
+      const Row raw = raw_row(*c.s, r, n);
+      const SensorContext ctx = context_at(*c.s, r, t.temp_rates[si]);
+      const double temp = ctx.temp_degC;
+      if (cov.rows == 0) {
+        cov.envelope.start(raw, ctx);
+        cov.t_lo = cov.t_hi = temp;
+      } else {
+        cov.envelope.extend(raw, ctx);
+        cov.t_lo = std::min(cov.t_lo, temp);
+        cov.t_hi = std::max(cov.t_hi, temp);
+      }
+    }
+    cov.constant_rates = cov.constant_rates && constant_reference(c, n);
+  }
+  return cov;
+}
+
+// Steady rows: the reference has changed by at most max_step_dps per sample on every axis over
+// the last kSteadySamples samples (the sensor's lag has settled).
+struct SteadyRows {
+  std::vector<std::vector<bool>> steady;  // [series][row], every row up to the series' end
+  std::size_t count = 0;                  // steady training rows
+};
+
+SteadyRows steady_rows(const std::vector<Checked>& cs, int n, double max_step_dps) {
+  SteadyRows out;
+  out.steady.resize(cs.size());
+  for (std::size_t si = 0; si < cs.size(); ++si) {
+    const Checked& c = cs[si];
+    out.steady[si].assign(c.end, false);
+    std::size_t run = 0;
+    for (std::size_t r = 0; r < c.end; ++r) {
+      bool small = r > 0;
+      for (int a = 0; a < n && small; ++a) {
+        small = std::abs(c.s->reference_dps[a][r] - c.s->reference_dps[a][r - 1]) <= max_step_dps;
+      }
+      run = small ? run + 1 : 0;
+      out.steady[si][r] = run >= kSteadySamples;
+      if (r >= c.begin && out.steady[si][r]) ++out.count;
+    }
+  }
+  return out;
+}
+
+// The picked rows as the linear stage's fitting samples.
+LinearSamples linear_samples(const std::vector<Checked>& cs, const std::vector<RowRef>& picked,
+                             int n) {
+  const auto count = static_cast<Eigen::Index>(picked.size());
+  LinearSamples ls;
+  ls.raw_dps.resize(count, n);
+  ls.reference_dps.resize(count, n);
+  ls.temp_degC.resize(count);
+  for (Eigen::Index k = 0; k < count; ++k) {
+    const auto [si, r] = picked[static_cast<std::size_t>(k)];
+    const GyroSeries& s = *cs[si].s;
+    for (int a = 0; a < n; ++a) {
+      ls.raw_dps(k, a) = s.raw_dps[a][r];
+      ls.reference_dps(k, a) = s.reference_dps[a][r];
+    }
+    ls.temp_degC(k) = temp_at(s, r);
+  }
+  return ls;
+}
+
+// Whether the references of the n axes and a constant are linearly independent.
+bool references_separate_axes(const Eigen::MatrixXd& reference_dps) {
+  const Eigen::Index n = reference_dps.cols();
+  Eigen::MatrixXd design(reference_dps.rows(), n + 1);
+  design.leftCols(n) = reference_dps;
+  design.col(n).setOnes();
+  return Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(design).rank() == n + 1;
+}
+
+// The grid {lo, middle, hi}^n of the raw ranges seen: where the stage will be used.
+Eigen::MatrixXd rate_grid(const TrainedEnvelope& envelope, int n) {
+  Eigen::MatrixXd corners(static_cast<Eigen::Index>(std::pow(3, n)), n);
+  for (Eigen::Index k = 0; k < corners.rows(); ++k) {
+    Eigen::Index code = k;
+    for (int a = 0; a < n; ++a, code /= 3) {
+      const SeenRange& r = envelope.rate_range_dps[a];
+      corners(k, a) = code % 3 == 0 ? r.lo : code % 3 == 1 ? 0.5 * (r.lo + r.hi) : r.hi;
+    }
+  }
+  return corners;
+}
+
+// A structure of the linear stage the data allow, with its blocked validation MSE and its
+// leverage over the rate grid.
+struct Structure {
+  bool cross_axis, quadratic;
+  double mse, leverage;
+};
+
+// The structures lo allows (K diagonal or full, with or without the quadratic; full only when
+// the references separate the axes), simplest first.
+std::vector<Structure> structure_candidates(const LinearSamples& ls, const LinearFitOptions& lo,
+                                            bool separable, const Eigen::MatrixXd& corners,
+                                            int blocks) {
+  std::vector<Structure> candidates;
+  for (const bool cross : {false, true}) {
+    for (const bool quad : {false, true}) {
+      if ((cross && !(lo.cross_axis && separable)) || (quad && !lo.quadratic)) continue;
+      if (!lo.scale && cross) continue;
+      LinearFitOptions c = lo;
+      c.cross_axis = cross;
+      c.quadratic = quad;
+      auto leverage = linear_stage_leverage(ls, c, corners);
+      candidates.push_back({cross, quad, stage_validation_mse(ls, c, blocks),
+                            leverage ? leverage.value() : std::numeric_limits<double>::infinity()});
+    }
+  }
+  return candidates;
+}
+
+// Among the candidates determined well enough over the ranges seen (the output's variance at
+// every corner at most max_leverage times the noise's), the simplest whose blocked validation is
+// within 0.5 % of the best: rates that barely separate the axes (or barely bend) must not buy
+// coefficients that only fit this run. When none is determined, the one of the smallest
+// leverage; nullptr without candidates.
+const Structure* choose_structure(const std::vector<Structure>& candidates, double max_leverage) {
+  const Structure* chosen = nullptr;
+  for (const Structure& c : candidates) {
+    if (chosen == nullptr || c.leverage < chosen->leverage) chosen = &c;
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (const Structure& c : candidates) {
+    if (c.leverage <= max_leverage) best = std::min(best, c.mse);
+  }
+  for (const Structure& c : candidates) {
+    if (c.leverage <= max_leverage && c.mse <= best * 1.005) return &c;
+  }
+  return chosen;
+}
+
+// K(T): tried on lo's structure when the temperatures vary (or asked for), kept
+// (lo.scale_temperature) when the data determine it where the stage will be used (the leverage
+// over the grid at the lowest and the highest training temperature at most max_leverage) and it
+// lowers the blocked validation MSE by more than 0.5 %. Returns the note ("" when not tried).
+std::string try_scale_temperature(const LinearSamples& ls, LinearFitOptions& lo,
+                                  const Eigen::MatrixXd& corners, const Coverage& cov,
+                                  bool temperature_varies, const GyroTrainOptions& o) {
+  if (!lo.scale || !o.scale_temperature.value_or(temperature_varies)) return "";
+  const int n = static_cast<int>(corners.cols());
+  LinearFitOptions with = lo;
+  with.scale_temperature = true;
+  const double mse_without = stage_validation_mse(ls, lo, o.validation_blocks);
+  const double mse_with = stage_validation_mse(ls, with, o.validation_blocks);
+  Eigen::MatrixXd hot_and_cold(2 * corners.rows(), n);
+  hot_and_cold << corners, corners;
+  Eigen::VectorXd temps(2 * corners.rows());
+  temps << Eigen::VectorXd::Constant(corners.rows(), cov.t_lo),
+      Eigen::VectorXd::Constant(corners.rows(), cov.t_hi);
+  auto leverage = linear_stage_leverage(ls, with, hot_and_cold, &temps);
+  const double lev = leverage ? leverage.value() : std::numeric_limits<double>::infinity();
+  lo.scale_temperature =
+      o.scale_temperature.has_value() || (lev <= o.max_leverage && mse_with * 1.005 < mse_without);
+  std::ostringstream note;
+  note << "; K(T) " << (lo.scale_temperature ? "fitted" : "left out") << " (blocked validation MSE "
+       << mse_with << " with it, " << mse_without << " without; leverage " << lev << ")";
+  return note.str();
+}
+
+// What the notes say of the linear stage's structure and the candidates'.
+std::string structure_note(const LinearFitOptions& lo, bool separable,
+                           const std::vector<Structure>& candidates,
+                           const std::string& scale_temperature_note) {
+  std::ostringstream st;
+  st << (!lo.scale ? "bias only (one reference rate per axis)"
+         : !lo.cross_axis
+             ? (separable ? "K diagonal"
+                          : "K diagonal (the reference rates do not separate the axes)")
+             : "K full")
+     << (lo.quadratic ? " with quadratic" : "") << " (blocked validation MSE:";
+  for (const Structure& c : candidates) {
+    st << (&c == candidates.data() ? " " : ", ") << (c.cross_axis ? "full" : "diagonal")
+       << (c.quadratic ? "+q " : " ") << c.mse << " (leverage " << c.leverage << ")";
+  }
+  st << ")" << scale_temperature_note;
+  return st.str();
+}
+
+struct LinearStep {
+  LinearFitResult fit;
+  std::string structure;  // for the notes
+};
+
+// 1. The linear stage on evenly subsampled rows (the steady ones when there are enough).
+Expected<LinearStep> fit_linear_step(const TrainingRows& t, const Coverage& cov,
+                                     const SteadyRows& steady, bool temperature_varies,
+                                     const GyroTrainOptions& o) {
+  const int n = o.axes;
+  const std::vector<Checked>& cs = t.series;
+  const bool steady_only = steady.count >= kMinSteadyRows;
+  const LinearSamples ls =
+      linear_samples(cs,
+                     even_subsample(cs, steady_only ? &steady.steady : nullptr,
+                                    steady_only ? steady.count : cov.rows, o.max_linear_samples),
+                     n);
+  LinearFitOptions lo = o.linear;
+  lo.bias_degree = o.bias_degree ? *o.bias_degree : (temperature_varies ? 1 : 0);
+  lo.scale_temperature = false;  // the structure is chosen without K(T), then K(T) is tried
+  // As much structure as the reference rates determine (see the header).
+  const int levels = fewest_reference_levels(cs, n);
+  lo.scale = lo.scale && levels >= 2;
+  lo.quadratic = lo.quadratic && levels >= 3;
+  const bool separable = references_separate_axes(ls.reference_dps);
+  const Eigen::MatrixXd corners = rate_grid(cov.envelope, n);
+  const std::vector<Structure> candidates =
+      structure_candidates(ls, lo, separable, corners, o.validation_blocks);
+  if (const Structure* chosen = choose_structure(candidates, o.max_leverage)) {
+    lo.cross_axis = chosen->cross_axis;
+    lo.quadratic = chosen->quadratic;
+  }
+  const std::string scale_temperature =
+      try_scale_temperature(ls, lo, corners, cov, temperature_varies, o);
+  LinearStep step;
+  step.structure = structure_note(lo, separable, candidates, scale_temperature);
+  auto fit = fit_linear_stage(ls, lo);
+  if (!fit) return Error{"linear stage: " + fit.error().where, fit.error().what};
+  step.fit = std::move(fit).value();
+  return step;
+}
+
+// 1b. The lead filter, on every training row, against the raw rate the stage's inverse gives for
+// the reference; nullopt when not fitted (one tap, constant rates only: nothing to learn there;
+// too few rows to validate it).
+Expected<std::optional<LeadFitResult>> fit_lead_step(const TrainingRows& t, const Coverage& cov,
+                                                     const LinearStage& stage,
+                                                     const GyroTrainOptions& o) {
+  const int n = o.axes;
+  LeadFitOptions lead_options;
+  lead_options.axes = n;
+  lead_options.taps = o.lead_taps;
+  lead_options.validation_blocks = o.validation_blocks;
+  lead_options.min_gain = o.min_residual_gain;
+  lead_options.sample_rate_hz = o.sample_rate_hz;
+  lead_options.max_noise_gain = o.lead_max_noise_gain;
+  lead_options.contracts = o.lead_contracts;
+  if (o.lead_taps <= 1 || cov.constant_rates || cov.rows < lead_fit_min_rows(lead_options)) {
+    return std::optional<LeadFitResult>();
+  }
+  // desired = u with K (u - b(T)) + q u^2 = reference (model/training/stage_inverse.hpp).
+  const StageInverse inverse(stage);
+  const std::vector<Checked>& cs = t.series;
+  std::vector<std::array<std::vector<double>, LinearStage::kMaxAxes>> desired(cs.size());
+  std::vector<LeadFitSeries> lead_series;
+  for (std::size_t si = 0; si < cs.size(); ++si) {
+    const Checked& c = cs[si];
+    for (int a = 0; a < n; ++a) desired[si][a].resize(c.end);
+    std::array<double, LinearStage::kMaxAxes> ref{};
+    for (std::size_t r = 0; r < c.end; ++r) {
+      for (int a = 0; a < n; ++a) ref[static_cast<std::size_t>(a)] = c.s->reference_dps[a][r];
+      const auto u = inverse(ref, temp_at(*c.s, r));
+      for (int a = 0; a < n; ++a) desired[si][a][r] = u[static_cast<std::size_t>(a)];
+    }
+    LeadFitSeries ls;
+    for (int a = 0; a < n; ++a) {
+      ls.raw_dps[a] = c.s->raw_dps[a].first(c.end);
+      ls.desired_dps[a] = desired[si][a];
+    }
+    ls.begin = c.begin;
+    ls.end = c.end;
+    lead_series.push_back(ls);
+  }
+  auto lead = fit_lead_filter(lead_series, lead_options);
+  if (!lead) return Error{"lead filter: " + lead.error().where, lead.error().what};
+  return std::optional<LeadFitResult>(std::move(lead).value());
+}
+
+// 3. The residuals' candidate inputs: every axis' rate, the temperature and its rate when the
+// temperatures vary, each acceleration axis that spans min_acc_span_g.
+Candidates residual_candidates(const Coverage& cov, bool has_acc, bool temperature_varies,
+                               const GyroTrainOptions& o) {
+  Candidates cand{o.axes, o.rate_taps, temperature_varies,
+                  temperature_varies && o.temperature_rate_input};
+  for (int a = 0; a < 3; ++a) {
+    const SeenRange& r = cov.envelope.acc_range_g[static_cast<std::size_t>(a)];
+    cand.acceleration[static_cast<std::size_t>(a)] =
+        has_acc && o.acceleration_inputs && r.hi - r.lo >= o.min_acc_span_g;
+  }
+  return cand;
+}
+
+// The rows the residual networks train on: x holds every offered input (ResidualInputs' order),
+// target per axis what the lead filter and the linear stage of `model` leave of the reference.
+struct ResidualRows {
+  Eigen::MatrixXd x, target;
+};
+
+// 3. Evenly subsampled rows: the steady ones for a memoryless residual (one tap) when there are
+// enough (it is to learn static effects, and what the lead filter leaves of the lag through
+// chirps is no function of the current rates: a network fitted to it there made held-out steps
+// worse), else every training row.
+ResidualRows residual_rows(const TrainingRows& t, const SteadyRows& steady, std::size_t rows,
+                           const ResidualInputs& full, const GyroModel& model,
+                           const GyroTrainOptions& o) {
+  const int n = o.axes;
+  const std::vector<Checked>& cs = t.series;
+  const bool steady_residual = o.rate_taps == 1 && steady.count >= kMinSteadyRows;
+  const std::vector<RowRef> picked =
+      even_subsample(cs, steady_residual ? &steady.steady : nullptr,
+                     steady_residual ? steady.count : rows, o.max_residual_samples);
+  const auto count = static_cast<Eigen::Index>(picked.size());
+  ResidualRows out{Eigen::MatrixXd(count, full.dimension()), Eigen::MatrixXd(count, n)};
+  std::vector<Row> history(static_cast<std::size_t>(std::max(full.max_taps(), model.lead.taps)));
+  double buffer[ResidualInputs::kMaxDimension];
+  for (Eigen::Index k = 0; k < count; ++k) {
+    const auto [si, r] = picked[static_cast<std::size_t>(k)];
+    const GyroSeries& s = *cs[si].s;
+    for (std::size_t h = 0; h < history.size(); ++h) history[h] = raw_row(s, r >= h ? r - h : 0, n);
+    const SensorContext ctx = context_at(s, r, t.temp_rates[si]);
+    const double temp = ctx.temp_degC;
+    full.gather(history, ctx,
+                std::span<double>(buffer, static_cast<std::size_t>(full.dimension())));
+    for (int j = 0; j < full.dimension(); ++j) out.x(k, j) = buffer[j];
+    const Row lin = model.linear.evaluate(
+        model.lead.is_identity() ? history[0] : model.lead.apply(history), temp);
+    for (int a = 0; a < n; ++a) out.target(k, a) = s.reference_dps[a][r] - lin[a];
+  }
+  return out;
+}
+
+// The particle-swarm search of axis `axis`' residual on a set of chosen input groups.
+struct ResidualSearch {
+  const Candidates& cand;
+  const ResidualRows& rows;
+  Eigen::Index axis;
+  const GyroTrainOptions& o;
+  const PsoBatchEvaluator& evaluator;
+
+  [[nodiscard]] Dataset data(const std::vector<bool>& chosen) const {
+    return Dataset{cand.columns(rows.x, chosen), rows.target.col(axis)};
+  }
+  [[nodiscard]] Expected<ElmSearchResult> operator()(const std::vector<bool>& chosen,
+                                                     ElmSearchOptions opts) const {
+    const Dataset d = data(chosen);
+    if (o.additive_residuals) opts.input_group = cand.column_groups(chosen);
+    return search_elm(d, cand.inputs(chosen).flat_layout(), opts, evaluator);
+  }
+};
+
+// Forward selection of the inputs: from none, add the candidate whose short search (`sel`) gives
+// the lowest hold-out MSE while it lowers the best so far (from linear_mse) by
+// min_residual_gain; the temperature only after another input. Each step goes to `steps`.
+Expected<std::vector<bool>> forward_selection(const ResidualSearch& search,
+                                              const ElmSearchOptions& sel, double linear_mse,
+                                              std::vector<std::pair<std::string, double>>& steps) {
+  const Candidates& cand = search.cand;
+  std::vector<bool> chosen(static_cast<std::size_t>(cand.groups()), false);
+  double best = linear_mse;
+  for (bool grew = true; grew;) {
+    grew = false;
+    int best_group = -1;
+    double best_mse = best;
+    const bool any_leading = cand.inputs(chosen).leading_inputs() > 0;
+    for (int grp = 0; grp < cand.groups(); ++grp) {
+      if (!cand.offered(grp) || chosen[static_cast<std::size_t>(grp)] ||
+          (grp == cand.temperature_group() && !any_leading)) {
+        continue;
+      }
+      std::vector<bool> trial = chosen;
+      trial[grp] = true;
+      auto r = search(trial, sel);
+      if (!r) return r.error();
+      if (r.value().best_fitness_mse < best_mse) {
+        best_mse = r.value().best_fitness_mse;
+        best_group = grp;
+      }
+    }
+    if (best_group >= 0 && best_mse < (1.0 - search.o.min_residual_gain) * best) {
+      chosen[static_cast<std::size_t>(best_group)] = true;
+      best = best_mse;
+      grew = true;
+      steps.emplace_back(cand.name(best_group), best_mse);
+    }
+  }
+  return chosen;
+}
+
+struct AxisResidual {
+  AxisResidualReport report;
+  std::optional<ResidualElm> elm;  // when kept
+};
+
+// 3. Axis i's residual network: its inputs, the search, the hold-out and blocked validations
+// that keep it or not, and when kept the network trained and refined.
+Expected<AxisResidual> train_residual(int i, const ResidualRows& rows, const Candidates& cand,
+                                      const GyroTrainOptions& o,
+                                      const PsoBatchEvaluator& evaluator) {
+  const std::string at =
+      "axis " + std::string(axis_name(static_cast<std::size_t>(i))) + " residual: ";
+  const auto failed = [&at](const Error& e, const std::string& step = "") {
+    return Error{at + step + e.where, e.what};
+  };
+  ElmSearchOptions so = o.search, sel = o.selection_search;
+  so.residual = sel.residual = false;  // the targets are already the corrections
+  const Eigen::Index count = rows.x.rows();
+  AxisResidual out;
+  AxisResidualReport& ar = out.report;
+  ar.samples = static_cast<std::size_t>(count);
+  double held = 0.0;
+  Eigen::Index held_rows = 0;
+  for (Eigen::Index r = 0; r < count; r += so.holdout_every, ++held_rows) {
+    held += rows.target(r, i) * rows.target(r, i);
+  }
+  ar.linear_holdout_mse_dps2 = held / static_cast<double>(std::max<Eigen::Index>(held_rows, 1));
+  const ResidualSearch search{cand, rows, i, o, evaluator};
+  std::vector<bool> chosen = cand.all();
+  if (o.select_inputs) {
+    auto selected = forward_selection(search, sel, ar.linear_holdout_mse_dps2, ar.selection_steps);
+    if (!selected) return failed(selected.error());
+    chosen = std::move(selected).value();
+  }
+  ar.inputs = cand.inputs(chosen);
+  if (ar.inputs.leading_inputs() > 0) {
+    auto found = search(chosen, so);
+    if (!found) return failed(found.error());
+    ar.search = std::move(found).value();
+    // The interleaved hold-out ranks candidates but shares every condition of the run with
+    // the training rows; keeping a network needs it to beat the linear stage on conditions
+    // it has not seen: blocked cross-validation over contiguous stretches of the rows.
+    auto blocked = blocked_validation_mse(search.data(chosen), ar.inputs.flat_layout(),
+                                          ar.search.best, o.validation_blocks);
+    if (!blocked) return failed(blocked.error());
+    ar.blocked_mse_dps2 = blocked.value();
+    ar.linear_blocked_mse_dps2 = rows.target.col(i).squaredNorm() / static_cast<double>(count);
+    ar.kept =
+        ar.search.best_fitness_mse < (1.0 - o.min_residual_gain) * ar.linear_holdout_mse_dps2 &&
+        ar.blocked_mse_dps2 < (1.0 - o.min_residual_gain) * ar.linear_blocked_mse_dps2;
+  }
+  if (ar.kept) {
+    const Dataset d = search.data(chosen);
+    auto elm = train_elm(d, ar.inputs.flat_layout(), ar.search.best);
+    if (!elm) return failed(elm.error());
+    auto refined = refine_elm(elm.value(), d, o.refine);
+    if (!refined) return failed(refined.error(), "refine: ");
+    ar.refine = refined.value();
+    out.elm = ResidualElm{ar.inputs, std::move(elm).value()};
+  }
+  return out;
+}
+
+// The envelope keeps the temperature rate and the accelerations only where a residual takes
+// them (else a sample outside their ranges would skip residuals that do not look at them); the
+// model keeps the temperature-rate filter only when a residual takes the rate.
+void keep_needed_context(GyroModel& m, const TemperatureRateFilter& rate_filter) {
+  m.temperature_rate = rate_filter;
+  m.envelope.has_temp_rate = m.needs_temperature_rate();
+  m.envelope.has_acceleration = m.needs_acceleration();
+  if (!m.envelope.has_temp_rate) m.envelope.temp_rate_range_degC_per_min = {};
+  if (!m.envelope.has_acceleration) m.envelope.acc_range_g = {};
+  if (!m.needs_temperature_rate()) m.temperature_rate = TemperatureRateFilter{};
+}
+
+// report.training_error and linear_training_error: of the whole model and of its lead filter
+// and linear stage alone, through the compensator, on every training row (`rows` of them).
+void measure_training_error(const TrainingRows& t, const GyroModel& model, int n, std::size_t rows,
+                            GyroTrainReport& report) {
+  const auto shared = std::make_shared<const GyroModel>(model);
+  GyroModel stage_only = model;
+  stage_only.residual = {};
+  const auto shared_stage = std::make_shared<const GyroModel>(std::move(stage_only));
+  std::array<double, LinearStage::kMaxAxes> sq{}, ab{}, lsq{}, lab{};
+  for (const Checked& c : t.series) {
+    GyroCompensator comp(shared), stage_comp(shared_stage);
+    for (std::size_t r = 0; r < c.end; ++r) {
+      const Row raw = raw_row(*c.s, r, n);
+      const SensorContext ctx = context_at(*c.s, r, {});
+      const GyroOutput out = comp.correct(raw, ctx);
+      const Row lin = stage_comp.correct(raw, ctx).rate_dps;
+      if (r < c.begin) continue;
+      for (int a = 0; a < n; ++a) {
+        const double e = out.rate_dps[a] - c.s->reference_dps[a][r];
+        const double le = lin[a] - c.s->reference_dps[a][r];
+        sq[a] += e * e;
+        ab[a] += std::abs(e);
+        lsq[a] += le * le;
+        lab[a] += std::abs(le);
+      }
+    }
+  }
+  const double nr = static_cast<double>(rows);
+  for (int a = 0; a < n; ++a) {
+    report.training_error[a] = {sq[a] / nr, ab[a] / nr};
+    report.linear_training_error[a] = {lsq[a] / nr, lab[a] / nr};
+  }
+}
+
+// What the notes say of the lead filter.
+std::string lead_note(const GyroTrainReport& report, const GyroTrainOptions& o) {
+  if (!report.lead) return "none";
+  std::ostringstream notes;
+  notes << o.lead_taps << " taps, white-noise gain at most " << o.lead_max_noise_gain
+        << ", gain at most " << o.lead_contracts.max_gain_db << " dB, overshoot at most raw + "
+        << o.lead_contracts.overshoot_margin_points << " points (identified sensor; blocked "
+        << "validation MSE without -> with:";
+  for (int a = 0; a < o.axes; ++a) {
+    const auto ai = static_cast<std::size_t>(a);
+    const SensorDynamics& d = report.lead->filter.sensor[ai];
+    notes << " " << axis_name(ai) << " ";
+    if (d.none()) {
+      notes << "no lag";
+    } else {
+      notes << "order " << d.order << " " << d.cutoff_hz << " Hz, ";
+    }
+    notes << report.lead->blocked_mse_identity_dps2[a] << " -> "
+          << report.lead->blocked_mse_filter_dps2[a]
+          << (report.lead->kept[a] ? ", kept, gain " : ", dropped: ")
+          << (report.lead->kept[a] ? std::to_string(report.lead->noise_gain[a])
+                                   : report.lead->why[ai]);
+    if (a + 1 < o.axes) notes << ";";
+  }
+  notes << ")";
+  return notes.str();
+}
+
+// The inputs of a residual, as the notes name them.
+std::string inputs_note(const ResidualInputs& in, int n) {
+  std::ostringstream notes;
+  for (int j = 0; j < n; ++j) {
+    if (in.rate_taps[j] > 0) notes << " " << axis_name(static_cast<std::size_t>(j));
+  }
+  if (in.temperature_rate) notes << " dT/dt";
+  for (std::size_t j = 0; j < in.acceleration.size(); ++j) {
+    if (in.acceleration[j]) notes << " acc_" << axis_name(j);
+  }
+  if (in.temperature) notes << " T";
+  return notes.str();
+}
+
+// The model file's training summary: the notes (every step's choices and figures) and the
+// fitness; `why_linear` says why an axis without a residual report has none.
+TrainingSummary training_summary(const GyroTrainReport& report, const GyroTrainOptions& o,
+                                 const std::string& structure, const Candidates& cand,
+                                 std::size_t rows, const char* why_linear) {
+  const int n = o.axes;
+  const GyroModel& model = report.file.model;
+  TrainingSummary s;
+  s.method = o.method;
+  s.samples = rows;
+  std::ostringstream notes;
+  notes << "linear stage: " << structure << ", bias degree " << model.linear.bias_degree << ", "
+        << to_string(o.linear.loss) << " loss; lead filter: " << lead_note(report, o);
+  notes << "; residual inputs from " << o.rate_taps << " tap(s) per axis"
+        << (cand.temperature ? ", the temperature" : "")
+        << (cand.temperature_rate ? ", its rate" : "");
+  for (std::size_t a = 0; a < cand.acceleration.size(); ++a) {
+    if (cand.acceleration[a]) notes << ", acc_" << axis_name(a);
+  }
+  notes << (o.select_inputs ? ", forward selection" : ", all") << "; pso swarm "
+        << o.search.pso.swarm_size << ", iterations " << o.search.pso.iterations << ", seed "
+        << o.search.pso.seed << ", hold-out 1 in " << o.search.holdout_every;
+  double fitness = 0.0;
+  for (int a = 0; a < n; ++a) {
+    s.mse_dps2 += report.training_error[a].mse / n;
+    s.mae_dps += report.training_error[a].mae / n;
+    const std::string_view axis = axis_name(static_cast<std::size_t>(a));
+    const auto& ar = report.residual[a];
+    if (!ar) {
+      notes << "; " << axis << ": linear stage only" << why_linear;
+      fitness += report.linear_training_error[a].mse / n;
+      continue;
+    }
+    notes << "; " << axis << ": inputs" << inputs_note(ar->inputs, n);
+    if (ar->inputs.leading_inputs() == 0) {
+      notes << " none (no candidate beat the linear stage), linear stage only";
+      fitness += ar->linear_holdout_mse_dps2 / n;
+      continue;
+    }
+    const ElmSpec& b = ar->search.best;
+    notes << ", L " << b.hidden_neurons << ", a " << b.activation.a << ", b " << b.activation.b
+          << ", c " << b.activation.c << ", hold-out MSE " << ar->search.best_fitness_mse
+          << " against " << ar->linear_holdout_mse_dps2 << " linear alone, blocked "
+          << ar->blocked_mse_dps2 << " against " << ar->linear_blocked_mse_dps2 << ", "
+          << (ar->kept ? "kept" : "dropped");
+    fitness += (ar->kept ? ar->search.best_fitness_mse : ar->linear_holdout_mse_dps2) / n;
+  }
+  s.fitness_mse_dps2 = fitness;
+  s.notes = notes.str();
+  return s;
+}
+
 }  // namespace
 
 ElmSearchOptions GyroTrainOptions::default_search() { return make_default_search(); }
@@ -381,485 +1007,61 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
                                            const PsoBatchEvaluator& evaluator) {
   if (auto s = o.validate(); !s) return s.error();
   const int n = o.axes;
-  bool has_temp = false, has_acc = false;
-  auto checked = check_series(series, n, &has_temp, &has_acc);
-  if (!checked) return checked.error();
-  const std::vector<Checked>& cs = checked.value();
+  const TemperatureRateFilter rate_filter{o.temperature_rate_time_constant_s, o.sample_rate_hz};
+  auto prepared = training_rows(series, n, rate_filter);
+  if (!prepared) return prepared.error();
+  const TrainingRows& t = prepared.value();
+  const Coverage cov = training_coverage(t, n);  // 2., first: step 1 uses its ranges
+  const bool temperature_varies = t.has_temp && cov.t_hi - cov.t_lo >= o.min_temp_span_degC;
 
-  // The temperature rate of every row, estimated from each series' first row on as a
-  // GyroCompensator does from the start of a stream.
-  TemperatureRateFilter rate_filter{o.temperature_rate_time_constant_s, o.sample_rate_hz};
-  std::vector<std::vector<double>> temp_rates(cs.size());
-  if (has_temp) {
-    for (std::size_t si = 0; si < cs.size(); ++si) {
-      TemperatureRateEstimator estimator(rate_filter);
-      temp_rates[si].resize(cs[si].end);
-      for (std::size_t r = 0; r < cs[si].end; ++r) {
-        temp_rates[si][r] = estimator.update(cs[si].s->temp_degC[r]);
-      }
-    }
-  }
-
-  std::size_t rows = 0;
-  double t_lo = 0.0, t_hi = 0.0;
-  TrainedEnvelope envelope;
-  envelope.axes = n;
-  envelope.has_temperature = has_temp;
-  bool constant_rates = true;
-  for (std::size_t si = 0; si < cs.size(); ++si) {
-    const Checked& c = cs[si];
-    for (std::size_t r = c.begin; r < c.end; ++r, ++rows) {
-      const Row raw = raw_row(*c.s, r, n);
-      const SensorContext ctx = context_at(*c.s, r, temp_rates[si]);
-      const double t = ctx.temp_degC;
-      if (rows == 0) {
-        envelope.start(raw, ctx);
-        t_lo = t_hi = t;
-      } else {
-        envelope.extend(raw, ctx);
-        t_lo = std::min(t_lo, t);
-        t_hi = std::max(t_hi, t);
-      }
-    }
-    constant_rates = constant_rates && constant_reference(c, n);
-  }
-  const bool temperature_varies = has_temp && t_hi - t_lo >= o.min_temp_span_degC;
-
-  // 1. The linear stage on evenly subsampled rows.
   GyroTrainReport report;
-  std::string structure;
-  // Steady rows: the reference has changed by at most max_linear_reference_step_dps per sample
-  // on every axis over the last kSteadySamples samples (the sensor's lag has settled).
-  std::vector<std::vector<bool>> steady(cs.size());
-  std::size_t steady_rows = 0;
-  {
-    for (std::size_t si = 0; si < cs.size(); ++si) {
-      const Checked& c = cs[si];
-      steady[si].assign(c.end, false);
-      std::size_t run = 0;
-      for (std::size_t r = 0; r < c.end; ++r) {
-        bool small = r > 0;
-        for (int a = 0; a < n && small; ++a) {
-          small = std::abs(c.s->reference_dps[a][r] - c.s->reference_dps[a][r - 1]) <=
-                  o.max_linear_reference_step_dps;
-        }
-        run = small ? run + 1 : 0;
-        steady[si][r] = run >= kSteadySamples;
-        if (r >= c.begin && steady[si][r]) ++steady_rows;
-      }
-    }
-    const bool steady_only = steady_rows >= kMinSteadyRows;
-    const std::vector<RowRef> picked =
-        even_subsample(cs, steady_only ? &steady : nullptr, steady_only ? steady_rows : rows,
-                       o.max_linear_samples);
-    const auto count = static_cast<Eigen::Index>(picked.size());
-    LinearSamples ls;
-    ls.raw_dps.resize(count, n);
-    ls.reference_dps.resize(count, n);
-    ls.temp_degC.resize(count);
-    for (Eigen::Index k = 0; k < count; ++k) {
-      const auto [si, r] = picked[static_cast<std::size_t>(k)];
-      const GyroSeries& s = *cs[si].s;
-      for (int a = 0; a < n; ++a) {
-        ls.raw_dps(k, a) = s.raw_dps[a][r];
-        ls.reference_dps(k, a) = s.reference_dps[a][r];
-      }
-      ls.temp_degC(k) = temp_at(s, r);
-    }
-    LinearFitOptions lo = o.linear;
-    lo.bias_degree = o.bias_degree ? *o.bias_degree : (temperature_varies ? 1 : 0);
-    lo.scale_temperature = false;  // the structure is chosen without K(T), then K(T) is tried
-    // As much structure as the reference rates determine (see the header).
-    const int levels = fewest_reference_levels(cs, n);
-    lo.scale = lo.scale && levels >= 2;
-    lo.quadratic = lo.quadratic && levels >= 3;
-    Eigen::MatrixXd design(count, n + 1);
-    design.leftCols(n) = ls.reference_dps;
-    design.col(n).setOnes();
-    const bool separable = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(design).rank() == n + 1;
-    // Among the structures the data allow, the simplest whose blocked validation is within
-    // 0.5 % of the best: rates that barely separate the axes (or barely bend) must not buy
-    // coefficients that only fit this run.
-    struct Structure {
-      bool cross_axis, quadratic;
-      double mse, leverage;
-    };
-    // The grid {lo, middle, hi}^n of the raw ranges seen: where the stage will be used.
-    Eigen::MatrixXd corners(static_cast<Eigen::Index>(std::pow(3, n)), n);
-    for (Eigen::Index k = 0; k < corners.rows(); ++k) {
-      Eigen::Index code = k;
-      for (int a = 0; a < n; ++a, code /= 3) {
-        const SeenRange& r = envelope.rate_range_dps[a];
-        corners(k, a) = code % 3 == 0 ? r.lo : code % 3 == 1 ? 0.5 * (r.lo + r.hi) : r.hi;
-      }
-    }
-    std::vector<Structure> candidates;
-    for (const bool cross : {false, true}) {
-      for (const bool quad : {false, true}) {
-        if ((cross && !(lo.cross_axis && separable)) || (quad && !lo.quadratic)) continue;
-        if (!lo.scale && cross) continue;
-        LinearFitOptions c = lo;
-        c.cross_axis = cross;
-        c.quadratic = quad;
-        auto leverage = linear_stage_leverage(ls, c, corners);
-        candidates.push_back(
-            {cross, quad, stage_validation_mse(ls, c, o.validation_blocks),
-             leverage ? leverage.value() : std::numeric_limits<double>::infinity()});
-      }
-    }
-    // Determined well enough over the ranges seen: its output's variance at every corner at
-    // most max_leverage times the noise's (else the candidate with the smallest leverage).
-    const Structure* chosen = nullptr;
-    for (const Structure& c : candidates) {
-      if (chosen == nullptr || c.leverage < chosen->leverage) chosen = &c;
-    }
-    double best = std::numeric_limits<double>::infinity();
-    for (const Structure& c : candidates) {
-      if (c.leverage <= o.max_leverage) best = std::min(best, c.mse);
-    }
-    for (const Structure& c : candidates) {
-      if (c.leverage <= o.max_leverage && c.mse <= best * 1.005) {
-        chosen = &c;
-        break;
-      }
-    }
-    if (chosen != nullptr) {
-      lo.cross_axis = chosen->cross_axis;
-      lo.quadratic = chosen->quadratic;
-    }
-    // K(T): tried on the chosen structure when the temperatures vary (or asked for): kept when
-    // the data determine it where the stage will be used (the leverage over the same grid at
-    // the lowest and the highest training temperature at most max_leverage) and it lowers the
-    // blocked validation MSE by more than 0.5 %.
-    std::ostringstream scale_temperature_note;
-    if (lo.scale && o.scale_temperature.value_or(temperature_varies)) {
-      LinearFitOptions with = lo;
-      with.scale_temperature = true;
-      const double mse_without = stage_validation_mse(ls, lo, o.validation_blocks);
-      const double mse_with = stage_validation_mse(ls, with, o.validation_blocks);
-      Eigen::MatrixXd hot_and_cold(2 * corners.rows(), n);
-      hot_and_cold << corners, corners;
-      Eigen::VectorXd temps(2 * corners.rows());
-      temps << Eigen::VectorXd::Constant(corners.rows(), t_lo),
-          Eigen::VectorXd::Constant(corners.rows(), t_hi);
-      auto leverage = linear_stage_leverage(ls, with, hot_and_cold, &temps);
-      const double lev = leverage ? leverage.value() : std::numeric_limits<double>::infinity();
-      lo.scale_temperature = o.scale_temperature.has_value() ||
-                             (lev <= o.max_leverage && mse_with * 1.005 < mse_without);
-      scale_temperature_note << "; K(T) " << (lo.scale_temperature ? "fitted" : "left out")
-                             << " (blocked validation MSE " << mse_with << " with it, "
-                             << mse_without << " without; leverage " << lev << ")";
-    }
-    std::ostringstream st;
-    st << (!lo.scale ? "bias only (one reference rate per axis)"
-           : !lo.cross_axis
-               ? (separable ? "K diagonal"
-                            : "K diagonal (the reference rates do not separate the axes)")
-               : "K full")
-       << (lo.quadratic ? " with quadratic" : "") << " (blocked validation MSE:";
-    for (const Structure& c : candidates) {
-      st << (&c == candidates.data() ? " " : ", ") << (c.cross_axis ? "full" : "diagonal")
-         << (c.quadratic ? "+q " : " ") << c.mse << " (leverage " << c.leverage << ")";
-    }
-    st << ")" << scale_temperature_note.str();
-    structure = st.str();
-    auto fit = fit_linear_stage(ls, lo);
-    if (!fit) return Error{"linear stage: " + fit.error().where, fit.error().what};
-    report.linear = std::move(fit).value();
-  }
-
+  const SteadyRows steady = steady_rows(t.series, n, o.max_linear_reference_step_dps);
+  auto linear = fit_linear_step(t, cov, steady, temperature_varies, o);  // 1.
+  if (!linear) return linear.error();
+  report.linear = std::move(linear.value().fit);
   GyroModelFile& file = report.file;
-  for (int a = 0; a < n; ++a)
+  for (int a = 0; a < n; ++a) {
     file.axis_names.push_back(std::string(axis_name(static_cast<std::size_t>(a))));
+  }
   file.model.linear = report.linear.stage;
-  file.model.envelope = envelope;
-  file.trained_only_on_constant_rates = constant_rates;
+  file.model.envelope = cov.envelope;
+  file.trained_only_on_constant_rates = cov.constant_rates;  // 4.
 
-  // 1b. The lead filter, on every training row (not on constant rates: nothing to learn there;
-  // nor on too few rows to validate it).
   file.model.lead = LeadFilter::identity(n);
-  LeadFitOptions lead_options;
-  lead_options.axes = n;
-  lead_options.taps = o.lead_taps;
-  lead_options.validation_blocks = o.validation_blocks;
-  lead_options.min_gain = o.min_residual_gain;
-  lead_options.sample_rate_hz = o.sample_rate_hz;
-  lead_options.max_noise_gain = o.lead_max_noise_gain;
-  lead_options.contracts = o.lead_contracts;
-  if (o.lead_taps > 1 && !constant_rates && rows >= lead_fit_min_rows(lead_options)) {
-    // desired = u with K (u - b(T)) + q u^2 = reference (model/training/stage_inverse.hpp).
-    const StageInverse inverse(file.model.linear);
-    std::vector<std::array<std::vector<double>, LinearStage::kMaxAxes>> desired(cs.size());
-    std::vector<LeadFitSeries> lead_series;
-    for (std::size_t si = 0; si < cs.size(); ++si) {
-      const Checked& c = cs[si];
-      for (int a = 0; a < n; ++a) desired[si][a].resize(c.end);
-      std::array<double, LinearStage::kMaxAxes> ref{};
-      for (std::size_t r = 0; r < c.end; ++r) {
-        for (int a = 0; a < n; ++a) ref[static_cast<std::size_t>(a)] = c.s->reference_dps[a][r];
-        const auto u = inverse(ref, temp_at(*c.s, r));
-        for (int a = 0; a < n; ++a) desired[si][a][r] = u[static_cast<std::size_t>(a)];
-      }
-      LeadFitSeries ls;
-      for (int a = 0; a < n; ++a) {
-        ls.raw_dps[a] = c.s->raw_dps[a].first(c.end);
-        ls.desired_dps[a] = desired[si][a];
-      }
-      ls.begin = c.begin;
-      ls.end = c.end;
-      lead_series.push_back(ls);
-    }
-    auto lead = fit_lead_filter(lead_series, lead_options);
-    if (!lead) return Error{"lead filter: " + lead.error().where, lead.error().what};
-    file.model.lead = lead.value().filter;
+  auto lead = fit_lead_step(t, cov, file.model.linear, o);  // 1b.
+  if (!lead) return lead.error();
+  if (lead.value()) {
+    file.model.lead = lead.value()->filter;
     report.lead = std::move(lead).value();
   }
 
-  // 3. The residual networks, on evenly subsampled rows.
-  Candidates cand{n, o.rate_taps, temperature_varies,
-                  temperature_varies && o.temperature_rate_input};
-  for (int a = 0; a < 3; ++a) {
-    const SeenRange& r = envelope.acc_range_g[static_cast<std::size_t>(a)];
-    cand.acceleration[static_cast<std::size_t>(a)] =
-        has_acc && o.acceleration_inputs && r.hi - r.lo >= o.min_acc_span_g;
-  }
-  const std::vector<bool> all_groups = cand.all();
-  const ResidualInputs full = cand.inputs(all_groups);
+  const Candidates cand = residual_candidates(cov, t.has_acc, temperature_varies, o);  // 3.
   // A hold-out split and a blocked validation need rows to spare.
-  const bool enough_rows = rows >= kMinResidualRows;
-  if (o.residuals && enough_rows && !constant_rates) {
-    // A memoryless residual (one tap) on the steady rows: it is to learn static effects, and
-    // what the lead filter leaves of the lag through chirps is no function of the current rates
-    // (a network fitted to it there made held-out steps worse).
-    const bool steady_residual = o.rate_taps == 1 && steady_rows >= kMinSteadyRows;
-    const std::vector<RowRef> picked =
-        even_subsample(cs, steady_residual ? &steady : nullptr,
-                       steady_residual ? steady_rows : rows, o.max_residual_samples);
-    const auto count = static_cast<Eigen::Index>(picked.size());
-    Eigen::MatrixXd x(count, full.dimension());
-    Eigen::MatrixXd target(count, n);
-    std::vector<Row> history(
-        static_cast<std::size_t>(std::max(full.max_taps(), file.model.lead.taps)));
-    double buffer[ResidualInputs::kMaxDimension];
-    for (Eigen::Index k = 0; k < count; ++k) {
-      const auto [si, r] = picked[static_cast<std::size_t>(k)];
-      const GyroSeries& s = *cs[si].s;
-      for (std::size_t t = 0; t < history.size(); ++t) {
-        history[t] = raw_row(s, r >= t ? r - t : 0, n);
-      }
-      const SensorContext ctx = context_at(s, r, temp_rates[si]);
-      const double temp = ctx.temp_degC;
-      full.gather(history, ctx,
-                  std::span<double>(buffer, static_cast<std::size_t>(full.dimension())));
-      for (int j = 0; j < full.dimension(); ++j) x(k, j) = buffer[j];
-      const Row lin = file.model.linear.evaluate(
-          file.model.lead.is_identity() ? history[0] : file.model.lead.apply(history), temp);
-      for (int a = 0; a < n; ++a) target(k, a) = s.reference_dps[a][r] - lin[a];
-    }
-    ElmSearchOptions so = o.search, sel = o.selection_search;
-    so.residual = sel.residual = false;  // the targets are already the corrections
+  const bool enough_rows = cov.rows >= kMinResidualRows;
+  if (o.residuals && enough_rows && !cov.constant_rates) {
+    const ResidualRows rows =
+        residual_rows(t, steady, cov.rows, cand.inputs(cand.all()), file.model, o);
     for (int i = 0; i < n; ++i) {
-      const std::string at =
-          "axis " + std::string(axis_name(static_cast<std::size_t>(i))) + " residual: ";
-      AxisResidualReport ar;
-      ar.samples = static_cast<std::size_t>(count);
-      double held = 0.0;
-      Eigen::Index held_rows = 0;
-      for (Eigen::Index r = 0; r < count; r += so.holdout_every, ++held_rows) {
-        held += target(r, i) * target(r, i);
+      auto axis = train_residual(i, rows, cand, o, evaluator);
+      if (!axis) return axis.error();
+      if (axis.value().elm) {
+        file.model.residual[static_cast<std::size_t>(i)] = std::move(axis.value().elm);
       }
-      ar.linear_holdout_mse_dps2 = held / static_cast<double>(std::max<Eigen::Index>(held_rows, 1));
-      const auto search_on = [&](const std::vector<bool>& chosen,
-                                 ElmSearchOptions opts) -> Expected<ElmSearchResult> {
-        const Dataset d{cand.columns(x, chosen), target.col(i)};
-        if (o.additive_residuals) opts.input_group = cand.column_groups(chosen);
-        return search_elm(d, cand.inputs(chosen).flat_layout(), opts, evaluator);
-      };
-      // Forward selection of the inputs.
-      std::vector<bool> chosen(static_cast<std::size_t>(cand.groups()), false);
-      if (o.select_inputs) {
-        double best = ar.linear_holdout_mse_dps2;
-        for (bool grew = true; grew;) {
-          grew = false;
-          int best_group = -1;
-          double best_mse = best;
-          const bool any_leading = cand.inputs(chosen).leading_inputs() > 0;
-          for (int grp = 0; grp < cand.groups(); ++grp) {
-            if (!cand.offered(grp) || chosen[static_cast<std::size_t>(grp)] ||
-                (grp == cand.temperature_group() && !any_leading)) {
-              continue;
-            }
-            std::vector<bool> trial = chosen;
-            trial[grp] = true;
-            auto r = search_on(trial, sel);
-            if (!r) return Error{at + r.error().where, r.error().what};
-            if (r.value().best_fitness_mse < best_mse) {
-              best_mse = r.value().best_fitness_mse;
-              best_group = grp;
-            }
-          }
-          if (best_group >= 0 && best_mse < (1.0 - o.min_residual_gain) * best) {
-            chosen[static_cast<std::size_t>(best_group)] = true;
-            best = best_mse;
-            grew = true;
-            ar.selection_steps.emplace_back(cand.name(best_group), best_mse);
-          }
-        }
-      } else {
-        chosen = all_groups;
-      }
-      ar.inputs = cand.inputs(chosen);
-      if (ar.inputs.leading_inputs() > 0) {
-        auto search = search_on(chosen, so);
-        if (!search) return Error{at + search.error().where, search.error().what};
-        ar.search = std::move(search).value();
-        // The interleaved hold-out ranks candidates but shares every condition of the run with
-        // the training rows; keeping a network needs it to beat the linear stage on conditions
-        // it has not seen: blocked cross-validation over contiguous stretches of the rows.
-        const Dataset d{cand.columns(x, chosen), target.col(i)};
-        auto blocked =
-            blocked_validation_mse(d, ar.inputs.flat_layout(), ar.search.best, o.validation_blocks);
-        if (!blocked) return Error{at + blocked.error().where, blocked.error().what};
-        ar.blocked_mse_dps2 = blocked.value();
-        ar.linear_blocked_mse_dps2 = target.col(i).squaredNorm() / static_cast<double>(count);
-        ar.kept =
-            ar.search.best_fitness_mse < (1.0 - o.min_residual_gain) * ar.linear_holdout_mse_dps2 &&
-            ar.blocked_mse_dps2 < (1.0 - o.min_residual_gain) * ar.linear_blocked_mse_dps2;
-      }
-      if (ar.kept) {
-        const Dataset d{cand.columns(x, chosen), target.col(i)};
-        auto elm = train_elm(d, ar.inputs.flat_layout(), ar.search.best);
-        if (!elm) return Error{at + elm.error().where, elm.error().what};
-        auto refined = refine_elm(elm.value(), d, o.refine);
-        if (!refined) return Error{at + "refine: " + refined.error().where, refined.error().what};
-        ar.refine = refined.value();
-        file.model.residual[static_cast<std::size_t>(i)] =
-            ResidualElm{ar.inputs, std::move(elm).value()};
-      }
-      report.residual[static_cast<std::size_t>(i)] = std::move(ar);
+      report.residual[static_cast<std::size_t>(i)] = std::move(axis.value().report);
     }
   }
-  // The envelope keeps the temperature rate and the accelerations only where a residual takes
-  // them (else a sample outside their ranges would skip residuals that do not look at them).
-  file.model.temperature_rate = rate_filter;
-  file.model.envelope.has_temp_rate = file.model.needs_temperature_rate();
-  file.model.envelope.has_acceleration = file.model.needs_acceleration();
-  if (!file.model.envelope.has_temp_rate) file.model.envelope.temp_rate_range_degC_per_min = {};
-  if (!file.model.envelope.has_acceleration) file.model.envelope.acc_range_g = {};
-  if (!file.model.needs_temperature_rate()) file.model.temperature_rate = TemperatureRateFilter{};
+  keep_needed_context(file.model, rate_filter);
   if (auto s = file.model.validate(); !s) {
     return Error{"trained model: " + s.error().where, s.error().what};
   }
 
-  // Training error of the whole model and of the lead filter and linear stage alone, through the
-  // compensator.
-  const auto shared = std::make_shared<const GyroModel>(file.model);
-  GyroModel stage_only = file.model;
-  stage_only.residual = {};
-  const auto shared_stage = std::make_shared<const GyroModel>(std::move(stage_only));
-  std::array<double, LinearStage::kMaxAxes> sq{}, ab{}, lsq{}, lab{};
-  for (std::size_t si = 0; si < cs.size(); ++si) {
-    const Checked& c = cs[si];
-    GyroCompensator comp(shared), stage_comp(shared_stage);
-    for (std::size_t r = 0; r < c.end; ++r) {
-      const Row raw = raw_row(*c.s, r, n);
-      const SensorContext ctx = context_at(*c.s, r, {});
-      const GyroOutput out = comp.correct(raw, ctx);
-      const Row lin = stage_comp.correct(raw, ctx).rate_dps;
-      if (r < c.begin) continue;
-      for (int a = 0; a < n; ++a) {
-        const double e = out.rate_dps[a] - c.s->reference_dps[a][r];
-        const double le = lin[a] - c.s->reference_dps[a][r];
-        sq[a] += e * e;
-        ab[a] += std::abs(e);
-        lsq[a] += le * le;
-        lab[a] += std::abs(le);
-      }
-    }
-  }
-  TrainingSummary& s = file.training;
-  s.method = o.method;
-  s.samples = rows;
-  std::ostringstream notes;
-  notes << "linear stage: " << structure << ", bias degree " << file.model.linear.bias_degree
-        << ", " << to_string(o.linear.loss) << " loss; lead filter: ";
-  if (!report.lead) {
-    notes << "none";
-  } else {
-    notes << o.lead_taps << " taps, white-noise gain at most " << o.lead_max_noise_gain
-          << ", gain at most " << o.lead_contracts.max_gain_db << " dB, overshoot at most raw + "
-          << o.lead_contracts.overshoot_margin_points << " points (identified sensor; blocked "
-          << "validation MSE without -> with:";
-    for (int a = 0; a < n; ++a) {
-      const SensorDynamics& d = report.lead->filter.sensor[static_cast<std::size_t>(a)];
-      notes << " " << axis_name(static_cast<std::size_t>(a)) << " ";
-      if (d.none()) {
-        notes << "no lag";
-      } else {
-        notes << "order " << d.order << " " << d.cutoff_hz << " Hz, ";
-      }
-      notes << report.lead->blocked_mse_identity_dps2[a] << " -> "
-            << report.lead->blocked_mse_filter_dps2[a]
-            << (report.lead->kept[a] ? ", kept, gain " : ", dropped: ")
-            << (report.lead->kept[a] ? std::to_string(report.lead->noise_gain[a])
-                                     : report.lead->why[static_cast<std::size_t>(a)]);
-      if (a + 1 < n) notes << ";";
-    }
-    notes << ")";
-  }
-  notes << "; residual inputs from " << o.rate_taps << " tap(s) per axis"
-        << (cand.temperature ? ", the temperature" : "")
-        << (cand.temperature_rate ? ", its rate" : "");
-  for (int a = 0; a < 3; ++a) {
-    if (cand.acceleration[static_cast<std::size_t>(a)])
-      notes << ", acc_" << axis_name(static_cast<std::size_t>(a));
-  }
-  notes << (o.select_inputs ? ", forward selection" : ", all") << "; pso swarm "
-        << o.search.pso.swarm_size << ", iterations " << o.search.pso.iterations << ", seed "
-        << o.search.pso.seed << ", hold-out 1 in " << o.search.holdout_every;
-  double fitness = 0.0;
-  for (int a = 0; a < n; ++a) {
-    const double nr = static_cast<double>(rows);
-    report.training_error[a] = {sq[a] / nr, ab[a] / nr};
-    report.linear_training_error[a] = {lsq[a] / nr, lab[a] / nr};
-    s.mse_dps2 += report.training_error[a].mse / n;
-    s.mae_dps += report.training_error[a].mae / n;
-    const auto& ar = report.residual[a];
-    if (!ar) {
-      notes << "; " << axis_name(static_cast<std::size_t>(a)) << ": linear stage only"
-            << (!o.residuals     ? ""
-                : constant_rates ? " (constant rates only: a network would learn the training "
-                                   "rates, not the gyro)"
-                : !enough_rows   ? " (too few rows for a residual network)"
-                                 : "");
-      fitness += report.linear_training_error[a].mse / n;
-      continue;
-    }
-    notes << "; " << axis_name(static_cast<std::size_t>(a)) << ": inputs";
-    for (int j = 0; j < n; ++j) {
-      if (ar->inputs.rate_taps[j] > 0) notes << " " << axis_name(static_cast<std::size_t>(j));
-    }
-    if (ar->inputs.temperature_rate) notes << " dT/dt";
-    for (int j = 0; j < 3; ++j) {
-      if (ar->inputs.acceleration[static_cast<std::size_t>(j)])
-        notes << " acc_" << axis_name(static_cast<std::size_t>(j));
-    }
-    if (ar->inputs.temperature) notes << " T";
-    if (ar->inputs.leading_inputs() == 0) {
-      notes << " none (no candidate beat the linear stage), linear stage only";
-      fitness += ar->linear_holdout_mse_dps2 / n;
-      continue;
-    }
-    const ElmSpec& b = ar->search.best;
-    notes << ", L " << b.hidden_neurons << ", a " << b.activation.a << ", b " << b.activation.b
-          << ", c " << b.activation.c << ", hold-out MSE " << ar->search.best_fitness_mse
-          << " against " << ar->linear_holdout_mse_dps2 << " linear alone, blocked "
-          << ar->blocked_mse_dps2 << " against " << ar->linear_blocked_mse_dps2 << ", "
-          << (ar->kept ? "kept" : "dropped");
-    fitness += (ar->kept ? ar->search.best_fitness_mse : ar->linear_holdout_mse_dps2) / n;
-  }
-  s.fitness_mse_dps2 = fitness;
-  s.notes = notes.str();
+  measure_training_error(t, file.model, n, cov.rows, report);
+  const char* why_linear = !o.residuals         ? ""
+                           : cov.constant_rates ? " (constant rates only: a network would learn "
+                                                  "the training rates, not the gyro)"
+                           : !enough_rows       ? " (too few rows for a residual network)"
+                                                : "";
+  file.training = training_summary(report, o, linear.value().structure, cand, cov.rows, why_linear);
   return report;
 }
 
