@@ -437,16 +437,16 @@ json merge_rounds(LatencyKind kind, const std::vector<RunOutcome>& rounds) {
 }
 
 // The paper's improved activation (a = 2, b = 0.5, c = 1) on `data`.
-Expected<model::ElmModel> train_improved_elm(const model::Dataset& data, int delay_taps, int hidden,
-                                             double ridge, std::uint64_t seed) {
+Expected<model::ElmModel> train_improved_elm(const model::training::Dataset& data, int delay_taps,
+                                             int hidden, double ridge, std::uint64_t seed) {
   model::InputLayout layout;
   layout.delay_taps = delay_taps;
-  model::ElmSpec spec;
+  model::training::ElmSpec spec;
   spec.hidden_neurons = hidden;
   spec.activation = model::Activation::improved(2.0, 0.5, 1.0);
   spec.ridge = ridge;
   spec.seed = seed;
-  return model::train_elm(data, layout, spec);
+  return model::training::train_elm(data, layout, spec);
 }
 
 // Writes a model file of the axes x and y, each from train_axis(scale, bias_dps) for a synthetic
@@ -482,7 +482,7 @@ Status write_bench_model(const fs::path& path, bool with_z) {
   // non-linearity; one tap, 20 hidden neurons, the improved activation.
   const auto axis = [](double scale, double bias_dps) -> Expected<model::ElmModel> {
     const int n = 600;
-    model::Dataset data;
+    model::training::Dataset data;
     data.inputs.resize(n, 1);
     data.targets.resize(n);
     for (int i = 0; i < n; ++i) {
@@ -768,7 +768,7 @@ Status write_large_model(const fs::path& path) {
   constexpr int kTaps = 16;
   const auto axis = [](double scale, double bias_dps) -> Expected<model::ElmModel> {
     const int n = 2000;
-    model::Dataset data;
+    model::training::Dataset data;
     data.inputs.resize(n, kTaps);
     data.targets.resize(n);
     for (int i = 0; i < n; ++i) {

@@ -22,10 +22,10 @@ namespace {
 
 // The paper's training set shape: constant-rate recordings (0, -1, -20 deg/s) of a gyro with
 // bias, scale error and white noise; `per_rate` samples of each.
-gm::Dataset paper_like(int per_rate, int delay_taps, std::uint64_t seed) {
+gm::training::Dataset paper_like(int per_rate, int delay_taps, std::uint64_t seed) {
   std::mt19937_64 g(seed);
   std::normal_distribution<double> noise(0.0, 0.003);
-  std::vector<gm::AxisSeries> series;
+  std::vector<gm::training::AxisSeries> series;
   static std::vector<std::vector<double>> storage;
   storage.clear();
   for (double rate : {0.0, -1.0, -20.0}) {
@@ -39,20 +39,21 @@ gm::Dataset paper_like(int per_rate, int delay_taps, std::uint64_t seed) {
   }
   gm::InputLayout layout;
   layout.delay_taps = delay_taps;
-  return gm::make_dataset(series, layout).value();
+  return gm::training::make_dataset(series, layout).value();
 }
 
 void BM_Inference(benchmark::State& state) {
   const int hidden = static_cast<int>(state.range(0));
   const int taps = static_cast<int>(state.range(1));
-  const gm::Dataset d = paper_like(200, taps, 1);
-  gm::ElmSpec spec;
+  const gm::training::Dataset d = paper_like(200, taps, 1);
+  gm::training::ElmSpec spec;
   spec.hidden_neurons = hidden;
   spec.activation = gm::Activation::improved(2.0, 0.5, 1.0);
   spec.ridge = 1e-8;
   gm::InputLayout layout;
   layout.delay_taps = taps;
-  gm::Compensator c(std::make_shared<const gm::ElmModel>(gm::train_elm(d, layout, spec).value()));
+  gm::Compensator c(
+      std::make_shared<const gm::ElmModel>(gm::training::train_elm(d, layout, spec).value()));
   double raw = -20.0;
   for (auto _ : state) {
     raw += 1e-6;
@@ -92,7 +93,7 @@ std::shared_ptr<const gm::GyroModel> three_axis_model(int hidden, int lead_taps,
     r.inputs.temperature = true;
     r.inputs.temperature_rate = acceleration;
     r.inputs.acceleration = {acceleration, acceleration, acceleration};
-    gm::Dataset d;
+    gm::training::Dataset d;
     d.inputs.resize(2000, r.inputs.dimension());
     d.targets.resize(2000);
     std::uniform_real_distribution<double> acc(-2.0, 2.0);
@@ -104,11 +105,11 @@ std::shared_ptr<const gm::GyroModel> three_axis_model(int hidden, int lead_taps,
       }
       d.targets(i) = 0.01 * std::tanh(d.inputs(i, (axis + 1) % 3) / 20.0);
     }
-    gm::ElmSpec spec;
+    gm::training::ElmSpec spec;
     spec.hidden_neurons = hidden;
     spec.activation = gm::Activation::improved(2.0, 0.5, 1.0);
     spec.ridge = 1e-8;
-    r.elm = gm::train_elm(d, r.inputs.flat_layout(), spec).value();
+    r.elm = gm::training::train_elm(d, r.inputs.flat_layout(), spec).value();
     m.residual[static_cast<std::size_t>(axis)] = std::move(r);
   }
   m.envelope.axes = 3;
@@ -164,10 +165,10 @@ BENCHMARK(BM_GyroModelInferenceWithAccelerations)
     ->ArgNames({"L", "lead"});
 
 void BM_TrainPaperPreset(benchmark::State& state) {
-  const gm::Dataset d = paper_like(static_cast<int>(state.range(0)) / 3, 1, 2);
-  gm::TrainOptions o;  // the paper preset: swarm 20, 100 iterations, training-set MSE
+  const gm::training::Dataset d = paper_like(static_cast<int>(state.range(0)) / 3, 1, 2);
+  gm::training::TrainOptions o;  // the paper preset: swarm 20, 100 iterations, training-set MSE
   for (auto _ : state) {
-    auto r = gm::train_axis(d, o);
+    auto r = gm::training::train_axis(d, o);
     if (!r) state.SkipWithError(r.error().message().c_str());
     benchmark::DoNotOptimize(r);
   }

@@ -84,7 +84,7 @@ Status run_axis(const std::vector<ConditionInput>& conditions, const ExperimentO
                 int axes, AxisResult& out) {
   out.axis = axis_name(static_cast<std::size_t>(axis));
   // Training sets: the training rows of every condition that has them.
-  std::vector<model::AxisSeries> train_series, ours_series;
+  std::vector<model::training::AxisSeries> train_series, ours_series;
   std::vector<double> kalman_raw, kalman_ref;
   KalmanTuningOptions kalman_options;
   for (const ConditionInput& c : conditions) {
@@ -124,7 +124,7 @@ Status run_axis(const std::vector<ConditionInput>& conditions, const ExperimentO
   const model::AxisModel ours_model{out.axis, out.ours.model, {}};
   std::size_t scored = 0;
   for (const ConditionInput& c : conditions) scored += c.calibration_only ? 0 : 1;
-  out.stats.assign(kAllMethods.size(), std::vector<model::ErrorStats>(scored));
+  out.stats.assign(kAllMethods.size(), std::vector<model::training::ErrorStats>(scored));
   if (o.keep_series) {
     out.series.assign(kAllMethods.size(), std::vector<std::vector<double>>(scored));
   }
@@ -178,9 +178,9 @@ Status run_axis(const std::vector<ConditionInput>& conditions, const ExperimentO
 
 }  // namespace
 
-model::ErrorStats score_series(std::span<const double> estimate,
-                               std::span<const double> reference) {
-  model::ErrorStats s;
+model::training::ErrorStats score_series(std::span<const double> estimate,
+                                         std::span<const double> reference) {
+  model::training::ErrorStats s;
   for (std::size_t i = 0; i < estimate.size(); ++i) {
     const double e = estimate[i] - reference[i];
     s.mse += e * e;
@@ -245,10 +245,10 @@ Expected<ExperimentResult> run_experiment(const std::vector<ConditionInput>& con
   return result;
 }
 
-Expected<model::TrainReport> train_method(Method method, std::span<const model::AxisSeries> train,
-                                          const ExperimentOptions& o,
-                                          const std::function<void(int step)>& on_swarm_step) {
-  model::TrainOptions options;
+Expected<model::training::TrainReport> train_method(
+    Method method, std::span<const model::training::AxisSeries> train, const ExperimentOptions& o,
+    const std::function<void(int step)>& on_swarm_step) {
+  model::training::TrainOptions options;
   const char* what = "improved ELM";
   switch (method) {
     case Method::kImprovedElm:
@@ -264,39 +264,40 @@ Expected<model::TrainReport> train_method(Method method, std::span<const model::
       options.method =
           "ours: " + std::to_string(o.ours_delay_taps) + "-tap correction ELM, hold-out PSO, Huber";
       options.layout.delay_taps = o.ours_delay_taps;
-      options.search = model::ElmSearchOptions{};  // hold-out fitness, the paper's bounds
-      options.search.residual = true;              // learn the correction, not the rate
-      options.refine = model::RefineOptions{};     // Huber, scale from the MAD
+      options.search = model::training::ElmSearchOptions{};  // hold-out fitness, the paper's bounds
+      options.search.residual = true;                        // learn the correction, not the rate
+      options.refine = model::training::RefineOptions{};     // Huber, scale from the MAD
       break;
     default:
       return Error{std::string(to_string(method)), "is not a learned method"};
   }
-  auto data = model::make_dataset(train, options.layout);
+  auto data = model::training::make_dataset(train, options.layout);
   if (!data)
     return Error{std::string(what) + " training set: " + data.error().where, data.error().what};
   options.search.pso.seed = o.seed;
   options.search.pso.iterations = o.pso_iterations;
   options.search.pso.swarm_size = o.swarm_size;
   options.search.elm_seed = o.seed;
-  model::PsoBatchEvaluator evaluator = parallel_evaluator(o.threads);
+  model::training::PsoBatchEvaluator evaluator = parallel_evaluator(o.threads);
   if (on_swarm_step) {
     // The swarm is evaluated once at initialisation and once per iteration.
     evaluator = [inner = std::move(evaluator), &on_swarm_step, step = 0](
-                    const model::PsoObjective& objective,
+                    const model::training::PsoObjective& objective,
                     std::span<const std::vector<double>> positions,
                     std::span<double> values) mutable {
       inner(objective, positions, values);
       on_swarm_step(++step);
     };
   }
-  auto r = model::train_axis(data.value(), options, evaluator);
+  auto r = model::training::train_axis(data.value(), options, evaluator);
   if (!r) return Error{std::string(what) + ": " + r.error().where, r.error().what};
   return r;
 }
 
 Expected<model::ModelFile> train_model_file(
     Method method, const std::vector<ConditionInput>& conditions, const ExperimentOptions& options,
-    const std::function<void(std::size_t axis, const model::TrainReport& report)>& on_axis,
+    const std::function<void(std::size_t axis, const model::training::TrainReport& report)>&
+        on_axis,
     const std::function<void(std::size_t axis, int step)>& on_swarm_step) {
   if (conditions.empty() || conditions.front().recording == nullptr) {
     return Error{"recordings", "none given"};
@@ -308,7 +309,7 @@ Expected<model::ModelFile> train_model_file(
   }
   model::ModelFile file;
   for (std::size_t axis = 0; axis < axes; ++axis) {
-    std::vector<model::AxisSeries> train;
+    std::vector<model::training::AxisSeries> train;
     for (const ConditionInput& c : conditions) {
       if (c.train_end == c.train_begin) continue;
       const protocol::Recording& r = *c.recording;
@@ -331,9 +332,9 @@ Expected<model::ModelFile> train_model_file(
 model::ModelFile model_file_of(const ExperimentResult& result, Method method) {
   model::ModelFile file;
   for (const AxisResult& a : result.axes) {
-    const model::TrainReport& r = method == Method::kOurs          ? a.ours
-                                  : method == Method::kStandardElm ? a.standard
-                                                                   : a.improved;
+    const model::training::TrainReport& r = method == Method::kOurs          ? a.ours
+                                            : method == Method::kStandardElm ? a.standard
+                                                                             : a.improved;
     file.axes.push_back({a.axis, r.model, r.summary});
   }
   return file;

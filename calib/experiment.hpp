@@ -104,10 +104,10 @@ struct ExperimentOptions {
 struct AxisResult {
   std::string axis;  // "x", "y" or "z"
   // stats[method index in kAllMethods][condition index]
-  std::vector<std::vector<model::ErrorStats>> stats;
-  model::TrainReport improved;
-  model::TrainReport standard;
-  model::TrainReport ours;
+  std::vector<std::vector<model::training::ErrorStats>> stats;
+  model::training::TrainReport improved;
+  model::training::TrainReport standard;
+  model::training::TrainReport ours;
   KalmanTuning kalman;
   // With keep_series: series[method][condition] over the condition's test rows [deg/s].
   std::vector<std::vector<std::vector<double>>> series;
@@ -123,8 +123,8 @@ struct ExperimentResult {
 };
 
 // MAE and MSE of estimate against reference, element by element (equal sizes, at least one).
-[[nodiscard]] model::ErrorStats score_series(std::span<const double> estimate,
-                                             std::span<const double> reference);
+[[nodiscard]] model::training::ErrorStats score_series(std::span<const double> estimate,
+                                                       std::span<const double> reference);
 
 // Errors: no condition with training rows, a recording without reference, recordings with
 // different axes (two and three), a range beyond its recording, or a failing method (named).
@@ -134,9 +134,9 @@ struct ExperimentResult {
 // Trains one of the learned methods (kImprovedElm, kStandardElm, kOurs) on the given training
 // rows of one axis, with the experiment's settings. `on_swarm_step(step)` (if set) is called
 // after each swarm evaluation, step = 1 .. pso_iterations + 1.
-[[nodiscard]] Expected<model::TrainReport> train_method(
-    Method method, std::span<const model::AxisSeries> train, const ExperimentOptions& options,
-    const std::function<void(int step)>& on_swarm_step = {});
+[[nodiscard]] Expected<model::training::TrainReport> train_method(
+    Method method, std::span<const model::training::AxisSeries> train,
+    const ExperimentOptions& options, const std::function<void(int step)>& on_swarm_step = {});
 
 // Trains `method` (kImprovedElm, kStandardElm, kOurs) on the training rows of every condition
 // that has them (calibration runs included) for every axis of the recordings, into one model
@@ -145,7 +145,8 @@ struct ExperimentResult {
 // different axes, a failing training (prefixed by "axis NAME").
 [[nodiscard]] Expected<model::ModelFile> train_model_file(
     Method method, const std::vector<ConditionInput>& conditions, const ExperimentOptions& options,
-    const std::function<void(std::size_t axis, const model::TrainReport& report)>& on_axis = {},
+    const std::function<void(std::size_t axis, const model::training::TrainReport& report)>&
+        on_axis = {},
     const std::function<void(std::size_t axis, int step)>& on_swarm_step = {});
 
 // The model file of one method (kImprovedElm, kStandardElm or kOurs) for every axis of the

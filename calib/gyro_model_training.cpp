@@ -8,13 +8,13 @@
 
 namespace gyrogate::calib {
 
-Expected<model::GyroTrainReport> train_gyro_model_file(
+Expected<model::training::GyroTrainReport> train_gyro_model_file(
     const std::vector<ConditionInput>& conditions, const GyroModelTrainingOptions& options) {
   if (conditions.empty() || conditions.front().recording == nullptr) {
     return Error{"recordings", "none given"};
   }
   const std::size_t axes = conditions.front().recording->axis_count();
-  std::vector<model::GyroSeries> series;
+  std::vector<model::training::GyroSeries> series;
   for (const ConditionInput& c : conditions) {
     if (c.recording == nullptr) return Error{c.name, "has no recording"};
     if (c.recording->axis_count() != axes) {
@@ -25,7 +25,7 @@ Expected<model::GyroTrainReport> train_gyro_model_file(
     if (c.train_end == c.train_begin) continue;
     const protocol::Recording& r = *c.recording;
     if (!r.has_reference) return Error{c.name, "needs a turntable reference"};
-    model::GyroSeries s;
+    model::training::GyroSeries s;
     for (std::size_t a = 0; a < axes; ++a) {
       s.raw_dps[a] = r.raw_dps(a);
       s.reference_dps[a] = r.ref_dps(a);
@@ -37,7 +37,7 @@ Expected<model::GyroTrainReport> train_gyro_model_file(
     series.push_back(s);
   }
   if (series.empty()) return Error{"recordings", "none has training rows"};
-  model::GyroTrainOptions o;
+  model::training::GyroTrainOptions o;
   o.axes = static_cast<int>(axes);
   // The lead filter is designed in Hz (its contracts name frequencies and milliseconds): the
   // first training recording's rate; every other one must agree.
@@ -60,13 +60,13 @@ Expected<model::GyroTrainReport> train_gyro_model_file(
   o.lead_max_noise_gain = options.lead_max_noise_gain;
   o.lead_contracts.max_error_over_raw = options.lead_max_error_over_raw;
   o.scale_temperature = options.scale_temperature;
-  for (model::ElmSearchOptions* s : {&o.search, &o.selection_search}) {
+  for (model::training::ElmSearchOptions* s : {&o.search, &o.selection_search}) {
     s->pso.seed = options.seed;
     s->elm_seed = options.seed;
   }
   if (options.iterations) o.search.pso.iterations = *options.iterations;
   if (options.swarm) o.search.pso.swarm_size = *options.swarm;
-  auto r = model::train_gyro_model(series, o, parallel_evaluator(options.threads));
+  auto r = model::training::train_gyro_model(series, o, parallel_evaluator(options.threads));
   if (!r) return Error{"ours: " + r.error().where, r.error().what};
   return r;
 }

@@ -426,7 +426,7 @@ int run_train_gyro_model(const LoadedData& data, const TrainingOptions& t,
   o.threads = t.threads;
   auto trained = train_gyro_model_file(data.conditions, o);
   if (!trained) return fail(trained.error());
-  const model::GyroTrainReport& r = trained.value();
+  const model::training::GyroTrainReport& r = trained.value();
   const model::GyroModelFile& file = r.file;
   std::string lead = "none";
   if (!file.model.lead.is_identity()) {
@@ -457,7 +457,7 @@ int run_train_gyro_model(const LoadedData& data, const TrainingOptions& t,
   }
   // What the lead filter does to a servo loop (the contracts of model/training/lead_response),
   // and why an axis whose lag was identified keeps the identity.
-  model::ResponseContracts contracts;
+  model::training::ResponseContracts contracts;
   contracts.max_error_over_raw = o.lead_max_error_over_raw;
   std::fputs(lead_response_text(file.model.lead, file.axis_names, contracts).c_str(), stdout);
   if (r.lead) {
@@ -495,7 +495,7 @@ int run_train(const DataOptions& data_options, const TrainingOptions& t, const s
   auto data = load_data(data_options);
   if (!data) return fail(data.error());
   if (!per_axis) return run_train_gyro_model(data.value(), t, ours, out);
-  const auto print_axis = [](std::size_t axis, const model::TrainReport& report) {
+  const auto print_axis = [](std::size_t axis, const model::training::TrainReport& report) {
     const model::ElmModel& e = report.model;
     std::printf(
         "axis %s: %s, L = %d, a = %.6g, b = %.6g, c = %.6g, %d taps; training MAE %.3g "

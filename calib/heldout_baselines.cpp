@@ -33,7 +33,7 @@ Expected<HeldOutMethod> trained_elm(Method method, const protocol::Recording& ca
   auto models = std::make_shared<std::vector<model::AxisModel>>();
   for (std::size_t a = 0; a < calibration.axis_count(); ++a) {
     const DecimatedAxis d = decimate(calibration, a, o.decimation);
-    const model::AxisSeries series{d.raw, d.temp, d.ref};
+    const model::training::AxisSeries series{d.raw, d.temp, d.ref};
     auto report = train_method(method, std::span(&series, 1), o.experiment);
     if (!report) {
       return Error{std::string(to_string(method)) + " axis " + std::string(axis_name(a)),

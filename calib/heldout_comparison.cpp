@@ -38,7 +38,7 @@ HeldOutMethod gyro_model_method(std::string name, const model::GyroModelFile& fi
 }
 
 HeldOutMethod causal_floor_method(std::string name, const model::GyroModelFile& file,
-                                  const model::ResponseContracts& contracts) {
+                                  const model::training::ResponseContracts& contracts) {
   auto ours = std::make_shared<const model::GyroModelFile>(file);
   return {
       std::move(name),
@@ -57,7 +57,7 @@ HeldOutMethod causal_floor_method(std::string name, const model::GyroModelFile& 
         auto rate = sample_rate_hz(r);
         if (!rate) return rate.error();
         // The target: what the sensor would have output without lag, through ours' stage.
-        const model::StageInverse inverse(ours->model.linear);
+        const model::training::StageInverse inverse(ours->model.linear);
         std::vector<std::vector<double>> desired(axes, std::vector<double>(r.size()));
         std::array<double, model::LinearStage::kMaxAxes> ref{};
         for (std::size_t k = 0; k < r.size(); ++k) {
@@ -66,19 +66,19 @@ HeldOutMethod causal_floor_method(std::string name, const model::GyroModelFile& 
           const auto u = inverse(ref, r.temp_degC.empty() ? 0.0 : r.temp_degC[k]);
           for (std::size_t a = 0; a < axes; ++a) desired[a][k] = u[a];
         }
-        model::LeadFitSeries s;
+        model::training::LeadFitSeries s;
         for (std::size_t a = 0; a < axes; ++a) {
           s.raw_dps[a] = raw[a];
           s.desired_dps[a] = desired[a];
         }
         s.end = r.size();
-        model::LeadFitOptions o;
+        model::training::LeadFitOptions o;
         o.axes = static_cast<int>(axes);
         o.taps = lead.taps;
         o.sample_rate_hz = rate.value();
         o.contracts = contracts;
         o.lag_weight = 0.0;  // the floor is the recording's best MSE
-        auto oracle = model::design_lead_filter(std::span(&s, 1), lead.sensor, o);
+        auto oracle = model::training::design_lead_filter(std::span(&s, 1), lead.sensor, o);
         if (!oracle) return Error{"causal floor: " + oracle.error().where, oracle.error().what};
         model::GyroModelFile floor = *ours;
         floor.model.lead = oracle.value();
@@ -119,7 +119,7 @@ Expected<HeldOutComparison> run_held_out_comparison(const HeldOutComparisonOptio
   std::vector<HeldOutMethod> methods = {raw_method()};
   for (HeldOutMethod& m : baselines.value()) methods.push_back(std::move(m));
   methods.push_back(gyro_model_method(kOursV2MethodName, ours.value().file));
-  model::ResponseContracts contracts;
+  model::training::ResponseContracts contracts;
   contracts.max_error_over_raw = o.ours.lead_max_error_over_raw;
   methods.push_back(causal_floor_method(kCausalFloorMethodName, ours.value().file, contracts));
 

@@ -58,12 +58,13 @@ inline constexpr const char* kCausalFloorMethodName = "causal floor";
 // The causal floor of a schema-2 model as a method (an oracle): on each recording, the best causal
 // lead filter of the model's length under the same contracts, on the sensor the model's training
 // identified, designed on that recording itself against its reference through the model's
-// linear stage (model::design_lead_filter), then the model with that lead filter in place of its
-// own. What no causal linear filter of that length, held to the contracts, could beat on that
-// recording; ours over it says how much of what is reachable ours reaches. A model without a lead
-// filter (or without an identified sensor) is its own floor.
-// `contracts` are those ours was trained under.
-[[nodiscard]] HeldOutMethod causal_floor_method(std::string name, const model::GyroModelFile& file,
-                                                const model::ResponseContracts& contracts);
+// linear stage (model::training::design_lead_filter), then the model with that lead filter in place
+// of its own. What no causal linear filter of that length, held to the contracts, could beat on
+// that recording; ours over it says how much of what is reachable ours reaches. A model without a
+// lead filter (or without an identified sensor) is its own floor. `contracts` are those ours was
+// trained under.
+[[nodiscard]] HeldOutMethod causal_floor_method(
+    std::string name, const model::GyroModelFile& file,
+    const model::training::ResponseContracts& contracts);
 
 }  // namespace gyrogate::calib

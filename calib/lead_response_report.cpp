@@ -30,7 +30,7 @@ std::string format1(const char* f, double a) {
 
 std::string lead_response_text(const model::LeadFilter& lead,
                                const std::vector<std::string>& axis_names,
-                               const model::ResponseContracts& contracts) {
+                               const model::training::ResponseContracts& contracts) {
   std::string out;
   for (std::size_t a = 0; a < axis_names.size() && a < model::LeadFilter::kMaxAxes; ++a) {
     const model::SensorDynamics& d = lead.sensor[a];
@@ -39,7 +39,7 @@ std::string lead_response_text(const model::LeadFilter& lead,
       out += "axis " + name + " dynamics: no sensor lag identified (lead filter: the identity)\n";
       continue;
     }
-    const model::LeadResponse r = lead_response(d, taps_of(lead, a), contracts);
+    const model::training::LeadResponse r = lead_response(d, taps_of(lead, a), contracts);
     char line[512];
     std::snprintf(
         line, sizeof line,
@@ -60,7 +60,7 @@ std::string lead_response_text(const model::LeadFilter& lead,
                   r.raw.delay_ms, r.compensated.settling_ms, r.raw.settling_ms);
     out += line;
     out += "  magnitude:";
-    for (const model::MagnitudeAt& m : r.vibration) {
+    for (const model::training::MagnitudeAt& m : r.vibration) {
       if (m.frequency_hz == 0.0) continue;
       out += format1(" %.0f Hz", m.frequency_hz) +
              format(" %+.2f dB (raw %+.2f);", m.compensated_db, m.raw_db);
@@ -72,7 +72,7 @@ std::string lead_response_text(const model::LeadFilter& lead,
 
 std::string lead_response_markdown(const model::LeadFilter& lead,
                                    const std::vector<std::string>& axis_names,
-                                   const model::ResponseContracts& contracts) {
+                                   const model::training::ResponseContracts& contracts) {
   std::string out =
       "| axis | sensor | flat to [Hz] | max gain [dB] | overshoot [%] ours / raw | rise 10-90 "
       "[ms] | delay [ms] | settling [ms] | 60 Hz [dB] | 120 Hz [dB] | 200 Hz [dB] | lag 10 Hz "
@@ -83,7 +83,7 @@ std::string lead_response_markdown(const model::LeadFilter& lead,
       out += "| " + axis_names[a] + " | no lag identified | | | | | | | | | | |\n";
       continue;
     }
-    const model::LeadResponse r = lead_response(d, taps_of(lead, a), contracts);
+    const model::training::LeadResponse r = lead_response(d, taps_of(lead, a), contracts);
     out += "| " + axis_names[a] + " | " +
            format("order %.0f, %.1f Hz", static_cast<double>(d.order), d.cutoff_hz) + " | " +
            format1("%.0f", r.flat_bandwidth_hz) + " | " + format1("%+.2f", r.max_gain_db) + " | " +
@@ -91,7 +91,7 @@ std::string lead_response_markdown(const model::LeadFilter& lead,
            format("%.3f / %.3f", r.compensated.rise_10_90_ms, r.raw.rise_10_90_ms) + " | " +
            format("%.3f / %.3f", r.compensated.delay_ms, r.raw.delay_ms) + " | " +
            format("%.3f / %.3f", r.compensated.settling_ms, r.raw.settling_ms);
-    for (const model::MagnitudeAt& m : r.vibration) {
+    for (const model::training::MagnitudeAt& m : r.vibration) {
       out += " | " + format("%+.2f / %+.2f", m.compensated_db, m.raw_db);
     }
     out += " | " + format("%.2f / %.2f", r.compensated_lag_10hz_samples, r.raw_lag_10hz_samples) +
@@ -102,9 +102,9 @@ std::string lead_response_markdown(const model::LeadFilter& lead,
 
 nlohmann::json lead_response_json(const model::LeadFilter& lead,
                                   const std::vector<std::string>& axis_names,
-                                  const model::ResponseContracts& contracts) {
+                                  const model::training::ResponseContracts& contracts) {
   nlohmann::json out = nlohmann::json::array();
-  const auto step_json = [](const model::StepMetrics& s) {
+  const auto step_json = [](const model::training::StepMetrics& s) {
     nlohmann::json j;
     j["overshoot_percent"] = s.overshoot_percent;
     j["rise_10_90_ms"] = s.rise_10_90_ms;
@@ -118,7 +118,7 @@ nlohmann::json lead_response_json(const model::LeadFilter& lead,
     j["axis"] = axis_names[a];
     j["sensor_order"] = d.order;
     if (!d.none()) {
-      const model::LeadResponse r = lead_response(d, taps_of(lead, a), contracts);
+      const model::training::LeadResponse r = lead_response(d, taps_of(lead, a), contracts);
       j["sensor_cutoff_hz"] = d.cutoff_hz;
       j["sample_rate_hz"] = d.sample_rate_hz;
       j["raw_step"] = step_json(r.raw);
@@ -133,7 +133,7 @@ nlohmann::json lead_response_json(const model::LeadFilter& lead,
       j["compensated_lag_10hz_samples"] = r.compensated_lag_10hz_samples;
       j["meets_contracts"] = r.meets_contracts;
       nlohmann::json v = nlohmann::json::array();
-      for (const model::MagnitudeAt& m : r.vibration) {
+      for (const model::training::MagnitudeAt& m : r.vibration) {
         if (m.frequency_hz == 0.0) continue;
         v.push_back({{"frequency_hz", m.frequency_hz},
                      {"raw_db", m.raw_db},

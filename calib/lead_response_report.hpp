@@ -16,18 +16,18 @@
 namespace gyrogate::calib {
 
 // Lines of text, one block per axis (axis_names[a] for axis a), each line ending in '\n'.
-[[nodiscard]] std::string lead_response_text(const model::LeadFilter& lead,
-                                             const std::vector<std::string>& axis_names,
-                                             const model::ResponseContracts& contracts = {});
+[[nodiscard]] std::string lead_response_text(
+    const model::LeadFilter& lead, const std::vector<std::string>& axis_names,
+    const model::training::ResponseContracts& contracts = {});
 
 // Markdown: one table, a row per axis.
-[[nodiscard]] std::string lead_response_markdown(const model::LeadFilter& lead,
-                                                 const std::vector<std::string>& axis_names,
-                                                 const model::ResponseContracts& contracts = {});
+[[nodiscard]] std::string lead_response_markdown(
+    const model::LeadFilter& lead, const std::vector<std::string>& axis_names,
+    const model::training::ResponseContracts& contracts = {});
 
 // An array, an object per axis (keys in docs/formats.md, "gyrocal evaluate --model").
-[[nodiscard]] nlohmann::json lead_response_json(const model::LeadFilter& lead,
-                                                const std::vector<std::string>& axis_names,
-                                                const model::ResponseContracts& contracts = {});
+[[nodiscard]] nlohmann::json lead_response_json(
+    const model::LeadFilter& lead, const std::vector<std::string>& axis_names,
+    const model::training::ResponseContracts& contracts = {});
 
 }  // namespace gyrogate::calib

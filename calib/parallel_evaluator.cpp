@@ -7,9 +7,9 @@
 
 namespace gyrogate::calib {
 
-model::PsoBatchEvaluator parallel_evaluator(int threads) {
+model::training::PsoBatchEvaluator parallel_evaluator(int threads) {
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  return [threads](const model::PsoObjective& f, std::span<const std::vector<double>> xs,
+  return [threads](const model::training::PsoObjective& f, std::span<const std::vector<double>> xs,
                    std::span<double> out) {
     std::atomic<std::size_t> next{0};
     const auto work = [&] {

@@ -9,6 +9,6 @@ namespace gyrogate::calib {
 // once; the values are the same as the serial evaluator's, so results do not depend on the
 // thread count. The objective must be safe to call concurrently (the ELM search's is: it only
 // reads the training set). threads <= 0 means std::thread::hardware_concurrency().
-[[nodiscard]] model::PsoBatchEvaluator parallel_evaluator(int threads);
+[[nodiscard]] model::training::PsoBatchEvaluator parallel_evaluator(int threads);
 
 }  // namespace gyrogate::calib

@@ -650,7 +650,7 @@ class ReportBuilder {
                 .color = "#d62728",
                 .line_width = 2.0};
     Series bound{.title = "+0.5 dB contract", .color = "#2ca02c", .line_width = 1.0, .dash = 3};
-    for (const model::BodePoint& b : model::bode(d, taps, 300)) {
+    for (const model::training::BodePoint& b : model::training::bode(d, taps, 300)) {
       sensor.x.push_back(b.frequency_hz);
       sensor.y.push_back(b.sensor_db);
       filter.x.push_back(b.frequency_hz);
@@ -661,7 +661,7 @@ class ReportBuilder {
       bound.y.push_back(0.5);
     }
     for (Series* one : {&sensor, &filter, &comp, &bound}) p.series.push_back(std::move(*one));
-    const model::LeadResponse r = model::lead_response(d, taps);
+    const model::training::LeadResponse r = model::training::lead_response(d, taps);
     return render(p, "Axis " + name + ": sensor order " + std::to_string(d.order) + ", " +
                          number(d.cutoff_hz, "%.1f") + " Hz at " +
                          number(d.sample_rate_hz, "%.0f") +
@@ -681,7 +681,7 @@ class ReportBuilder {
                                        static_cast<std::size_t>(lead.taps));
     const int samples = static_cast<int>(std::ceil(0.01 * d.sample_rate_hz));  // 10 ms
     const std::vector<double> raw = model::step_response(d.biquad(), samples);
-    const std::vector<double> ours = model::compensated_step(d, taps, samples);
+    const std::vector<double> ours = model::training::compensated_step(d, taps, samples);
     Plot p;
     p.name = "Step response, axis " + name;
     p.title = "Step response, axis " + name + ": an instantaneous rate step through the sensor";
@@ -702,7 +702,7 @@ class ReportBuilder {
     }
     p.series.push_back(std::move(rs));
     p.series.push_back(std::move(os));
-    const model::LeadResponse r = model::lead_response(d, taps);
+    const model::training::LeadResponse r = model::training::lead_response(d, taps);
     return render(p, "Axis " + name + ": overshoot " +
                          number(r.compensated.overshoot_percent, "%.2f") + " % (raw " +
                          number(r.raw.overshoot_percent, "%.2f") + " %), 10-90 % rise " +

@@ -38,7 +38,7 @@ std::string markdown(const ExperimentResult& r) {
         out << "| " << r.conditions[c] << " | " << r.test_samples[c] << " | "
             << (metric == 0 ? "MAE" : "MSE") << " |";
         for (std::size_t m = 0; m < kAllMethods.size(); ++m) {
-          const model::ErrorStats& s = a.stats[m][c];
+          const model::training::ErrorStats& s = a.stats[m][c];
           out << ' ' << format_number("%.3g", metric == 0 ? s.mae : s.mse) << " |";
         }
         out << '\n';

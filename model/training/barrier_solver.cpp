@@ -5,7 +5,7 @@
 #include <limits>
 #include <string>
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 namespace {
 
@@ -138,4 +138,4 @@ Expected<BarrierResult> solve_barrier(const ConvexProblem& p, const Eigen::Vecto
   return result;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

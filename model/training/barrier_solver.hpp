@@ -21,7 +21,7 @@
 
 #include "base/expected.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 struct ConvexProblem {
   Eigen::MatrixXd objective_h;                    // n x n
@@ -54,4 +54,4 @@ struct BarrierResult {
                                                     const Eigen::VectorXd& start,
                                                     const BarrierOptions& options = {});
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

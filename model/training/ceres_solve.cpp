@@ -2,7 +2,7 @@
 
 #include <ceres/ceres.h>
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 Expected<SolveOutcome> solve_dense(ceres::Problem& problem, const SolveTolerances& tolerances) {
   ceres::Solver::Options solver;
@@ -27,4 +27,4 @@ Expected<SolveOutcome> solve_dense(ceres::Problem& problem, const SolveTolerance
   return out;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

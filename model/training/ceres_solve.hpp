@@ -9,7 +9,7 @@ namespace ceres {
 class Problem;
 }
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 struct SolveTolerances {
   int max_iterations = 100;
@@ -30,4 +30,4 @@ struct SolveOutcome {
 [[nodiscard]] Expected<SolveOutcome> solve_dense(ceres::Problem& problem,
                                                  const SolveTolerances& tolerances);
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

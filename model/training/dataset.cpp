@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 namespace {
 
@@ -61,4 +61,4 @@ Expected<Dataset> make_dataset(std::span<const AxisSeries> series, const InputLa
   return data;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -11,7 +11,7 @@
 #include "base/expected.hpp"
 #include "model/input_layout.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 // One recording of one axis. Rows [begin, end) become samples; samples before `begin` still feed
 // the delay line (a test set that starts at sample 100 sees samples 99, 98, ... as its taps).
@@ -38,4 +38,4 @@ struct Dataset {
 [[nodiscard]] Expected<Dataset> make_dataset(std::span<const AxisSeries> series,
                                              const InputLayout& layout, bool need_targets = true);
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -4,7 +4,7 @@
 #include <limits>
 #include <string>
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 ElmSearchOptions ElmSearchOptions::paper() {
   ElmSearchOptions o;
@@ -117,4 +117,4 @@ Expected<ElmSearchResult> search_elm(const Dataset& train, const InputLayout& la
   return r;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

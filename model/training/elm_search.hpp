@@ -26,7 +26,7 @@
 #include "model/training/elm_training.hpp"
 #include "model/training/pso.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 enum class Fitness { kTrainingMse, kHoldout };
 
@@ -61,4 +61,4 @@ struct ElmSearchResult {
                                                    const ElmSearchOptions& options,
                                                    const PsoBatchEvaluator& evaluator = {});
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

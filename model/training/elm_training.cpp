@@ -10,7 +10,7 @@
 #include "model/training/normal_equations.hpp"
 #include "model/training/random.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 Status ElmSpec::validate() const {
   if (hidden_neurons < 1 || hidden_neurons > kMaxHiddenNeurons) {
@@ -139,4 +139,4 @@ ErrorStats error_stats(const Eigen::VectorXd& predicted, const Eigen::VectorXd& 
   return {e.square().sum() / n, e.abs().sum() / n};
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -15,7 +15,7 @@
 #include "model/input_layout.hpp"
 #include "model/training/dataset.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 struct ElmSpec {
   static constexpr int kMaxHiddenNeurons = ElmModel::kMaxHiddenNeurons;
@@ -79,4 +79,4 @@ struct ErrorStats {
 [[nodiscard]] ErrorStats error_stats(const Eigen::VectorXd& predicted,
                                      const Eigen::VectorXd& targets);
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

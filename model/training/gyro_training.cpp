@@ -13,7 +13,7 @@
 #include "model/training/elm_training.hpp"
 #include "model/training/stage_inverse.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 namespace {
 
@@ -1065,4 +1065,4 @@ Expected<GyroTrainReport> train_gyro_model(std::span<const GyroSeries> series,
   return report;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -88,7 +88,7 @@
 #include "model/training/linear_stage_fit.hpp"
 #include "model/training/refine.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 // One recording of a gyro: axes [0, n) of raw_dps and reference_dps, all of the same length;
 // temp_degC of that length, or empty (no temperature); acc_g the accelerometer's three axes of
@@ -178,4 +178,4 @@ struct GyroTrainReport {
                                                          const GyroTrainOptions& options,
                                                          const PsoBatchEvaluator& evaluator = {});
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

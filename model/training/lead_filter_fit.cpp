@@ -13,7 +13,7 @@
 #include "model/training/barrier_solver.hpp"
 #include "model/training/sensor_identification.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 namespace {
 
@@ -393,4 +393,4 @@ Expected<LeadFilter> design_lead_filter(
   return filter;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

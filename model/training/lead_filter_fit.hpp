@@ -48,7 +48,7 @@
 #include "model/sensor_dynamics.hpp"
 #include "model/training/lead_response.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 struct LeadFitSeries {
   // Axes [0, n): raw rates and the desired filter outputs [deg/s], of one length.
@@ -100,4 +100,4 @@ struct LeadFitResult {
     std::span<const LeadFitSeries> series,
     const std::array<SensorDynamics, LeadFilter::kMaxAxes>& sensor, const LeadFitOptions& options);
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -5,7 +5,7 @@
 #include <complex>
 #include <numbers>
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 namespace {
 
@@ -159,4 +159,4 @@ std::vector<BodePoint> bode(const SensorDynamics& sensor, std::span<const double
   return out;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -18,7 +18,7 @@
 
 #include "model/sensor_dynamics.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 struct ResponseContracts {
   double max_gain_db = 0.5;              // > 0
@@ -79,4 +79,4 @@ struct BodePoint {
 [[nodiscard]] std::vector<BodePoint> bode(const SensorDynamics& sensor,
                                           std::span<const double> coefficients, int points);
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

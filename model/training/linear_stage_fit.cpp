@@ -11,7 +11,7 @@
 #include <Eigen/Dense>
 #include "model/training/ceres_solve.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 namespace {
 
@@ -293,4 +293,4 @@ Expected<LinearFitResult> fit_linear_stage(const LinearSamples& s, const LinearF
   return result;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -25,7 +25,7 @@
 #include "model/linear_stage.hpp"
 #include "model/training/robust_loss.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 // N samples of a gyro with n axes: raw_dps and reference_dps N x n [deg/s], temp_degC N [degC].
 struct LinearSamples {
@@ -78,4 +78,4 @@ struct LinearFitResult {
 [[nodiscard]] Expected<LinearStage> fit_linear_stage_closed_form(const LinearSamples& samples,
                                                                  const LinearFitOptions& options);
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -4,7 +4,7 @@
 
 #include "model/target_clones.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 namespace {
 
@@ -54,4 +54,4 @@ GYROGATE_TARGET_CLONES void accumulate_normal_equations(const double* hidden, st
   if (output_bias) gram[l * cols + l] = static_cast<double>(n);
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -4,7 +4,7 @@
 
 #include <cstddef>
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 // hidden: n x l, column-major (leading dimension n); targets: n. Writes gram ((l+b) x (l+b),
 // column-major, symmetric and complete) and rhs (l+b), b = 1 with an output bias, else 0.
@@ -16,4 +16,4 @@ void accumulate_normal_equations(const double* hidden, std::size_t n, std::size_
                                  const double* targets, bool output_bias, double* gram,
                                  double* rhs);
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

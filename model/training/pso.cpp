@@ -7,7 +7,7 @@
 
 #include "model/training/random.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 Status PsoOptions::validate() const {
   if (swarm_size < 1) return Error{"swarm_size", "must be >= 1, got " + std::to_string(swarm_size)};
@@ -140,4 +140,4 @@ Expected<PsoResult> minimize_pso(const PsoObjective& objective, const PsoBounds&
   return result;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -16,7 +16,7 @@
 
 #include "base/expected.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 struct PsoBounds {
   std::vector<double> lower;
@@ -62,4 +62,4 @@ struct PsoResult {
                                                const PsoBounds& bounds, const PsoOptions& options,
                                                const PsoBatchEvaluator& evaluator = {});
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <random>
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 class Random {
  public:
@@ -23,4 +23,4 @@ class Random {
   std::mt19937_64 engine_;
 };
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -10,7 +10,7 @@
 #include "model/activation.hpp"
 #include "model/training/ceres_solve.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 namespace {
 
@@ -112,4 +112,4 @@ Expected<RefineSummary> refine_elm(ElmModel& model, const Dataset& train,
   return summary;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

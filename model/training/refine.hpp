@@ -22,7 +22,7 @@
 #include "model/training/elm_training.hpp"
 #include "model/training/robust_loss.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 struct RefineOptions {
   RobustLoss loss = RobustLoss::kHuber;
@@ -47,4 +47,4 @@ struct RefineSummary {
 [[nodiscard]] Expected<RefineSummary> refine_elm(ElmModel& model, const Dataset& train,
                                                  const RefineOptions& options);
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

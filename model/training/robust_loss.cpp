@@ -6,7 +6,7 @@
 
 #include <ceres/loss_function.h>
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 std::string_view to_string(RobustLoss loss) {
   switch (loss) {
@@ -72,4 +72,4 @@ ceres::LossFunction* make_ceres_loss(RobustLoss loss, double scale) {
   return nullptr;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

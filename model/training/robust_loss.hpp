@@ -14,7 +14,7 @@ namespace ceres {
 class LossFunction;
 }
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 enum class RobustLoss { kSquared, kHuber, kCauchy, kSoftL1 };
 
@@ -33,4 +33,4 @@ enum class RobustLoss { kSquared, kHuber, kCauchy, kSoftL1 };
 // with TAKE_OWNERSHIP) owns it.
 [[nodiscard]] ceres::LossFunction* make_ceres_loss(RobustLoss loss, double scale);
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

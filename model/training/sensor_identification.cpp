@@ -6,7 +6,7 @@
 
 #include "base/golden_section.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 namespace {
 
@@ -109,4 +109,4 @@ Expected<SensorIdentification> identify_sensor(std::span<const LeadFitSeries> se
   return id;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -23,7 +23,7 @@
 #include "model/sensor_dynamics.hpp"
 #include "model/training/lead_filter_fit.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 struct SensorIdentification {
   std::array<SensorDynamics, LeadFilter::kMaxAxes> sensor{};  // order 0: no lag found
@@ -39,4 +39,4 @@ struct SensorIdentification {
                                                              int axes, double sample_rate_hz,
                                                              double min_gain = 0.02);
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

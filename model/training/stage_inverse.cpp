@@ -1,6 +1,6 @@
 #include "model/training/stage_inverse.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 StageInverse::StageInverse(const LinearStage& stage) : stage_(stage) {
   const int n = stage.axes;
@@ -34,4 +34,4 @@ std::array<double, LinearStage::kMaxAxes> StageInverse::operator()(
   return out;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

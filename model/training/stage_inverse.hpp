@@ -16,7 +16,7 @@
 
 #include "model/linear_stage.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 class StageInverse {
  public:
@@ -32,4 +32,4 @@ class StageInverse {
   Eigen::MatrixXd k_inverse_;
 };
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -2,7 +2,7 @@
 
 #include <sstream>
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 Expected<TrainReport> train_axis(const Dataset& train, const TrainOptions& options,
                                  const PsoBatchEvaluator& evaluator) {
@@ -41,4 +41,4 @@ Expected<TrainReport> train_axis(const Dataset& train, const TrainOptions& optio
   return report;
 }
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

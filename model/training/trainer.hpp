@@ -12,7 +12,7 @@
 #include "model/training/elm_training.hpp"
 #include "model/training/refine.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 struct TrainOptions {
   InputLayout layout;
@@ -32,4 +32,4 @@ struct TrainReport {
 [[nodiscard]] Expected<TrainReport> train_axis(const Dataset& train, const TrainOptions& options,
                                                const PsoBatchEvaluator& evaluator = {});
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -42,7 +42,7 @@ TEST(ExperimentAxes, ThreeAxisRecordingsScoreZAndTrainAModelForIt) {
   EXPECT_EQ(result.value().axes[2].axis, "z");
   EXPECT_EQ(progress_tasks, 9);  // 3 axes x 3 learned methods
   // Raw z is scored against z's reference: its MAE is the z error (bias, scale, noise).
-  const model::ErrorStats raw_z = result.value().axes[2].stats[0][0];
+  const model::training::ErrorStats raw_z = result.value().axes[2].stats[0][0];
   double expected = 0.0;
   for (std::size_t i = 100; i < a.size(); ++i)
     expected += std::abs(a.raw_z_dps[i] - a.ref_z_dps[i]);

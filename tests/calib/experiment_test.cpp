@@ -142,7 +142,9 @@ TEST(Experiment, ReportsEverySwarmEvaluationOfEveryLearnedMethodInOrder) {
 }
 
 TEST(ParallelEvaluator, GivesTheSerialValues) {
-  const model::PsoObjective f = [](std::span<const double> x) { return x[0] * x[0] + x[1]; };
+  const model::training::PsoObjective f = [](std::span<const double> x) {
+    return x[0] * x[0] + x[1];
+  };
   std::vector<std::vector<double>> xs;
   for (int i = 0; i < 37; ++i) xs.push_back({0.1 * i, -0.5 * i});
   std::vector<double> serial(xs.size()), parallel(xs.size());

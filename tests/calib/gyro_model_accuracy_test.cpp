@@ -139,7 +139,8 @@ TEST_P(OursV2Accuracy, OnHeldOutRecordings) {
     EXPECT_NEAR(d.cutoff_hz, cutoff_hz, 0.03 * cutoff_hz) << a;
     const std::span<const double> taps(file.model.lead.coefficients[a].data(),
                                        static_cast<std::size_t>(file.model.lead.taps));
-    const model::LeadResponse truth = model::lead_response({2, cutoff_hz, 2000.0}, taps);
+    const model::training::LeadResponse truth =
+        model::training::lead_response({2, cutoff_hz, 2000.0}, taps);
     EXPECT_TRUE(truth.meets_contracts) << a;
     EXPECT_LE(truth.max_gain_db, 0.5) << a;
     EXPECT_LE(truth.compensated.overshoot_percent, truth.raw.overshoot_percent + 2.0) << a;

@@ -1,7 +1,7 @@
 // Writes the seed corpora of the fuzz targets into <dir>/<target>/seed-*: frames of the three
 // presets made with protocol::FrameEncoder, TOML settings and layouts written by config::to_toml,
-// a tiny model trained with model::train_elm, and Modbus TCP and RTU requests. Deterministic:
-// run it again and the files come out the same.
+// a tiny model trained with model::training::train_elm, and Modbus TCP and RTU requests.
+// Deterministic: run it again and the files come out the same.
 //
 //   gyrogate_fuzz_seeds tests/fuzz/corpus
 //
@@ -161,19 +161,19 @@ void settings_seeds() {
 }
 
 model::AxisModel tiny_axis(const std::string& name, const model::InputLayout& layout,
-                           const model::ElmSpec& spec) {
+                           const model::training::ElmSpec& spec) {
   std::vector<double> raw, temp, reference;
   for (int i = 0; i < 40; ++i) {
     raw.push_back(-10.0 + 0.5 * i);
     temp.push_back(20.0 + 0.25 * i);
     reference.push_back(1.01 * raw.back() + 0.02 * (temp.back() - 25.0) + 0.1);
   }
-  model::AxisSeries series;
+  model::training::AxisSeries series;
   series.raw_dps = raw;
   series.temp_degC = temp;
   series.reference_dps = reference;
-  const auto data = model::make_dataset(std::span(&series, 1), layout);
-  const auto elm = model::train_elm(data.value(), layout, spec);
+  const auto data = model::training::make_dataset(std::span(&series, 1), layout);
+  const auto elm = model::training::train_elm(data.value(), layout, spec);
   if (!elm.ok()) {
     std::cerr << "training failed: " << elm.error().message() << "\n";
     std::exit(1);
@@ -189,7 +189,7 @@ model::AxisModel tiny_axis(const std::string& name, const model::InputLayout& la
 }
 
 void model_file_seeds() {
-  model::ElmSpec improved;
+  model::training::ElmSpec improved;
   improved.hidden_neurons = 3;
   improved.activation = model::Activation::improved(2.0, 0.5, 1.5);
   improved.seed = 7;
@@ -198,7 +198,7 @@ void model_file_seeds() {
   two.axes.push_back(model::AxisModel{"y", std::nullopt, {}});
   write("model_file", "improved_and_bypass.json", model::to_json(two));
 
-  model::ElmSpec sigmoid;
+  model::training::ElmSpec sigmoid;
   sigmoid.hidden_neurons = 2;
   sigmoid.residual = true;
   sigmoid.ridge = 1e-3;
@@ -216,17 +216,17 @@ void model_file_seeds() {
   r.inputs.rate_taps = {0, 1, 0};
   r.inputs.temperature_rate = true;
   r.inputs.acceleration = {false, false, true};
-  model::Dataset d;
+  model::training::Dataset d;
   d.inputs.resize(40, r.inputs.dimension());
   d.targets.resize(40);
   for (int i = 0; i < 40; ++i) {
     d.inputs.row(i) << i - 20.0, 0.1 * (i % 7) - 0.3, 1.0 + 0.01 * i;
     d.targets(i) = 0.01 * d.inputs(i, 2);
   }
-  model::ElmSpec spec;
+  model::training::ElmSpec spec;
   spec.hidden_neurons = 3;
   spec.activation = model::Activation::improved(1.0, 0.0, 1.0);
-  r.elm = model::train_elm(d, r.inputs.flat_layout(), spec).value();
+  r.elm = model::training::train_elm(d, r.inputs.flat_layout(), spec).value();
   gyro.model.residual[0] = r;
   gyro.model.envelope.axes = 3;
   gyro.model.envelope.rate_range_dps = {model::SeenRange{-20, 20}, model::SeenRange{-20, 19},

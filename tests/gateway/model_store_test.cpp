@@ -19,16 +19,16 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string model_json(double scale_error) {
-  model::Dataset d;
+  model::training::Dataset d;
   d.inputs.resize(30, 1);
   d.targets.resize(30);
   for (int i = 0; i < 30; ++i) {
     d.targets(i) = -20.0 + i;
     d.inputs(i, 0) = (1.0 + scale_error) * d.targets(i);
   }
-  model::ElmSpec spec;
+  model::training::ElmSpec spec;
   spec.hidden_neurons = 3;
-  model::AxisModel x{"x", model::train_elm(d, model::InputLayout{}, spec).value(), {}};
+  model::AxisModel x{"x", model::training::train_elm(d, model::InputLayout{}, spec).value(), {}};
   x.training.method = "test";
   return model::to_json(model::ModelFile{{x, model::AxisModel{"y", std::nullopt, {}}}});
 }

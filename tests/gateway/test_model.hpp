@@ -19,7 +19,7 @@ namespace gyrogate::testing {
 
 inline model::ElmModel train_test_axis(int delay_taps, double scale, double bias_dps) {
   const int n = 400;
-  model::Dataset data;
+  model::training::Dataset data;
   data.inputs.resize(n, delay_taps);
   data.targets.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -29,10 +29,10 @@ inline model::ElmModel train_test_axis(int delay_taps, double scale, double bias
   }
   model::InputLayout layout;
   layout.delay_taps = delay_taps;
-  model::ElmSpec spec;
+  model::training::ElmSpec spec;
   spec.hidden_neurons = 12;
   spec.seed = 7;
-  auto m = model::train_elm(data, layout, spec);
+  auto m = model::training::train_elm(data, layout, spec);
   EXPECT_TRUE(m.ok()) << (m.ok() ? "" : m.error().message());
   return std::move(m).value();
 }
@@ -81,18 +81,18 @@ inline model::GyroModelFile test_gyro_model_file(bool trained_only_on_constant_r
     model::ResidualElm r;
     r.inputs.rate_taps = taps;
     const int d = r.inputs.dimension();
-    model::Dataset data;
+    model::training::Dataset data;
     data.inputs.resize(300, d);
     data.targets.resize(300);
     for (int i = 0; i < 300; ++i) {
       for (int j = 0; j < d; ++j) data.inputs(i, j) = -40.0 + 80.0 * ((i * (j + 3)) % 300) / 299.0;
       data.targets(i) = amplitude * std::sin(data.inputs(i, 0) / 12.0);
     }
-    model::ElmSpec spec;
+    model::training::ElmSpec spec;
     spec.hidden_neurons = 8;
     spec.seed = 5;
     spec.activation = model::Activation::improved(2.0, 0.1, 1.0);
-    auto elm = model::train_elm(data, r.inputs.flat_layout(), spec);
+    auto elm = model::training::train_elm(data, r.inputs.flat_layout(), spec);
     EXPECT_TRUE(elm.ok()) << (elm.ok() ? "" : elm.error().message());
     r.elm = std::move(elm).value();
     return r;

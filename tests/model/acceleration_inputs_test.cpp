@@ -84,7 +84,7 @@ ResidualElm acc_residual() {
   r.inputs.temperature_rate = true;
   r.inputs.acceleration = {false, true, true};
   testing::Gaussian g(21);
-  Dataset d;
+  training::Dataset d;
   const int n = 3000;
   d.inputs.resize(n, r.inputs.dimension());
   d.targets.resize(n);
@@ -94,11 +94,11 @@ ResidualElm acc_residual() {
     d.inputs.row(i) << x, rate, ay, az;
     d.targets(i) = acc_error(ay, az, rate);
   }
-  ElmSpec spec;
+  training::ElmSpec spec;
   spec.hidden_neurons = 30;
   spec.activation = Activation::improved(1.0, 0.0, 1.0);
   spec.ridge = 1e-10;
-  r.elm = train_elm(d, r.inputs.flat_layout(), spec).value();
+  r.elm = training::train_elm(d, r.inputs.flat_layout(), spec).value();
   return r;
 }
 

@@ -26,12 +26,12 @@ std::shared_ptr<const ElmModel> model_for(const InputLayout& layout, const std::
                                           const std::vector<double>& temp) {
   std::vector<double> ref(raw.size());
   for (std::size_t i = 0; i < raw.size(); ++i) ref[i] = 2.0 * std::sin(0.01 * i);
-  const AxisSeries s{raw, temp, ref};
-  const Dataset d = make_dataset(std::span(&s, 1), layout).value();
-  ElmSpec spec;
+  const training::AxisSeries s{raw, temp, ref};
+  const training::Dataset d = training::make_dataset(std::span(&s, 1), layout).value();
+  training::ElmSpec spec;
   spec.hidden_neurons = 16;
   spec.ridge = 1e-8;
-  return std::make_shared<const ElmModel>(train_elm(d, layout, spec).value());
+  return std::make_shared<const ElmModel>(training::train_elm(d, layout, spec).value());
 }
 
 TEST(Compensator, BypassReturnsTheInput) {
@@ -50,10 +50,10 @@ TEST(Compensator, StreamEqualsBatchPredictionWithDelayLineAndTemperature) {
   layout.delay_taps = 5;
   layout.temperature = true;
   const auto model = model_for(layout, raw, temp);
-  const AxisSeries s{raw, temp, {}};
-  const Dataset d = make_dataset(std::span(&s, 1), layout, false).value();
+  const training::AxisSeries s{raw, temp, {}};
+  const training::Dataset d = training::make_dataset(std::span(&s, 1), layout, false).value();
   // The compensator sees exactly the dataset's rows: same inputs, same arithmetic.
-  const auto row_prediction = [&](const Dataset& data, Eigen::Index i) {
+  const auto row_prediction = [&](const training::Dataset& data, Eigen::Index i) {
     const Eigen::VectorXd row = data.inputs.row(i).transpose();
     return model->predict_one(std::span<const double>(row.data(), row.size()));
   };
@@ -63,8 +63,8 @@ TEST(Compensator, StreamEqualsBatchPredictionWithDelayLineAndTemperature) {
   }
   // After reset the delay line restarts from the next sample, like a new recording.
   c.reset();
-  const AxisSeries tail{std::span(raw).subspan(100), std::span(temp).subspan(100), {}};
-  const Dataset dt = make_dataset(std::span(&tail, 1), layout, false).value();
+  const training::AxisSeries tail{std::span(raw).subspan(100), std::span(temp).subspan(100), {}};
+  const training::Dataset dt = training::make_dataset(std::span(&tail, 1), layout, false).value();
   EXPECT_EQ(c.correct(raw[100], temp[100]), row_prediction(dt, 0));
   EXPECT_EQ(c.correct(raw[101], temp[101]), row_prediction(dt, 1));
   EXPECT_NE(row_prediction(dt, 1), row_prediction(d, 101));  // the history differs

@@ -112,15 +112,16 @@ int main(int argc, char** argv) {
   const Run training = simulate(11, 40'000, 0.0);  // 20 s
   const Run test = simulate(23, 4'000, 1.7);       // 2 s, another seed and phase
 
-  model::GyroSeries series;
+  model::training::GyroSeries series;
   for (int a = 0; a < 3; ++a) {
     series.raw_dps[a] = training.raw_dps[a];
     series.reference_dps[a] = training.ref_dps[a];
   }
   series.temp_degC = training.temp_degC;
-  model::GyroTrainOptions options;
+  model::training::GyroTrainOptions options;
   options.axes = 3;
-  auto v2 = model::train_gyro_model(std::span<const model::GyroSeries>(&series, 1), options);
+  auto v2 = model::training::train_gyro_model(
+      std::span<const model::training::GyroSeries>(&series, 1), options);
   if (!v2.ok()) return fail("train_gyro_model: " + v2.error().message());
 
   model::ModelFile v1;
@@ -129,15 +130,17 @@ int main(int argc, char** argv) {
     model::InputLayout layout;
     layout.delay_taps = 2;
     layout.temperature = true;
-    const model::AxisSeries axis{training.raw_dps[a], training.temp_degC, training.ref_dps[a]};
-    auto data = model::make_dataset(std::span<const model::AxisSeries>(&axis, 1), layout);
+    const model::training::AxisSeries axis{training.raw_dps[a], training.temp_degC,
+                                           training.ref_dps[a]};
+    auto data = model::training::make_dataset(
+        std::span<const model::training::AxisSeries>(&axis, 1), layout);
     if (!data.ok()) return fail("make_dataset: " + data.error().message());
-    model::ElmSpec spec;
+    model::training::ElmSpec spec;
     spec.hidden_neurons = 20;
     spec.seed = 3 + static_cast<std::uint64_t>(a);
     spec.activation = model::Activation::improved(1.5, 0.05, 1.0);
     spec.residual = true;
-    auto elm = model::train_elm(data.value(), layout, spec);
+    auto elm = model::training::train_elm(data.value(), layout, spec);
     if (!elm.ok()) return fail("train_elm: " + elm.error().message());
     model::AxisModel m;
     m.axis = names[a];

@@ -31,7 +31,7 @@ GyroModelFile sample_file() {
   r.inputs.rate_taps = {1, 2, 0};
   r.inputs.temperature = true;
   testing::Gaussian g(3);
-  Dataset d;
+  training::Dataset d;
   d.inputs.resize(200, r.inputs.dimension());
   d.targets.resize(200);
   for (int i = 0; i < 200; ++i) {
@@ -39,10 +39,10 @@ GyroModelFile sample_file() {
         g.uniform(15, 35);
     d.targets(i) = 0.01 * std::sin(d.inputs(i, 0) / 10.0);
   }
-  ElmSpec spec;
+  training::ElmSpec spec;
   spec.hidden_neurons = 5;
   spec.activation = Activation::improved(1.5, 0.3, 1.0);
-  r.elm = train_elm(d, r.inputs.flat_layout(), spec).value();
+  r.elm = training::train_elm(d, r.inputs.flat_layout(), spec).value();
   m.residual[1] = std::move(r);
   m.envelope.axes = 3;
   m.envelope.has_temperature = true;

@@ -40,7 +40,7 @@ ResidualElm residual_x() {
   r.inputs.rate_taps = {2, 1, 0};
   r.inputs.temperature = true;
   testing::Gaussian g(5);
-  Dataset d;
+  training::Dataset d;
   const int n = 3000;
   d.inputs.resize(n, r.inputs.dimension());
   d.targets.resize(n);
@@ -49,11 +49,11 @@ ResidualElm residual_x() {
     d.inputs.row(i) << x, xp, y, g.uniform(10, 40);
     d.targets(i) = unmodelled(x, xp, y);
   }
-  ElmSpec spec;
+  training::ElmSpec spec;
   spec.hidden_neurons = 20;
   spec.activation = Activation::improved(1.0, 0.0, 1.0);
   spec.ridge = 1e-10;
-  r.elm = train_elm(d, r.inputs.flat_layout(), spec).value();
+  r.elm = training::train_elm(d, r.inputs.flat_layout(), spec).value();
   return r;
 }
 
@@ -141,7 +141,7 @@ TEST(GyroCompensator, PackedResidualsMatchEvaluate) {
   z.inputs.rate_taps = {0, 3, 1};
   z.inputs.temperature = false;
   testing::Gaussian g(12);
-  Dataset d;
+  training::Dataset d;
   d.inputs.resize(500, 4);
   d.targets.resize(500);
   for (int i = 0; i < 500; ++i) {
@@ -149,10 +149,10 @@ TEST(GyroCompensator, PackedResidualsMatchEvaluate) {
         g.uniform(-50, 50);
     d.targets(i) = 0.1 * std::sin(d.inputs(i, 0) / 10.0) + 0.02 * d.inputs(i, 3);
   }
-  ElmSpec spec;
+  training::ElmSpec spec;
   spec.hidden_neurons = 13;
   spec.activation = Activation::improved(0.7, 1.5, 4.0);
-  z.elm = train_elm(d, z.inputs.flat_layout(), spec).value();
+  z.elm = training::train_elm(d, z.inputs.flat_layout(), spec).value();
   m.residual[2] = z;
   ASSERT_TRUE(m.validate().ok()) << m.validate().error().message();
   auto shared = std::make_shared<const GyroModel>(m);

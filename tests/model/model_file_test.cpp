@@ -19,14 +19,14 @@ namespace {
 using Json = nlohmann::ordered_json;
 
 ModelFile sample_file() {
-  const Dataset d =
+  const training::Dataset d =
       testing::one_input([](double x) { return 0.97 * x - 0.003; }, 60, -20.0, 0.0, 0.002, 5);
-  ElmSpec spec;
+  training::ElmSpec spec;
   spec.hidden_neurons = 4;
   spec.activation = Activation::improved(9.2817, 3.6410, -0.9325);
   spec.seed = 0xFFFFFFFFFFFFFFF1ull;  // the whole uint64 range survives JSON
   spec.residual = true;
-  AxisModel x{"x", train_elm(d, InputLayout{}, spec).value(), {}};
+  AxisModel x{"x", training::train_elm(d, InputLayout{}, spec).value(), {}};
   x.training.method = "improved-elm";
   x.training.samples = 60;
   x.training.mse_dps2 = 1.0 / 3.0;

@@ -29,9 +29,9 @@ class Gaussian {
 
 // y = f(x) on n points uniform in [lo, hi], plus Gaussian noise of std `noise`.
 template <typename F>
-Dataset one_input(F f, int n, double lo, double hi, double noise, std::uint64_t seed) {
+training::Dataset one_input(F f, int n, double lo, double hi, double noise, std::uint64_t seed) {
   Gaussian g(seed);
-  Dataset d;
+  training::Dataset d;
   d.inputs.resize(n, 1);
   d.targets.resize(n);
   for (int i = 0; i < n; ++i) {

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 namespace {
 
 ConvexProblem two_dimensional() {
@@ -70,4 +70,4 @@ TEST(BarrierSolver, AStartOutsideOrBadShapesAreErrors) {
 }
 
 }  // namespace
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 namespace {
 
 TEST(Dataset, DelayTapsRepeatTheFirstSampleAndRangesKeepTheirHistory) {
@@ -61,4 +61,4 @@ TEST(Dataset, ErrorsNameTheSeriesAndTheSample) {
 }
 
 }  // namespace
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

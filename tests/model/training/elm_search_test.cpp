@@ -6,7 +6,7 @@
 
 #include "tests/model/test_data.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 namespace {
 
 // A gyro-like static error: scale factor, bias and a cubic non-linearity, plus noise.
@@ -113,4 +113,4 @@ TEST(ElmSearch, RejectsBadOptions) {
 }
 
 }  // namespace
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -10,7 +10,7 @@
 #include "model/model_file.hpp"
 #include "tests/model/test_data.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 namespace {
 
 using Row = std::array<double, 3>;
@@ -488,4 +488,4 @@ TEST(GyroTraining, ErrorsNameTheSeriesAndTheStage) {
 }
 
 }  // namespace
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

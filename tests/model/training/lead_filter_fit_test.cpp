@@ -8,7 +8,7 @@
 
 #include "tests/model/test_data.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 namespace {
 
 constexpr double kRateHz = 2000.0;
@@ -245,4 +245,4 @@ TEST(LeadFilterFit, ErrorsNameTheOptionOrTheSeries) {
 }
 
 }  // namespace
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 namespace {
 
 const SensorDynamics kSensor{2, 262.0, 2000.0};
@@ -53,4 +53,4 @@ TEST(LeadResponse, StepMetricsOfAKnownResponse) {
 }
 
 }  // namespace
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

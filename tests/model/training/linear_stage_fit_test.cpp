@@ -10,7 +10,7 @@
 
 #include "tests/model/test_data.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 namespace {
 
 constexpr double kNoiseDps = 0.01;  // white noise of the reference-vs-model error
@@ -235,4 +235,4 @@ TEST(LinearStageFit, RejectsDataThatCannotDetermineTheStage) {
 }
 
 }  // namespace
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

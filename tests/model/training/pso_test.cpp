@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 namespace {
 
 double sphere(std::span<const double> x) {
@@ -122,4 +122,4 @@ TEST(Pso, RejectsBadBoundsAndOptions) {
 }
 
 }  // namespace
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -8,7 +8,7 @@
 
 #include "tests/model/test_data.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 namespace {
 
 double truth(double x) { return 0.8 * x + 0.2 * std::tanh(2.0 * x); }
@@ -118,4 +118,4 @@ TEST(Refine, LossNamesRoundTrip) {
 }
 
 }  // namespace
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

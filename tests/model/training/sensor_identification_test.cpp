@@ -8,7 +8,7 @@
 
 #include "tests/model/test_data.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 namespace {
 
 constexpr double kRateHz = 2000.0;
@@ -80,4 +80,4 @@ TEST(SensorIdentification, ErrorsNameTheOption) {
 }
 
 }  // namespace
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

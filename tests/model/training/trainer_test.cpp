@@ -5,7 +5,7 @@
 #include "model/model_file.hpp"
 #include "tests/model/test_data.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 namespace {
 
 Dataset gyro_like(int n, std::uint64_t seed) {
@@ -56,4 +56,4 @@ TEST(Trainer, SummaryDescribesTheTraining) {
 }
 
 }  // namespace
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training
