@@ -456,7 +456,7 @@ template <typename TrainAxis>
 // scale and bias.
 Status write_axes_model(const fs::path& path, const TrainAxis& train_axis,
                         const std::string& method, bool with_z = false) {
-  model::ModelFile file;
+  model::AxisModelFile file;
   std::vector<std::tuple<const char*, double, double>> axes = {{"x", 0.985, 0.004},
                                                                {"y", 1.012, -0.02}};
   if (with_z) axes.emplace_back("z", 0.993, 0.011);

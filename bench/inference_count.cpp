@@ -7,8 +7,8 @@
 //   inference_count v2|v1 MODEL_FILE RECORDING_CSV SAMPLES
 //
 // v2: a schema-2 gyro model through model::GyroCompensator (what the gateway runs for a
-// schema-2 file); v1: schema-1 per-axis models x, y, z through model::CompensatorPack. No Google
-// Benchmark, so that it builds in the arm64 tree too (target inference_count, not built by
+// schema-2 file); v1: schema-1 per-axis models x, y, z through model::AxisCompensatorPack. No
+// Google Benchmark, so that it builds in the arm64 tree too (target inference_count, not built by
 // default). docs/performance.md, "Inference on arm64". Exit code 0, or 1 with the reason.
 #include <array>
 #include <cstdio>
@@ -18,8 +18,8 @@
 #include <sstream>
 #include <string>
 
-#include "model/compensator.hpp"
-#include "model/compensator_pack.hpp"
+#include "model/axis_compensator.hpp"
+#include "model/axis_compensator_pack.hpp"
 #include "model/gyro_compensator.hpp"
 #include "model/model_file.hpp"
 #include "protocol/recording_csv.hpp"
@@ -60,21 +60,21 @@ int main(int argc, char** argv) {
       sum += y.rate_dps[0] + y.rate_dps[1] + y.rate_dps[2];
     }
   } else if (kind == "v1") {
-    auto file = model::parse_model_file(text.str());
+    auto file = model::parse_axis_model_file(text.str());
     if (!file.ok()) return fail(std::string(argv[2]) + ": " + file.error().message());
-    std::array<model::Compensator, 3> axes;
+    std::array<model::AxisCompensator, 3> axes;
     const char* const names[3] = {"x", "y", "z"};
     for (std::size_t a = 0; a < 3; ++a) {
       const model::AxisModel* m = file.value().find(names[a]);
       if (m == nullptr || !m->elm) return fail(std::string("no network for axis ") + names[a]);
-      axes[a] = model::Compensator(std::make_shared<const model::ElmModel>(*m->elm));
+      axes[a] = model::AxisCompensator(std::make_shared<const model::ElmModel>(*m->elm));
     }
-    model::CompensatorPack pack(axes);
+    model::AxisCompensatorPack pack(axes);
     for (long s = 0; s < samples; ++s) {
       const std::size_t i = static_cast<std::size_t>(s) % rec.size();
-      const model::CompensatorPack::Rates raw = {rec.raw_x_dps[i], rec.raw_y_dps[i],
-                                                 rec.raw_z_dps[i]};
-      model::CompensatorPack::Rates y{};
+      const model::AxisCompensatorPack::Rates raw = {rec.raw_x_dps[i], rec.raw_y_dps[i],
+                                                     rec.raw_z_dps[i]};
+      model::AxisCompensatorPack::Rates y{};
       pack.correct(raw, rec.temp_degC[i], 0b111u, y);
       sum += y[0] + y[1] + y[2];
     }

@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "model/compensator.hpp"
+#include "model/axis_compensator.hpp"
 #include "model/elm.hpp"
 #include "model/gyro_compensator.hpp"
 #include "model/gyro_model.hpp"
@@ -52,7 +52,7 @@ void BM_Inference(benchmark::State& state) {
   spec.ridge = 1e-8;
   gm::InputLayout layout;
   layout.delay_taps = taps;
-  gm::Compensator c(
+  gm::AxisCompensator c(
       std::make_shared<const gm::ElmModel>(gm::training::train_elm(d, layout, spec).value()));
   double raw = -20.0;
   for (auto _ : state) {

@@ -32,7 +32,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // Step 5: the paper's turntable runs with a three-axis gyro (the STIM300 preset), our variant
 // trained on every axis (the constant rates' training rows and the sweep), its MAE beside the
 // raw gyro's on the test rows at -20 deg/s (the live run's rate) and on the moving profile.
-Expected<model::ModelFile> three_axis_model(const DemoOptions& o, std::ostream& out) {
+Expected<model::AxisModelFile> three_axis_model(const DemoOptions& o, std::ostream& out) {
   auto params = gyro_preset("stim300");
   if (!params) return at_step("three-axis gyro", params.error());
   auto scenario = paper_scenario(derive_seed(o.seed, 200), params.value());
@@ -178,8 +178,8 @@ Expected<DemoSummary> run_demo(const DemoOptions& o, std::ostream& out) {
   std::vector<AllanComparison> allan_paper, allan_ours;
   for (int axis = 0; axis < 2; ++axis) {
     const auto& raw = axis == 0 ? still.value().raw_x_dps : still.value().raw_y_dps;
-    const model::ModelFile improved = model_file_of(r, Method::kImprovedElm);
-    const model::ModelFile ours = model_file_of(r, Method::kOurs);
+    const model::AxisModelFile improved = model_file_of(r, Method::kImprovedElm);
+    const model::AxisModelFile ours = model_file_of(r, Method::kOurs);
     const std::vector<double> a =
         compensate_series(improved.axes[axis], raw, still.value().temp_degC);
     const std::vector<double> b = compensate_series(ours.axes[axis], raw, still.value().temp_degC);

@@ -6,7 +6,7 @@
 
 #include "calib/floor_metrics.hpp"
 #include "calib/parallel_evaluator.hpp"
-#include "model/compensator.hpp"
+#include "model/axis_compensator.hpp"
 #include "model/training/dataset.hpp"
 
 namespace gyrogate::calib {
@@ -50,8 +50,8 @@ std::string_view method_key(Method method) {
 std::vector<double> compensate_series(const model::AxisModel& axis_model,
                                       std::span<const double> raw_dps,
                                       std::span<const double> temp_degC) {
-  model::Compensator c(axis_model.elm ? std::make_shared<const model::ElmModel>(*axis_model.elm)
-                                      : nullptr);
+  model::AxisCompensator c(axis_model.elm ? std::make_shared<const model::ElmModel>(*axis_model.elm)
+                                          : nullptr);
   std::vector<double> out(raw_dps.size());
   for (std::size_t i = 0; i < raw_dps.size(); ++i) {
     out[i] = c.correct(raw_dps[i], temp_degC.empty() ? 0.0 : temp_degC[i]);
@@ -294,7 +294,7 @@ Expected<model::training::TrainReport> train_method(
   return r;
 }
 
-Expected<model::ModelFile> train_model_file(
+Expected<model::AxisModelFile> train_model_file(
     Method method, const std::vector<ConditionInput>& conditions, const ExperimentOptions& options,
     const std::function<void(std::size_t axis, const model::training::TrainReport& report)>&
         on_axis,
@@ -307,7 +307,7 @@ Expected<model::ModelFile> train_model_file(
     if (c.recording == nullptr) return Error{c.name, "has no recording"};
     if (auto e = different_axes(c, axes)) return *e;
   }
-  model::ModelFile file;
+  model::AxisModelFile file;
   for (std::size_t axis = 0; axis < axes; ++axis) {
     std::vector<model::training::AxisSeries> train;
     for (const ConditionInput& c : conditions) {
@@ -329,8 +329,8 @@ Expected<model::ModelFile> train_model_file(
   return file;
 }
 
-model::ModelFile model_file_of(const ExperimentResult& result, Method method) {
-  model::ModelFile file;
+model::AxisModelFile model_file_of(const ExperimentResult& result, Method method) {
+  model::AxisModelFile file;
   for (const AxisResult& a : result.axes) {
     const model::training::TrainReport& r = method == Method::kOurs          ? a.ours
                                             : method == Method::kStandardElm ? a.standard

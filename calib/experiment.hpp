@@ -16,7 +16,7 @@
 //    under a Huber loss, trained on the paper's training rows plus any calibration run (a rate
 //    sweep with motion): three constant rates cannot teach a model about the rates in between or
 //    about motion, so without such a run no learned map is safe on a moving platform.
-// The ELMs, ours included, run through model::Compensator, i.e. exactly what the gateway runs,
+// The ELMs, ours included, run through model::AxisCompensator, i.e. exactly what the gateway runs,
 // over each recording from its first sample, so the test part's delay line is primed by the
 // samples before it.
 //
@@ -143,7 +143,7 @@ struct ExperimentResult {
 // file with axes "x", "y" (and "z"). After each axis, `on_axis(axis, report)` (if set); during
 // it, `on_swarm_step(axis, step)` as train_method says. Errors: no condition, recordings with
 // different axes, a failing training (prefixed by "axis NAME").
-[[nodiscard]] Expected<model::ModelFile> train_model_file(
+[[nodiscard]] Expected<model::AxisModelFile> train_model_file(
     Method method, const std::vector<ConditionInput>& conditions, const ExperimentOptions& options,
     const std::function<void(std::size_t axis, const model::training::TrainReport& report)>&
         on_axis = {},
@@ -151,9 +151,9 @@ struct ExperimentResult {
 
 // The model file of one method (kImprovedElm, kStandardElm or kOurs) for every axis of the
 // result ("x", "y" and "z" when present).
-[[nodiscard]] model::ModelFile model_file_of(const ExperimentResult& result, Method method);
+[[nodiscard]] model::AxisModelFile model_file_of(const ExperimentResult& result, Method method);
 
-// Compensates one axis' raw series with a model through model::Compensator, from sample 0.
+// Compensates one axis' raw series with a model through model::AxisCompensator, from sample 0.
 [[nodiscard]] std::vector<double> compensate_series(const model::AxisModel& model,
                                                     std::span<const double> raw_dps,
                                                     std::span<const double> temp_degC);

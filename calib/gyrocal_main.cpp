@@ -508,7 +508,7 @@ int run_train(const DataOptions& data_options, const TrainingOptions& t, const s
   // Every axis of the recordings (load_data checked that they all have the same).
   auto trained = train_model_file(*per_axis, data.value().conditions, t.experiment(), print_axis);
   if (!trained) return fail(trained.error());
-  const model::ModelFile& file = trained.value();
+  const model::AxisModelFile& file = trained.value();
   if (auto s = save_text(out, model::to_json(file)); !s) return fail(s.error());
   std::printf("model file: %s\n", out.c_str());
   return 0;
@@ -877,7 +877,7 @@ int run_report(const DataOptions& data_options, const TrainingOptions& t,
     still = std::move(rec).value();
     auto fs_hz = sample_rate_hz(still);
     if (!fs_hz) return fail(fs_hz.error());
-    const model::ModelFile improved = model_file_of(result.value(), Method::kImprovedElm);
+    const model::AxisModelFile improved = model_file_of(result.value(), Method::kImprovedElm);
     for (std::size_t axis = 0; axis < std::min(still.axis_count(), improved.axes.size()); ++axis) {
       const auto& raw = still.raw_dps(axis);
       auto c = compare_allan(std::string(axis_name(axis)), raw,

@@ -6,7 +6,7 @@
 
 #include "base/number_text.hpp"
 #include "calib/floor_metrics.hpp"
-#include "model/compensator.hpp"
+#include "model/axis_compensator.hpp"
 #include "model/gyro_compensator.hpp"
 
 namespace gyrogate::calib {

@@ -5,8 +5,8 @@
 // Every recording is compensated from its first sample (so delay lines are primed as on the
 // gateway) and scored on its test rows. Schema 2 (one model per gyro) runs through
 // model::GyroCompensator, whose result says whether the sample was inside the envelope; schema 1
-// (one model per axis, no envelope) through model::Compensator, every sample counting as inside.
-// An axis a schema-1 file has no model for is passed through (raw).
+// (one model per axis, no envelope) through model::AxisCompensator, every sample counting as
+// inside. An axis a schema-1 file has no model for is passed through (raw).
 //
 // The noise floor: when a recording carries floor columns (the part of each sample's error no
 // memoryless calibration can remove, written by the simulator), its floor MSE is reported and

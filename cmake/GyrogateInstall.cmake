@@ -33,7 +33,7 @@ install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT Runtime)
 # --- The model library as a CMake package: find_package(gyrogate CONFIG) -> gyrogate::model ---
 # The model's runtime only (model/*.hpp, not model/training/): what a program needs to apply a
 # model file, without Ceres. Its headers keep their spelling: include dir
-# <prefix>/include/gyrogate, #include "model/compensator.hpp"; they include nothing of the project
+# <prefix>/include/gyrogate, #include "model/axis_compensator.hpp"; they include nothing of the project
 # but base/ (docs/architecture.md), which is installed beside them as the header-only target
 # gyrogate::base. The library is static and built as the project builds it (no -fPIC): Debian's
 # GCC makes position-independent executables by default, so it links into programs; a consumer

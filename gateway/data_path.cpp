@@ -183,8 +183,8 @@ void DataPath::swap_models(PathModels& models, bool model_loaded) {
   // One prediction on copies (no allocation: a copy shares the model) brings the new weights
   // into this thread's cache now, between two reads, rather than on the next sample's path.
   {
-    model::CompensatorPack warm = comps_;
-    model::CompensatorPack::Rates out{};
+    model::AxisCompensatorPack warm = comps_;
+    model::AxisCompensatorPack::Rates out{};
     warm.correct({}, 0.0, layout_axes_, out);
   }
   if (gyro_axes_ != 0) {
@@ -280,7 +280,7 @@ void DataPath::compensate(const protocol::GyroSample& sample, CompensatedSample&
     return;
   }
   if (gyro_axes_ == 0) {  // per axis, the layout's axes in one pass
-    model::CompensatorPack::Rates out{};
+    model::AxisCompensatorPack::Rates out{};
     comps_.correct({sample.rate_x_dps, sample.rate_y_dps, sample.rate_z_dps}, sample.temp_degC,
                    layout_axes_, out);
     s.corrected_x_dps = out[0];

@@ -1,6 +1,6 @@
 // The gateway's real-time data path as pure logic: serial bytes in, CAN frames out.
 //
-//   bytes --FrameDecoder--> GyroSample --Compensator (x, y, z)--> corrected sample
+//   bytes --FrameDecoder--> GyroSample --AxisCompensator (x, y, z)--> corrected sample
 //         --transmission policy (every sample / decimated / averaged / on SYNC)--> rate frame
 //
 // No I/O, no clock, no thread: the caller (gateway/gateway.hpp) reads the serial port, passes
@@ -41,8 +41,8 @@
 // - Rate frames are numbered by a RateFrameSequence that the DataPath shares (rate_sequence()):
 //   a publisher on another thread (the gateway's SYNC answers, publish_sync_answer()) continues
 //   the same counter.
-// - Models: per axis (schema-1 files: one model::Compensator per axis, bypass for an axis
-//   without a model; the path runs them packed, model/compensator_pack.hpp, with the same
+// - Models: per axis (schema-1 files: one model::AxisCompensator per axis, bypass for an axis
+//   without a model; the path runs them packed, model/axis_compensator_pack.hpp, with the same
 //   output bit for bit), or one model::GyroCompensator over the first axes (a schema-2 file: its
 //   axes x[, y[, z]] are compensated together, any further axis of the layout is bypassed).
 // - A frame without temperature (STIM300 rate datagram) gives a schema-2 model its reference
@@ -54,7 +54,7 @@
 //   counted (out_of_envelope_samples), and its rate frame and z frame carry
 //   kCanStatusOutOfEnvelope; in averaged mode a frame carries it when a sample of its block was
 //   outside.
-// - The delay lines of the compensators restart (Compensator::reset) on reset_stream() (the
+// - The delay lines of the compensators restart (AxisCompensator::reset) on reset_stream() (the
 //   serial device was reopened) and when models are set. A lost frame inside a stream does not
 //   restart them: the next good sample is fed as the next input.
 #pragma once
@@ -71,8 +71,8 @@
 #include "base/expected.hpp"
 #include "config/settings.hpp"
 #include "gateway/bias_capture.hpp"
-#include "model/compensator.hpp"
-#include "model/compensator_pack.hpp"
+#include "model/axis_compensator.hpp"
+#include "model/axis_compensator_pack.hpp"
 #include "model/gyro_compensator.hpp"
 #include "protocol/can_layout.hpp"
 #include "protocol/frame_decoder.hpp"
@@ -93,9 +93,9 @@ struct CompensatedSample {
 
 // One compensator per axis, x, y, z (an axis without a model: a bypass compensator).
 inline constexpr std::size_t kMaxRateAxes = 3;
-using AxisCompensators = std::array<model::Compensator, kMaxRateAxes>;
+using AxisCompensators = std::array<model::AxisCompensator, kMaxRateAxes>;
 
-// What compensates the axes: the per-axis compensators (packed: model/compensator_pack.hpp,
+// What compensates the axes: the per-axis compensators (packed: model/axis_compensator_pack.hpp,
 // what they give bit for bit), or (when gyro has a model) the gyro model over its axes, the
 // per-axis compensators then standing for the axes it does not have.
 struct PathModels {
@@ -103,7 +103,7 @@ struct PathModels {
   // Packs `axes` (allocates: not on the serial thread).
   PathModels(const AxisCompensators& axes, model::GyroCompensator gyro);
 
-  model::CompensatorPack axes;
+  model::AxisCompensatorPack axes;
   model::GyroCompensator gyro;
 };
 
@@ -291,7 +291,7 @@ class DataPath {
 
   DataPathOptions options_;
   protocol::FrameDecoder decoder_;
-  model::CompensatorPack comps_;
+  model::AxisCompensatorPack comps_;
   unsigned layout_axes_ = 1;  // bit a: the layout has axis a (x always; y, z when present)
   model::GyroCompensator gyro_;
   std::size_t gyro_axes_ = 0;  // axes gyro_ compensates: min(its model's axes, rate_axes_)

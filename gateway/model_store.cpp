@@ -51,7 +51,7 @@ Status ModelStore::load(const std::filesystem::path& path, std::size_t frame_axe
   auto parsed = model::parse_any_model_file(text.str());
   if (!parsed) return refuse(parsed.error());
   if (parsed.value().per_axis) {
-    file_ = std::make_shared<const model::ModelFile>(std::move(*parsed.value().per_axis));
+    file_ = std::make_shared<const model::AxisModelFile>(std::move(*parsed.value().per_axis));
     gyro_file_.reset();
     const model::AxisModel* x = file_->find("x");
     identity_ = path.filename().string() + " (" +
@@ -88,12 +88,12 @@ bool ModelStore::trained_only_on_constant_rates() const {
 
 std::size_t ModelStore::gyro_axes() const { return gyro_file_ ? gyro_file_->axis_names.size() : 0; }
 
-model::Compensator ModelStore::compensator(std::string_view axis) const {
-  if (!file_) return model::Compensator{};
+model::AxisCompensator ModelStore::compensator(std::string_view axis) const {
+  if (!file_) return model::AxisCompensator{};
   const model::AxisModel* a = file_->find(axis);
-  if (a == nullptr || !a->elm) return model::Compensator{};
+  if (a == nullptr || !a->elm) return model::AxisCompensator{};
   // Aliasing constructor: the compensator shares ownership of the whole file.
-  return model::Compensator(std::shared_ptr<const model::ElmModel>(file_, &*a->elm));
+  return model::AxisCompensator(std::shared_ptr<const model::ElmModel>(file_, &*a->elm));
 }
 
 model::GyroCompensator ModelStore::gyro_compensator() const {

@@ -1,7 +1,7 @@
 // The gateway's current compensation models, loaded from the model file written by gyrocal.
 //
 // Two kinds of file (docs/formats.md):
-// - schema 1: one model per axis (model/model_file.hpp ModelFile): compensator(axis) gives each
+// - schema 1: one model per axis (model/model_file.hpp AxisModelFile): compensator(axis) gives each
 //   axis' compensator, gyro_compensator() has no model.
 // - schema 2: one model per gyro over all of its axes (GyroModelFile): gyro_compensator() gives
 //   it, compensator(axis) is bypass for every axis. The model's axes must be the frame's first
@@ -22,7 +22,7 @@
 
 #include "base/expected.hpp"
 #include "model/any_model_file.hpp"
-#include "model/compensator.hpp"
+#include "model/axis_compensator.hpp"
 #include "model/gyro_compensator.hpp"
 #include "model/model_file.hpp"
 
@@ -37,7 +37,7 @@ class ModelStore {
   // A compensator for `axis` ("x", "y", "z"): the schema-1 file's, or bypass when no model is
   // loaded, the file has none (or a bypass entry) for that axis, or the file is schema 2. Each
   // call gives a fresh delay line.
-  [[nodiscard]] model::Compensator compensator(std::string_view axis) const;
+  [[nodiscard]] model::AxisCompensator compensator(std::string_view axis) const;
   // The schema-2 file's model over the first gyro_axes() axes (a fresh delay line), or one
   // without a model.
   [[nodiscard]] model::GyroCompensator gyro_compensator() const;
@@ -58,7 +58,7 @@ class ModelStore {
   [[nodiscard]] std::uint32_t generation() const { return generation_; }  // +1 per good load
 
  private:
-  std::shared_ptr<const model::ModelFile> file_;           // schema 1
+  std::shared_ptr<const model::AxisModelFile> file_;       // schema 1
   std::shared_ptr<const model::GyroModelFile> gyro_file_;  // schema 2
   std::optional<Error> last_error_;
   std::string identity_;

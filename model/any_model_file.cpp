@@ -12,7 +12,7 @@ Expected<AnyModelFile> parse_any_model_file(std::string_view text) {
     return f;
   }
   if (v2.error().where != "schema_version") return v2.error();
-  auto v1 = parse_model_file(text);
+  auto v1 = parse_axis_model_file(text);
   if (v1) {
     f.per_axis = std::move(v1).value();
     return f;

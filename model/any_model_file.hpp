@@ -14,8 +14,8 @@ namespace gyrogate::model {
 
 // A model file of schema 1 (one model per axis) or 2 (one model per gyro): exactly one is set.
 struct AnyModelFile {
-  std::optional<ModelFile> per_axis;  // schema 1
-  std::optional<GyroModelFile> gyro;  // schema 2
+  std::optional<AxisModelFile> per_axis;  // schema 1
+  std::optional<GyroModelFile> gyro;      // schema 2
   [[nodiscard]] int schema_version() const { return gyro ? 2 : 1; }
 };
 

@@ -51,7 +51,7 @@ struct Normalisation {
 };
 
 // The normalisation of one sample's inputs, the one copy of it on the per-sample path (ElmModel
-// and the CompensatorPack): x[j] = (taps[j] - offset[j]) / scale[j] for the delay line's taps
+// and the AxisCompensatorPack): x[j] = (taps[j] - offset[j]) / scale[j] for the delay line's taps
 // (model/delay_line.hpp), then the same for the sensor temperature [degC] at index taps.size()
 // when `temperature`. offset and scale hold taps.size() (+ 1 with temperature) entries, x room
 // for as many. Allocation-free.
@@ -86,7 +86,7 @@ struct ElmModel {
   [[nodiscard]] HiddenMatrix pre_activations(const Eigen::MatrixXd& inputs) const;
   // Rates [deg/s] for N rows of inputs, vectorised over the rows. Agrees with predict_one to
   // rounding: both use the same activation, but sum the neurons in a different order (the error
-  // is of the order of 1e-16 times the sum of |output weights|). The Compensator, and so the
+  // is of the order of 1e-16 times the sum of |output weights|). The AxisCompensator, and so the
   // gateway and every evaluation in calib/, use predict_one.
   [[nodiscard]] Eigen::VectorXd predict(const Eigen::MatrixXd& inputs) const;
   // One sample, allocation-free: inputs.size() must equal layout.dimension() (checked by assert).

@@ -4,7 +4,8 @@
 //
 // k = delay_taps. k = 1 without temperature is exactly the paper's one-input model. Before the
 // first k-1 samples of a recording exist, the missing taps repeat the first sample, both when a
-// dataset is built and when a Compensator starts, so training and inference see the same inputs.
+// dataset is built and when a AxisCompensator starts, so training and inference see the same
+// inputs.
 #pragma once
 
 #include <string>

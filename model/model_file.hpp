@@ -38,7 +38,7 @@
 namespace gyrogate::model {
 
 inline constexpr std::string_view kModelFormat = "gyrogate-model";
-inline constexpr int kModelSchemaVersion = 1;
+inline constexpr int kAxisModelSchemaVersion = 1;
 
 // How the model was made; informative, not needed to evaluate it.
 struct TrainingSummary {
@@ -59,16 +59,16 @@ struct AxisModel {
   TrainingSummary training;
 };
 
-struct ModelFile {
+struct AxisModelFile {
   std::vector<AxisModel> axes;
 
   // The model of `axis`, or nullptr if the file has none for it.
   [[nodiscard]] const AxisModel* find(std::string_view axis) const;
 };
 
-[[nodiscard]] std::string to_json(const ModelFile& file);
+[[nodiscard]] std::string to_json(const AxisModelFile& file);
 // Schema 1 only (a schema-2 document is rejected at "schema_version", as any other version).
-[[nodiscard]] Expected<ModelFile> parse_model_file(std::string_view text);
+[[nodiscard]] Expected<AxisModelFile> parse_axis_model_file(std::string_view text);
 
 // Schema 2: one model per gyro (model/gyro_model.hpp), over all of its axes.
 //

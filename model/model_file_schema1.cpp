@@ -8,7 +8,7 @@
 
 namespace gyrogate::model {
 
-const AxisModel* ModelFile::find(std::string_view axis) const {
+const AxisModel* AxisModelFile::find(std::string_view axis) const {
   for (const AxisModel& a : axes) {
     if (a.axis == axis) return &a;
   }
@@ -75,27 +75,27 @@ Expected<AxisModel> read_axis(const Json& j, const std::string& path) {
 
 }  // namespace
 
-std::string to_json(const ModelFile& file) {
+std::string to_json(const AxisModelFile& file) {
   Json j;
   j["format"] = kModelFormat;
-  j["schema_version"] = kModelSchemaVersion;
+  j["schema_version"] = kAxisModelSchemaVersion;
   Json axes = Json::array();
   for (const AxisModel& a : file.axes) axes.push_back(axis_json(a));
   j["axes"] = std::move(axes);
   return document_text(j);
 }
 
-Expected<ModelFile> parse_model_file(std::string_view text) {
+Expected<AxisModelFile> parse_axis_model_file(std::string_view text) {
   Expected<Json> document = parse_json_object(text);
   if (!document) return document.error();
   JsonReader r(document.value(), "");
-  if (auto s = read_header(r, kModelSchemaVersion); !s) return s.error();
+  if (auto s = read_header(r, kAxisModelSchemaVersion); !s) return s.error();
   const Json* axes = nullptr;
   if (!r.field("axes", Json::value_t::array, "an array of axis models", axes)) return r.error();
   if (axes->empty()) return Error{"axes", "must hold at least one axis"};
   if (auto s = r.finish(); !s) return s.error();
 
-  ModelFile file;
+  AxisModelFile file;
   std::set<std::string> names;
   for (std::size_t i = 0; i < axes->size(); ++i) {
     const std::string path = "axes[" + std::to_string(i) + "]";

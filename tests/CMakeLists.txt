@@ -7,7 +7,7 @@ set(GYROGATE_HOST_ONLY_TESTS model/training/refine model/training/linear_stage_f
 # The test files whose file-local names clash with another file's of their unity batch (a second
 # kFs, with_crc, changed_settings, ...): compiled on their own (gyrogate_test, NO_UNITY).
 set(GYROGATE_NO_UNITY_TESTS calib/allan_fit calib/frame_stream calib/nonlinear_errors config/settings_file
-    gateway/data_path model/compensator_pack model/gyro_model_file protocol/modbus_rtu_framer)
+    gateway/data_path model/axis_compensator_pack model/gyro_model_file protocol/modbus_rtu_framer)
 # The daemon as the tests that are not C++ start it: in a cross build through the emulator
 # (qemu-user does not emulate what its guest executes), as a script that execs it.
 if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
@@ -49,8 +49,8 @@ gyrogate_test(model/training/lead_response)
 gyrogate_test(model/training/gyro_training)
 gyrogate_test(model/model_file LIBS gyrogate_model_training)
 gyrogate_test(model/gyro_model_file LIBS gyrogate_model_training nlohmann_json::nlohmann_json)
-gyrogate_test(model/compensator LIBS gyrogate_model_training gyrogate_test_allocation_counter)
-gyrogate_test(model/compensator_pack LIBS gyrogate_test_allocation_counter)
+gyrogate_test(model/axis_compensator LIBS gyrogate_model_training gyrogate_test_allocation_counter)
+gyrogate_test(model/axis_compensator_pack LIBS gyrogate_test_allocation_counter)
 gyrogate_test(model/cross_arch LIBS gyrogate_protocol)  # x86-64's outputs, on every architecture
 if(NOT GYROGATE_TARGET_ONLY)  # its inputs' maker (tests/model/data/cross_arch/README.md)
   add_executable(cross_arch_data EXCLUDE_FROM_ALL model/cross_arch_data_main.cpp)

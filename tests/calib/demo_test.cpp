@@ -38,13 +38,13 @@ TEST(Demo, WritesTheThreeAxisModelOfTheLiveGateway) {
   ASSERT_TRUE(summary.ok()) << summary.error().message();
   EXPECT_EQ(summary.value().three_axis_model, o.out_dir / "model-stim300-ours.json");
 
-  auto file = model::parse_model_file(read(summary.value().three_axis_model));
+  auto file = model::parse_axis_model_file(read(summary.value().three_axis_model));
   ASSERT_TRUE(file.ok()) << file.error().message();
   ASSERT_EQ(file.value().axes.size(), 3u);
   EXPECT_EQ(file.value().axes[2].axis, "z");
   EXPECT_EQ(file.value().axes[2].elm->layout.delay_taps, 8);  // our variant
   // The paper's models keep two axes.
-  auto paper = model::parse_model_file(read(summary.value().ours_model));
+  auto paper = model::parse_axis_model_file(read(summary.value().ours_model));
   ASSERT_TRUE(paper.ok()) << paper.error().message();
   EXPECT_EQ(paper.value().axes.size(), 2u);
 

@@ -83,7 +83,7 @@ TEST_F(GyrocalCli, SimulateTrainEvaluateAllan) {
       "-r paper/rate_m20.csv --iterations 5 --out model.json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("axis x: improved-elm"), std::string::npos) << r.output;
-  auto model = gyrogate::model::parse_model_file(read(dir_ / "model.json"));
+  auto model = gyrogate::model::parse_axis_model_file(read(dir_ / "model.json"));
   ASSERT_TRUE(model.ok()) << model.error().message();
   ASSERT_EQ(model.value().axes.size(), 2u);
   EXPECT_EQ(model.value().axes[0].training.samples, 300u);
@@ -96,7 +96,7 @@ TEST_F(GyrocalCli, SimulateTrainEvaluateAllan) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(lines(dir_ / "table.csv"), 1u + 2 * 4 * 6);
   EXPECT_NE(read(dir_ / "table.csv").find("x,moving,20000,ours,"), std::string::npos);
-  auto ours = gyrogate::model::parse_model_file(read(dir_ / "ours.json"));
+  auto ours = gyrogate::model::parse_axis_model_file(read(dir_ / "ours.json"));
   ASSERT_TRUE(ours.ok());
   EXPECT_EQ(ours.value().axes[0].elm->layout.delay_taps, 8);
 
@@ -218,7 +218,7 @@ TEST_F(GyrocalCli, ThreeAxisSimulateTrainEvaluate) {
       "--iterations 3 --out model.json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("axis z: improved-elm"), std::string::npos) << r.output;
-  auto model = gyrogate::model::parse_model_file(read(dir_ / "model.json"));
+  auto model = gyrogate::model::parse_axis_model_file(read(dir_ / "model.json"));
   ASSERT_TRUE(model.ok()) << model.error().message();
   ASSERT_EQ(model.value().axes.size(), 3u);
   EXPECT_EQ(model.value().axes[2].axis, "z");
@@ -247,7 +247,7 @@ TEST_F(GyrocalCli, ThreeAxisSimulateTrainEvaluate) {
   EXPECT_EQ(lines(dir_ / "table.csv"), 1u + 3 * 4 * 6);
   EXPECT_NE(read(dir_ / "table.csv").find("z,moving,20000,ours,"), std::string::npos);
   EXPECT_NE(read(dir_ / "table.csv").find("z,rate_m20,2201,raw,"), std::string::npos);
-  auto ours = gyrogate::model::parse_model_file(read(dir_ / "ours.json"));
+  auto ours = gyrogate::model::parse_axis_model_file(read(dir_ / "ours.json"));
   ASSERT_TRUE(ours.ok()) << ours.error().message();
   ASSERT_EQ(ours.value().axes.size(), 3u);
   EXPECT_EQ(ours.value().axes[2].axis, "z");
@@ -439,7 +439,7 @@ TEST_F(GyrocalCli, ConstantRateRecordingWithoutReferenceColumns) {
   r = gyrocal(
       "train --method improved_elm -r xyz.csv@-20 --train-first 6 --iterations 2 --out xyz.json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  auto xyz = gyrogate::model::parse_model_file(read(dir_ / "xyz.json"));
+  auto xyz = gyrogate::model::parse_axis_model_file(read(dir_ / "xyz.json"));
   ASSERT_TRUE(xyz.ok()) << xyz.error().message();
   ASSERT_EQ(xyz.value().axes.size(), 3u);
   EXPECT_EQ(xyz.value().axes[2].training.samples, 6u);

@@ -92,7 +92,7 @@ class ReportTest : public ::testing::Test {
     s_->result = std::move(result).value();
 
     auto still = make(TurntableProfile::same(RateProfile::constant(0.0)), 60000, 4);
-    const model::ModelFile models = model_file_of(s_->result, Method::kImprovedElm);
+    const model::AxisModelFile models = model_file_of(s_->result, Method::kImprovedElm);
     for (int axis = 0; axis < 2; ++axis) {
       const std::vector<double>& raw = axis == 0 ? still->raw_x_dps : still->raw_y_dps;
       const std::vector<double> compensated =

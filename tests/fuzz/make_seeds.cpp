@@ -193,7 +193,7 @@ void model_file_seeds() {
   improved.hidden_neurons = 3;
   improved.activation = model::Activation::improved(2.0, 0.5, 1.5);
   improved.seed = 7;
-  model::ModelFile two;
+  model::AxisModelFile two;
   two.axes.push_back(tiny_axis("x", model::InputLayout{2, true}, improved));
   two.axes.push_back(model::AxisModel{"y", std::nullopt, {}});
   write("model_file", "improved_and_bypass.json", model::to_json(two));
@@ -203,7 +203,7 @@ void model_file_seeds() {
   sigmoid.residual = true;
   sigmoid.ridge = 1e-3;
   sigmoid.output_bias = false;
-  model::ModelFile one;
+  model::AxisModelFile one;
   one.axes.push_back(tiny_axis("x", model::InputLayout{1, false}, sigmoid));
   write("model_file", "sigmoid_residual.json", model::to_json(one));
 

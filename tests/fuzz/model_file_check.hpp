@@ -2,7 +2,8 @@
 //
 // Input: any text, given to model::parse_any_model_file() (both schemas). A schema-1 file, when
 // accepted:
-// - to_json() -> parse_model_file() gives the same model, bit for bit (every double compared by
+// - to_json() -> parse_axis_model_file() gives the same model, bit for bit (every double compared
+// by
 //   its bits), and to_json() of that is the same text;
 // - every ElmModel passes validate(), and predict_one() of finite inputs (zeros, the input
 //   offsets, +-1e3, +-1e300) does not crash. ElmModel::validate() does not bound the output:
@@ -78,7 +79,7 @@ inline bool same_training(const model::TrainingSummary& a, const model::Training
          a.notes == b.notes;
 }
 
-inline bool same_file(const model::ModelFile& a, const model::ModelFile& b) {
+inline bool same_file(const model::AxisModelFile& a, const model::AxisModelFile& b) {
   if (a.axes.size() != b.axes.size()) return false;
   for (std::size_t i = 0; i < a.axes.size(); ++i) {
     const model::AxisModel& x = a.axes[i];
@@ -168,9 +169,9 @@ inline std::optional<std::string> check_model_file(std::span<const std::uint8_t>
     return std::nullopt;
   }
   if (any.value().gyro) return check_gyro_model_file(*any.value().gyro);
-  const model::ModelFile& file = *any.value().per_axis;
+  const model::AxisModelFile& file = *any.value().per_axis;
   const std::string json = model::to_json(file);
-  const Expected<model::ModelFile> again = model::parse_model_file(json);
+  const Expected<model::AxisModelFile> again = model::parse_axis_model_file(json);
   if (!again.ok()) return "to_json() output does not parse: " + again.error().message();
   if (!same_file(file, again.value())) return std::string("to_json() -> parse changed the model");
   if (model::to_json(again.value()) != json) return std::string("to_json() is not stable");

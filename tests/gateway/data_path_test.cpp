@@ -70,14 +70,15 @@ DataPathOptions options(CanTxMode mode, std::uint32_t n = 4) {
   return o;
 }
 
-DataPath make_path(const DataPathOptions& o, const std::shared_ptr<model::ModelFile>& file) {
+DataPath make_path(const DataPathOptions& o, const std::shared_ptr<model::AxisModelFile>& file) {
   auto p = DataPath::create(o);
   EXPECT_TRUE(p.ok());
   DataPath path = std::move(p).value();
   if (file) {
     AxisCompensators c;
     for (std::size_t a = 0; a < file->axes.size(); ++a) {
-      c[a] = model::Compensator(std::shared_ptr<const model::ElmModel>(file, &*file->axes[a].elm));
+      c[a] =
+          model::AxisCompensator(std::shared_ptr<const model::ElmModel>(file, &*file->axes[a].elm));
     }
     path.set_models(std::move(c), true);
   }
@@ -89,13 +90,13 @@ DataPath make_path(const DataPathOptions& o, const std::shared_ptr<model::ModelF
 struct Expected {
   std::vector<double> x, y, z;
 };
-Expected expected_outputs(const std::shared_ptr<model::ModelFile>& file,
+Expected expected_outputs(const std::shared_ptr<model::AxisModelFile>& file,
                           const std::vector<GyroSample>& decoded) {
-  model::Compensator cx(std::shared_ptr<const model::ElmModel>(file, &*file->axes[0].elm));
-  model::Compensator cy(std::shared_ptr<const model::ElmModel>(file, &*file->axes[1].elm));
-  model::Compensator cz;
+  model::AxisCompensator cx(std::shared_ptr<const model::ElmModel>(file, &*file->axes[0].elm));
+  model::AxisCompensator cy(std::shared_ptr<const model::ElmModel>(file, &*file->axes[1].elm));
+  model::AxisCompensator cz;
   if (file->axes.size() > 2) {
-    cz = model::Compensator(std::shared_ptr<const model::ElmModel>(file, &*file->axes[2].elm));
+    cz = model::AxisCompensator(std::shared_ptr<const model::ElmModel>(file, &*file->axes[2].elm));
   }
   Expected e;
   for (const GyroSample& s : decoded) {
@@ -108,8 +109,8 @@ Expected expected_outputs(const std::shared_ptr<model::ModelFile>& file,
 
 class DataPathTest : public ::testing::Test {
  protected:
-  std::shared_ptr<model::ModelFile> file_ =
-      std::make_shared<model::ModelFile>(testing::test_model_file());
+  std::shared_ptr<model::AxisModelFile> file_ =
+      std::make_shared<model::AxisModelFile>(testing::test_model_file());
   protocol::CanLayout can_ = protocol::default_can_layout();
   static constexpr std::uint8_t kOn =
       protocol::kCanStatusModelLoaded | protocol::kCanStatusCompensationOn;
@@ -402,8 +403,8 @@ std::vector<GyroSample> decoded_of(const Collect& out) {
 
 class DataPathXyzTest : public DataPathTest {
  protected:
-  std::shared_ptr<model::ModelFile> xyz_ =
-      std::make_shared<model::ModelFile>(testing::test_model_file_xyz());
+  std::shared_ptr<model::AxisModelFile> xyz_ =
+      std::make_shared<model::AxisModelFile>(testing::test_model_file_xyz());
 };
 
 TEST_F(DataPathXyzTest, EachRateFrameIsFollowedByItsZFrameWithTheSameCounter) {

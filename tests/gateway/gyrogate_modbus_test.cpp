@@ -14,7 +14,7 @@
 #include <memory>
 
 #include "config/settings_file.hpp"
-#include "model/compensator.hpp"
+#include "model/axis_compensator.hpp"
 #include "model/gyro_compensator.hpp"
 #include "model/model_file.hpp"
 #include "protocol/frame_decoder.hpp"
@@ -49,13 +49,13 @@ std::vector<std::uint8_t> frames(std::uint32_t first, std::uint32_t n) {
 struct LastOutputs {
   double x = 0, y = 0, z = 0, raw_x = 0, raw_z = 0;
 };
-LastOutputs last_outputs(const std::shared_ptr<model::ModelFile>& file,
+LastOutputs last_outputs(const std::shared_ptr<model::AxisModelFile>& file,
                          const std::vector<std::uint8_t>& bytes) {
-  std::array<model::Compensator, 3> c;
+  std::array<model::AxisCompensator, 3> c;
   for (std::size_t a = 0; a < 3; ++a) {
     const model::AxisModel* m = file->find(std::string(1, "xyz"[a]));
     if (m && m->elm)
-      c[a] = model::Compensator(std::shared_ptr<const model::ElmModel>(file, &*m->elm));
+      c[a] = model::AxisCompensator(std::shared_ptr<const model::ElmModel>(file, &*m->elm));
   }
   protocol::FrameDecoder decoder(protocol::stim300_rate_layout());
   LastOutputs out;
@@ -125,9 +125,9 @@ TEST(GyrogateModbusTwoAxisModel, TheCommittedConfigurationAndASchema1ModelKeepXA
   ScratchDir dir;
   const std::filesystem::path model = std::filesystem::path(GYROGATE_SOURCE_DIR) / "tests" /
                                       "gateway" / "data" / "model_schema1_xy.json";
-  auto parsed = model::parse_model_file(read_text(model));
+  auto parsed = model::parse_axis_model_file(read_text(model));
   ASSERT_TRUE(parsed.ok()) << parsed.error().message();
-  const auto file = std::make_shared<model::ModelFile>(std::move(parsed).value());
+  const auto file = std::make_shared<model::AxisModelFile>(std::move(parsed).value());
   ASSERT_EQ(file->find("z"), nullptr);
   const std::uint16_t port = free_tcp_port();
   const auto link = dir / "gyro";
@@ -271,7 +271,7 @@ TEST_F(GyrogateModbus, ZRegistersAreTheZModelsOutput) {
   }
   ASSERT_EQ(read_u32(c.get(), "good_frames"), 400U);
   const LastOutputs want =
-      last_outputs(std::make_shared<model::ModelFile>(test_model_file_xyz()), bytes);
+      last_outputs(std::make_shared<model::AxisModelFile>(test_model_file_xyz()), bytes);
   EXPECT_EQ(input_float(c.get(), "rate_z_dps"), static_cast<float>(want.z));
   EXPECT_EQ(input_float(c.get(), "raw_rate_z_dps"), static_cast<float>(want.raw_z));
   EXPECT_EQ(input_int16(c.get(), "rate_z_dps_i16"), std::lround(want.z / 0.01));
@@ -296,7 +296,7 @@ TEST_F(GyrogateModbus, ZRegistersAreTheZModelsOutput) {
     for (int k = 0; k < kPollAttempts && read_u32(c.get(), "good_frames") < i + 1; ++k) {
       std::this_thread::sleep_for(10ms);
     }
-    trimmed = last_outputs(std::make_shared<model::ModelFile>(test_model_file_xyz()), all);
+    trimmed = last_outputs(std::make_shared<model::AxisModelFile>(test_model_file_xyz()), all);
     z = input_float(c.get(), "rate_z_dps");
     if (z == static_cast<float>(trimmed.z - 0.125)) break;
   }
@@ -310,9 +310,9 @@ TEST_F(GyrogateModbus, Float32RatesAreTheModelOutputOfTheLatestSample) {
   ASSERT_TRUE(pty_->write_all(bytes, 10s).ok());
   ASSERT_TRUE(wait_until_read(*pty_));
   // What the model gives for the last sample, after the 499 before it (delay line).
-  auto file = std::make_shared<model::ModelFile>(test_model_file());
-  model::Compensator cx(std::shared_ptr<const model::ElmModel>(file, &*file->axes[0].elm));
-  model::Compensator cy(std::shared_ptr<const model::ElmModel>(file, &*file->axes[1].elm));
+  auto file = std::make_shared<model::AxisModelFile>(test_model_file());
+  model::AxisCompensator cx(std::shared_ptr<const model::ElmModel>(file, &*file->axes[0].elm));
+  model::AxisCompensator cy(std::shared_ptr<const model::ElmModel>(file, &*file->axes[1].elm));
   protocol::FrameDecoder decoder(protocol::stim300_rate_layout());
   double x = 0, y = 0, raw_x = 0;
   decoder.feed(bytes, [&](const protocol::GyroSample& s) {

@@ -30,7 +30,7 @@ std::string model_json(double scale_error) {
   spec.hidden_neurons = 3;
   model::AxisModel x{"x", model::training::train_elm(d, model::InputLayout{}, spec).value(), {}};
   x.training.method = "test";
-  return model::to_json(model::ModelFile{{x, model::AxisModel{"y", std::nullopt, {}}}});
+  return model::to_json(model::AxisModelFile{{x, model::AxisModel{"y", std::nullopt, {}}}});
 }
 
 class ModelStoreTest : public ::testing::Test {
@@ -61,7 +61,7 @@ TEST_F(ModelStoreTest, BypassUntilAModelIsLoaded) {
   EXPECT_TRUE(store.loaded());
   EXPECT_EQ(store.generation(), 1u);
   EXPECT_EQ(store.identity(), "model.json (test)");
-  model::Compensator x = store.compensator("x");
+  model::AxisCompensator x = store.compensator("x");
   EXPECT_FALSE(x.is_bypass());
   EXPECT_NEAR(x.correct(1.02 * -10.0), -10.0, 1e-3);
   EXPECT_TRUE(store.compensator("y").is_bypass());  // a bypass entry
@@ -72,7 +72,7 @@ TEST_F(ModelStoreTest, ABadFileIsRefusedAndTheOldModelStays) {
   ModelStore store;
   write(model_json(0.02));
   ASSERT_TRUE(store.load(path_).ok());
-  model::Compensator before = store.compensator("x");
+  model::AxisCompensator before = store.compensator("x");
   const double expected = before.correct(-15.3);
 
   const std::string good = model_json(0.05);

@@ -37,8 +37,8 @@ inline model::ElmModel train_test_axis(int delay_taps, double scale, double bias
   return std::move(m).value();
 }
 
-inline model::ModelFile test_model_file() {
-  model::ModelFile file;
+inline model::AxisModelFile test_model_file() {
+  model::AxisModelFile file;
   model::AxisModel x;
   x.axis = "x";
   x.elm = train_test_axis(2, 0.98, 0.05);
@@ -52,8 +52,8 @@ inline model::ModelFile test_model_file() {
 }
 
 // test_model_file() with a model for z too (one tap, its own error).
-inline model::ModelFile test_model_file_xyz() {
-  model::ModelFile file = test_model_file();
+inline model::AxisModelFile test_model_file_xyz() {
+  model::AxisModelFile file = test_model_file();
   model::AxisModel z;
   z.axis = "z";
   z.elm = train_test_axis(1, 0.97, 0.08);

@@ -3,7 +3,7 @@
 // tests/integration/uml/run-in-uml.sh boots (ctest entry integration_gateway_vcan).
 //
 // Every rate frame is compared bit for bit with what it must carry: the model's output for its
-// sample (computed here with the same model file and model::Compensator), quantised by the
+// sample (computed here with the same model file and model::AxisCompensator), quantised by the
 // frame's encoder, with a continuous counter. Timing enters only where the issue demands a
 // behaviour in time (output back within 1 s of a re-plug); the gyro is paced at 2 kHz.
 #include <fcntl.h>
@@ -29,7 +29,7 @@
 
 #include "gateway/can_frame_bytes.hpp"
 #include "gateway/can_socket.hpp"
-#include "model/compensator.hpp"
+#include "model/axis_compensator.hpp"
 #include "protocol/can_layout.hpp"
 #include "protocol/canopen_nmt.hpp"
 #include "protocol/frame_decoder.hpp"
@@ -167,10 +167,11 @@ struct FrameSets {
   std::vector<CanFrameBytes> rate, rate_z;
 };
 FrameSets expected_frame_sets_xyz(const std::vector<std::uint8_t>& stream) {
-  auto file = std::make_shared<model::ModelFile>(test_model_file_xyz());
-  std::array<model::Compensator, 3> c;
+  auto file = std::make_shared<model::AxisModelFile>(test_model_file_xyz());
+  std::array<model::AxisCompensator, 3> c;
   for (std::size_t a = 0; a < 3; ++a) {
-    c[a] = model::Compensator(std::shared_ptr<const model::ElmModel>(file, &*file->axes[a].elm));
+    c[a] =
+        model::AxisCompensator(std::shared_ptr<const model::ElmModel>(file, &*file->axes[a].elm));
   }
   protocol::FrameDecoder decoder(protocol::stim300_rate_layout());
   FrameSets out;
@@ -193,9 +194,9 @@ FrameSets expected_frame_sets_xyz(const std::vector<std::uint8_t>& stream) {
 // The rate frames gyrogate must send for the bytes `stream` (decoded here as it decodes them).
 std::vector<CanFrameBytes> expected_rate_frames(const std::vector<std::uint8_t>& stream,
                                                 std::uint8_t first_counter = 0) {
-  auto file = std::make_shared<model::ModelFile>(test_model_file());
-  model::Compensator cx(std::shared_ptr<const model::ElmModel>(file, &*file->axes[0].elm));
-  model::Compensator cy(std::shared_ptr<const model::ElmModel>(file, &*file->axes[1].elm));
+  auto file = std::make_shared<model::AxisModelFile>(test_model_file());
+  model::AxisCompensator cx(std::shared_ptr<const model::ElmModel>(file, &*file->axes[0].elm));
+  model::AxisCompensator cy(std::shared_ptr<const model::ElmModel>(file, &*file->axes[1].elm));
   protocol::FrameDecoder decoder(protocol::stim300_rate_layout());
   std::vector<CanFrameBytes> out;
   std::uint64_t errors_before = 0;

@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
       std::span<const model::training::GyroSeries>(&series, 1), options);
   if (!v2.ok()) return fail("train_gyro_model: " + v2.error().message());
 
-  model::ModelFile v1;
+  model::AxisModelFile v1;
   const char* const names[3] = {"x", "y", "z"};
   for (int a = 0; a < 3; ++a) {
     model::InputLayout layout;

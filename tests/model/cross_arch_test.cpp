@@ -1,7 +1,7 @@
 // A model trained on x86-64 gives, on whatever machine applies it, the outputs it gave on x86-64:
 // bit for bit (tolerance 0), on every sample of a whole three-axis recording, for both runtimes
 // of the gateway: the schema-2 gyro model (model::GyroCompensator, model/residual_kernel.cpp) and
-// the schema-1 per-axis models run as one pack (model::CompensatorPack, model/elm_kernel.cpp).
+// the schema-1 per-axis models run as one pack (model::AxisCompensatorPack, model/elm_kernel.cpp).
 // The same test runs in the release suite (x86-64: the AVX-512, AVX2 or SSE2 clone the machine
 // picks) and in the arm64 suite under qemu-user (NEON), against the same stored outputs.
 //
@@ -28,8 +28,8 @@
 #include <string>
 #include <vector>
 
-#include "model/compensator.hpp"
-#include "model/compensator_pack.hpp"
+#include "model/axis_compensator.hpp"
+#include "model/axis_compensator_pack.hpp"
 #include "model/gyro_compensator.hpp"
 #include "model/model_file.hpp"
 #include "protocol/recording_csv.hpp"
@@ -77,24 +77,25 @@ std::vector<Rates> schema2_outputs(const protocol::Recording& rec,
 }
 
 std::vector<Rates> schema1_outputs(const protocol::Recording& rec) {
-  auto file = parse_model_file(read_text(kDataDir + "model-xyz-v1.json"));
+  auto file = parse_axis_model_file(read_text(kDataDir + "model-xyz-v1.json"));
   if (!file.ok()) {
     ADD_FAILURE() << "model-xyz-v1.json: " << file.error().message();
     return {};
   }
-  std::array<Compensator, 3> axes;
+  std::array<AxisCompensator, 3> axes;
   const char* const names[3] = {"x", "y", "z"};
   for (std::size_t a = 0; a < 3; ++a) {
     const AxisModel* m = file.value().find(names[a]);
     EXPECT_TRUE(m != nullptr && m->elm) << "no network for axis " << names[a];
-    if (m != nullptr && m->elm) axes[a] = Compensator(std::make_shared<const ElmModel>(*m->elm));
+    if (m != nullptr && m->elm)
+      axes[a] = AxisCompensator(std::make_shared<const ElmModel>(*m->elm));
   }
-  CompensatorPack pack(axes);
+  AxisCompensatorPack pack(axes);
   std::vector<Rates> out;
   out.reserve(rec.size());
   for (std::size_t i = 0; i < rec.size(); ++i) {
-    const CompensatorPack::Rates raw = {rec.raw_x_dps[i], rec.raw_y_dps[i], rec.raw_z_dps[i]};
-    CompensatorPack::Rates y{};
+    const AxisCompensatorPack::Rates raw = {rec.raw_x_dps[i], rec.raw_y_dps[i], rec.raw_z_dps[i]};
+    AxisCompensatorPack::Rates y{};
     pack.correct(raw, rec.temp_degC[i], 0b111u, y);
     out.push_back({y[0], y[1], y[2]});
   }
@@ -191,7 +192,8 @@ TEST(CrossArchitecture, ThePerAxisModelsGiveX86OutputsBitForBit) {
     write_outputs(kDataDir + "outputs-v1.csv", got);
     GTEST_SKIP() << "wrote outputs-v1.csv";
   }
-  expect_same_bits(got, read_outputs(kDataDir + "outputs-v1.csv"), "schema 1 (CompensatorPack)");
+  expect_same_bits(got, read_outputs(kDataDir + "outputs-v1.csv"),
+                   "schema 1 (AxisCompensatorPack)");
 }
 
 }  // namespace

@@ -215,7 +215,7 @@ TEST(GyroModelFile, ErrorsNameTheJsonPath) {
 }
 
 TEST(GyroModelFile, SchemaOneReaderRejectsSchemaTwo) {
-  const auto r = parse_model_file(to_json(sample_file()));
+  const auto r = parse_axis_model_file(to_json(sample_file()));
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().where, "schema_version");
 }

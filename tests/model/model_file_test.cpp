@@ -18,7 +18,7 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 
-ModelFile sample_file() {
+AxisModelFile sample_file() {
   const training::Dataset d =
       testing::one_input([](double x) { return 0.97 * x - 0.003; }, 60, -20.0, 0.0, 0.002, 5);
   training::ElmSpec spec;
@@ -34,17 +34,17 @@ ModelFile sample_file() {
   x.training.fitness_mse_dps2 = 1e300;
   x.training.convergence_mse_dps2 = {0.1, 0.01, -0.0};
   x.training.notes = "unit test";
-  return ModelFile{{x, AxisModel{"y", std::nullopt, {}}}};
+  return AxisModelFile{{x, AxisModel{"y", std::nullopt, {}}}};
 }
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-TEST(ModelFile, RoundTripIsBitExact) {
-  const ModelFile original = sample_file();
+TEST(AxisModelFile, RoundTripIsBitExact) {
+  const AxisModelFile original = sample_file();
   const std::string text = to_json(original);
-  auto loaded = parse_model_file(text);
+  auto loaded = parse_axis_model_file(text);
   ASSERT_TRUE(loaded.ok()) << loaded.error().message();
-  const ModelFile& f = loaded.value();
+  const AxisModelFile& f = loaded.value();
   ASSERT_EQ(f.axes.size(), 2u);
   const ElmModel& a = *original.axes[0].elm;
   const ElmModel& b = *f.axes[0].elm;
@@ -75,16 +75,16 @@ template <typename Edit>
 Error rejection(Edit edit) {
   Json j = Json::parse(to_json(sample_file()));
   edit(j);
-  auto r = parse_model_file(j.dump());
+  auto r = parse_axis_model_file(j.dump());
   EXPECT_FALSE(r.ok());
   return r.ok() ? Error{} : r.error();
 }
 
-TEST(ModelFile, RejectsWhatIsNotAModelFile) {
-  auto r = parse_model_file("{\"format\": ");
+TEST(AxisModelFile, RejectsWhatIsNotAModelFile) {
+  auto r = parse_axis_model_file("{\"format\": ");
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().what.find("not valid JSON"), std::string::npos);
-  EXPECT_EQ(parse_model_file("[1, 2]").error().what, "must be a JSON object");
+  EXPECT_EQ(parse_axis_model_file("[1, 2]").error().what, "must be a JSON object");
   EXPECT_EQ(rejection([](Json& j) { j["format"] = "other"; }).where, "format");
   const Error v = rejection([](Json& j) { j["schema_version"] = 2; });
   EXPECT_EQ(v.where, "schema_version");
@@ -94,7 +94,7 @@ TEST(ModelFile, RejectsWhatIsNotAModelFile) {
   EXPECT_EQ(rejection([](Json& j) { j["extra"] = 1; }).message(), "extra: unknown key");
 }
 
-TEST(ModelFile, RejectsMalformedAxes) {
+TEST(AxisModelFile, RejectsMalformedAxes) {
   EXPECT_EQ(rejection([](Json& j) { j["axes"][1]["axis"] = "x"; }).message(),
             "axes[1].axis: axis 'x' appears twice");
   EXPECT_EQ(rejection([](Json& j) { j["axes"][0]["kind"] = "svr"; }).where, "axes[0].kind");
@@ -129,7 +129,7 @@ TEST(ModelFile, RejectsMalformedAxes) {
             "axes[0].output_bias");
 }
 
-TEST(ModelFile, RejectsNonFiniteWeights) {
+TEST(AxisModelFile, RejectsNonFiniteWeights) {
   // JSON has no NaN or infinity: a writer that tried gives null, a huge literal overflows.
   EXPECT_EQ(rejection([](Json& j) {
               j["axes"][0]["output_weights"][1] = std::numeric_limits<double>::quiet_NaN();
@@ -139,26 +139,26 @@ TEST(ModelFile, RejectsNonFiniteWeights) {
   const std::string key = "\"output_bias\": ";
   const auto at = text.find(key) + key.size();
   text.replace(at, text.find(',', at) - at, "1e999");
-  auto r = parse_model_file(text);
+  auto r = parse_axis_model_file(text);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().what.find("not valid JSON"), std::string::npos) << r.error().message();
 }
 
-TEST(ModelFile, TruncatedFileIsRejected) {
+TEST(AxisModelFile, TruncatedFileIsRejected) {
   const std::string text = to_json(sample_file());
   for (std::size_t cut : {std::size_t{0}, text.size() / 3, text.size() / 2, text.size() - 3}) {
-    EXPECT_FALSE(parse_model_file(text.substr(0, cut)).ok()) << cut;
+    EXPECT_FALSE(parse_axis_model_file(text.substr(0, cut)).ok()) << cut;
   }
 }
 
 // The committed schema-1 file (tests/model/data/schema1_model.json, written before schema 2
 // existed) loads into the values it holds, applies as before, and saves to the same bytes.
-TEST(ModelFile, CommittedSchemaOneFileLoadsAsBefore) {
+TEST(AxisModelFile, CommittedSchemaOneFileLoadsAsBefore) {
   std::ifstream in(std::string(GYROGATE_SOURCE_DIR) + "/tests/model/data/schema1_model.json");
   ASSERT_TRUE(in) << "fixture missing";
   std::stringstream text;
   text << in.rdbuf();
-  const auto file = parse_model_file(text.str());
+  const auto file = parse_axis_model_file(text.str());
   ASSERT_TRUE(file.ok()) << file.error().message();
   ASSERT_EQ(file.value().axes.size(), 2u);
   const AxisModel& x = file.value().axes[0];

@@ -71,7 +71,7 @@ void check_corpus(const std::string& target, Check check) {
 TEST(FuzzRegressions, FrameDecoder) { check_corpus("frame_decoder", check_frame_decoder); }
 TEST(FuzzRegressions, FrameLayout) { check_corpus("frame_layout", check_frame_layout); }
 TEST(FuzzRegressions, Settings) { check_corpus("settings", check_settings); }
-TEST(FuzzRegressions, ModelFile) { check_corpus("model_file", check_model_file); }
+TEST(FuzzRegressions, AxisModelFile) { check_corpus("model_file", check_model_file); }
 TEST(FuzzRegressions, ModbusRequest) { check_corpus("modbus_request", check_modbus_request); }
 TEST(FuzzRegressions, CanopenNmt) { check_corpus("canopen_nmt", check_canopen_nmt); }
 TEST(FuzzRegressions, CanopenSdo) { check_corpus("canopen_sdo", check_canopen_sdo); }

@@ -1,5 +1,5 @@
 // apply_model: applies one axis of a gyrogate model file to a sequence of raw rates, as the
-// gateway does (one Compensator, samples in order, so the delay line carries over), and prints
+// gateway does (one AxisCompensator, samples in order, so the delay line carries over), and prints
 // one corrected rate per line with 17 significant digits (round-trip exact).
 //
 //   apply_model MODEL_FILE AXIS TEMP_degC RAW_dps...
@@ -17,7 +17,7 @@
 #include <system_error>
 #include <vector>
 
-#include "model/compensator.hpp"
+#include "model/axis_compensator.hpp"
 #include "model/model_file.hpp"
 
 namespace {
@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
   if (!in) return fail(path + ": cannot be opened");
   std::ostringstream text;
   text << in.rdbuf();
-  auto file = gyrogate::model::parse_model_file(text.str());
+  auto file = gyrogate::model::parse_axis_model_file(text.str());
   if (!file) return fail(path + ": " + file.error().message());
   const gyrogate::model::AxisModel* model = file.value().find(axis);
   if (model == nullptr) return fail(path + ": has no axis \"" + axis + "\"");
@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
   }
 
   // No elm: the axis is a bypass (output = input), as in the gateway.
-  gyrogate::model::Compensator compensator(
+  gyrogate::model::AxisCompensator compensator(
       model->elm ? std::make_shared<const gyrogate::model::ElmModel>(*model->elm) : nullptr);
   for (const double raw : raw_dps) {
     std::printf("%.17g\n", compensator.correct(raw, temp_degC));

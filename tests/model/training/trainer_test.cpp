@@ -24,7 +24,7 @@ Dataset gyro_like(int n, std::uint64_t seed) {
 std::string train_to_file(const Dataset& d, const TrainOptions& o) {
   auto r = train_axis(d, o);
   EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message());
-  return to_json(ModelFile{{AxisModel{"x", r.value().model, r.value().summary}}});
+  return to_json(AxisModelFile{{AxisModel{"x", r.value().model, r.value().summary}}});
 }
 
 TEST(Trainer, SameSeedAndDataGiveAByteIdenticalModelFile) {

@@ -1,4 +1,4 @@
-// The per-axis Compensators of one gyro (model/compensator.hpp, schema-1 models) run as one,
+// The per-axis Compensators of one gyro (model/axis_compensator.hpp, schema-1 models) run as one,
 // for the data path: every model's numbers copied into one block of memory, the axes' delay
 // lines (model/delay_line.hpp) side by side in the pack, and one kernel call per sample for all
 // the axes
@@ -6,10 +6,10 @@
 // is mostly cache misses; the pack makes the third axis cost a few contiguous lines instead of
 // a model, its weights and a compensator spread over the heap.
 //
-// Contract: for every axis it is asked for, correct() gives exactly what that axis' Compensator
+// Contract: for every axis it is asked for, correct() gives exactly what that axis' AxisCompensator
 // gives for the same sequence of samples (bit for bit: the same operations in the same order;
-// tests/model/compensator_pack_test.cpp compares them), and the delay lines behave as the
-// Compensator's (filled with the first sample after construction or reset(); an axis not asked
+// tests/model/axis_compensator_pack_test.cpp compares them), and the delay lines behave as the
+// AxisCompensator's (filled with the first sample after construction or reset(); an axis not asked
 // for keeps its delay line as it was). An axis without a model passes its raw rate through.
 // Constructing a pack with a model allocates (the block, shared by copies); copying, correct()
 // and reset() allocate nothing and never throw. A pack belongs to one thread at a time.
@@ -20,29 +20,29 @@
 #include <memory>
 
 #include "base/axes.hpp"
-#include "model/compensator.hpp"
+#include "model/axis_compensator.hpp"
 #include "model/delay_line.hpp"
 #include "model/input_layout.hpp"
 
 namespace gyrogate::model {
 
-class CompensatorPack {
+class AxisCompensatorPack {
  public:
   static constexpr std::size_t kMaxAxes = gyrogate::kMaxAxes;  // base/axes.hpp
   using Rates = std::array<double, kMaxAxes>;
 
   // Every axis bypass.
-  CompensatorPack() = default;
+  AxisCompensatorPack() = default;
   // The models of `axes` (a bypass compensator gives a bypass axis); their delay lines start
   // fresh.
-  explicit CompensatorPack(const std::array<Compensator, kMaxAxes>& axes);
+  explicit AxisCompensatorPack(const std::array<AxisCompensator, kMaxAxes>& axes);
 
   // For each axis a whose bit is set in `axes` (bit 0 x, 1 y, 2 z): rate_dps[a] = the corrected
   // rate [deg/s] of raw_dps[a] at the sensor temperature [degC]. Other entries are left as they
   // are.
   void correct(const Rates& raw_dps, double temp_degC, unsigned axes, Rates& rate_dps) noexcept;
 
-  // Forgets the delay lines (as Compensator::reset on every axis).
+  // Forgets the delay lines (as AxisCompensator::reset on every axis).
   void reset() noexcept {
     for (auto& line : lines_) line.reset();
   }

@@ -1,4 +1,4 @@
-#include "model/compensator.hpp"
+#include "model/axis_compensator.hpp"
 #include "model/training/elm_training.hpp"
 
 #include <atomic>
@@ -34,15 +34,15 @@ std::shared_ptr<const ElmModel> model_for(const InputLayout& layout, const std::
   return std::make_shared<const ElmModel>(training::train_elm(d, layout, spec).value());
 }
 
-TEST(Compensator, BypassReturnsTheInput) {
-  Compensator c;
+TEST(AxisCompensator, BypassReturnsTheInput) {
+  AxisCompensator c;
   EXPECT_TRUE(c.is_bypass());
   EXPECT_EQ(c.correct(-20.125), -20.125);
-  Compensator null_model{nullptr};
+  AxisCompensator null_model{nullptr};
   EXPECT_EQ(null_model.correct(3.5, 40.0), 3.5);
 }
 
-TEST(Compensator, StreamEqualsBatchPredictionWithDelayLineAndTemperature) {
+TEST(AxisCompensator, StreamEqualsBatchPredictionWithDelayLineAndTemperature) {
   const std::vector<double> raw = series(600, 1);
   std::vector<double> temp(raw.size());
   for (std::size_t i = 0; i < temp.size(); ++i) temp[i] = 25.0 + 0.01 * static_cast<double>(i);
@@ -57,7 +57,7 @@ TEST(Compensator, StreamEqualsBatchPredictionWithDelayLineAndTemperature) {
     const Eigen::VectorXd row = data.inputs.row(i).transpose();
     return model->predict_one(std::span<const double>(row.data(), row.size()));
   };
-  Compensator c(model);
+  AxisCompensator c(model);
   for (std::size_t i = 0; i < raw.size(); ++i) {
     ASSERT_EQ(c.correct(raw[i], temp[i]), row_prediction(d, static_cast<Eigen::Index>(i))) << i;
   }
@@ -70,10 +70,10 @@ TEST(Compensator, StreamEqualsBatchPredictionWithDelayLineAndTemperature) {
   EXPECT_NE(row_prediction(dt, 1), row_prediction(d, 101));  // the history differs
 }
 
-TEST(Compensator, CorrectsTowardsTheReference) {
+TEST(AxisCompensator, CorrectsTowardsTheReference) {
   const std::vector<double> raw = series(2000, 2);
   const auto model = model_for(InputLayout{}, raw, {});
-  Compensator c(model);
+  AxisCompensator c(model);
   double raw_err = 0, cor_err = 0;
   for (std::size_t i = 0; i < raw.size(); ++i) {
     const double ref = 2.0 * std::sin(0.01 * static_cast<double>(i));
@@ -85,11 +85,11 @@ TEST(Compensator, CorrectsTowardsTheReference) {
 }
 
 #if defined(GYROGATE_COUNTS_ALLOCATIONS)
-TEST(Compensator, HotPathMakesNoHeapAllocation) {
+TEST(AxisCompensator, HotPathMakesNoHeapAllocation) {
   const std::vector<double> raw = series(300, 3);
   InputLayout layout;
   layout.delay_taps = 16;
-  Compensator c(model_for(layout, raw, {}));
+  AxisCompensator c(model_for(layout, raw, {}));
   double sink = 0;
   const long before = gyrogate::testing::allocation_count();
   for (int i = 0; i < 10000; ++i) sink += c.correct(raw[static_cast<std::size_t>(i % 300)]);

@@ -1,6 +1,6 @@
 // The packed compensators of the data path against the per-axis Compensators they stand for:
 // bit for bit, over streams, resets and subsets of the axes.
-#include "model/compensator_pack.hpp"
+#include "model/axis_compensator_pack.hpp"
 
 #include <gtest/gtest.h>
 
@@ -41,7 +41,7 @@ bool same_bits(double a, double b) {
   return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
 }
 
-TEST(CompensatorPack, EveryAxisEqualsItsCompensatorBitForBit) {
+TEST(AxisCompensatorPack, EveryAxisEqualsItsCompensatorBitForBit) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> rate(-200.0, 200.0);
   // Shapes around the kernel's 8 lanes (1, 7, 8, 9, 20, 64 neurons), with and without taps,
@@ -49,22 +49,23 @@ TEST(CompensatorPack, EveryAxisEqualsItsCompensatorBitForBit) {
   const int neurons[] = {20, 1, 7, 8, 9, 64, 33, 256};
   const int taps[] = {1, 1, 3, 1, 16, 2, 64, 5};
   for (std::size_t shape = 0; shape < std::size(neurons); ++shape) {
-    std::array<Compensator, 3> single;
+    std::array<AxisCompensator, 3> single;
     for (std::size_t a = 0; a < 3; ++a) {
       const int l = std::max(1, neurons[shape] - static_cast<int>(a));
-      single[a] = Compensator(random_model(rng, l, std::max(1, taps[shape] - static_cast<int>(a)),
-                                           (shape + a) % 2 == 1, (shape + a) % 3 == 0));
+      single[a] =
+          AxisCompensator(random_model(rng, l, std::max(1, taps[shape] - static_cast<int>(a)),
+                                       (shape + a) % 2 == 1, (shape + a) % 3 == 0));
     }
-    CompensatorPack pack(single);
+    AxisCompensatorPack pack(single);
     for (std::size_t a = 0; a < 3; ++a) EXPECT_FALSE(pack.is_bypass(a));
     for (int n = 0; n < 300; ++n) {
       if (n == 150) {  // a reopened stream: every delay line starts again
         pack.reset();
-        for (Compensator& c : single) c.reset();
+        for (AxisCompensator& c : single) c.reset();
       }
-      const CompensatorPack::Rates raw = {rate(rng), rate(rng), rate(rng)};
+      const AxisCompensatorPack::Rates raw = {rate(rng), rate(rng), rate(rng)};
       const double temp_degC = 20.0 + 0.01 * n;
-      CompensatorPack::Rates out{};
+      AxisCompensatorPack::Rates out{};
       pack.correct(raw, temp_degC, 7U, out);
       for (std::size_t a = 0; a < 3; ++a) {
         const double want = single[a].correct(raw[a], temp_degC);
@@ -75,49 +76,49 @@ TEST(CompensatorPack, EveryAxisEqualsItsCompensatorBitForBit) {
   }
 }
 
-TEST(CompensatorPack, BypassAxesPassTheirRawRateAndAxesNotAskedForStayUntouched) {
+TEST(AxisCompensatorPack, BypassAxesPassTheirRawRateAndAxesNotAskedForStayUntouched) {
   std::mt19937_64 rng(11);
   const auto x = random_model(rng, 20, 1, false, false);
   const auto z = random_model(rng, 12, 4, true, false);
-  CompensatorPack pack({Compensator(x), Compensator{}, Compensator(z)});
+  AxisCompensatorPack pack({AxisCompensator(x), AxisCompensator{}, AxisCompensator(z)});
   EXPECT_FALSE(pack.is_bypass(0));
   EXPECT_TRUE(pack.is_bypass(1));
   EXPECT_FALSE(pack.is_bypass(2));
-  Compensator cx(x), cz(z);
+  AxisCompensator cx(x), cz(z);
   for (int n = 0; n < 50; ++n) {
     const double r = -10.0 + 0.5 * n;
-    CompensatorPack::Rates out = {-1.0, -2.0, -3.0};
+    AxisCompensatorPack::Rates out = {-1.0, -2.0, -3.0};
     // x and y only (a two-axis layout): z is neither computed nor advanced.
     pack.correct({r, r + 1.0, r + 2.0}, 25.0, 3U, out);
     EXPECT_TRUE(same_bits(out[0], cx.correct(r, 25.0)));
     EXPECT_EQ(out[1], r + 1.0);
     EXPECT_EQ(out[2], -3.0);
   }
-  // z's delay line starts with the first sample it is given, as a fresh Compensator's does.
+  // z's delay line starts with the first sample it is given, as a fresh AxisCompensator's does.
   for (int n = 0; n < 10; ++n) {
     const double r = 3.0 * n;
-    CompensatorPack::Rates out{};
+    AxisCompensatorPack::Rates out{};
     pack.correct({r, r, r}, 30.0, 4U, out);
     EXPECT_TRUE(same_bits(out[2], cz.correct(r, 30.0)));
     EXPECT_EQ(out[0], 0.0);
   }
-  const CompensatorPack none;
+  const AxisCompensatorPack none;
   for (std::size_t a = 0; a < 3; ++a) EXPECT_TRUE(none.is_bypass(a));
-  CompensatorPack bypass;
-  CompensatorPack::Rates out{};
+  AxisCompensatorPack bypass;
+  AxisCompensatorPack::Rates out{};
   bypass.correct({1.5, -2.5, 3.5}, 0.0, 7U, out);
-  EXPECT_EQ(out, (CompensatorPack::Rates{1.5, -2.5, 3.5}));
+  EXPECT_EQ(out, (AxisCompensatorPack::Rates{1.5, -2.5, 3.5}));
 }
 
 #if defined(GYROGATE_COUNTS_ALLOCATIONS)
-TEST(CompensatorPack, CopyCorrectAndResetAllocateNothing) {
+TEST(AxisCompensatorPack, CopyCorrectAndResetAllocateNothing) {
   std::mt19937_64 rng(3);
-  CompensatorPack pack({Compensator(random_model(rng, 20, 1, false, false)),
-                        Compensator(random_model(rng, 20, 1, false, false)),
-                        Compensator(random_model(rng, 20, 8, true, true))});
+  AxisCompensatorPack pack({AxisCompensator(random_model(rng, 20, 1, false, false)),
+                            AxisCompensator(random_model(rng, 20, 1, false, false)),
+                            AxisCompensator(random_model(rng, 20, 8, true, true))});
   const long before = testing::allocation_count();
-  CompensatorPack copy = pack;
-  CompensatorPack::Rates out{};
+  AxisCompensatorPack copy = pack;
+  AxisCompensatorPack::Rates out{};
   for (int n = 0; n < 100; ++n) copy.correct({0.1 * n, -0.2 * n, 0.3 * n}, 25.0, 7U, out);
   copy.reset();
   copy.correct({1.0, 2.0, 3.0}, 25.0, 7U, out);

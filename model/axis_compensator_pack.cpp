@@ -1,4 +1,4 @@
-#include "model/compensator_pack.hpp"
+#include "model/axis_compensator_pack.hpp"
 
 #include <algorithm>
 #include <span>
@@ -8,7 +8,7 @@
 
 namespace gyrogate::model {
 
-struct CompensatorPack::Block {
+struct AxisCompensatorPack::Block {
   // What a sample reads of one axis: two cache lines, the axes one after another.
   struct alignas(64) Axis {
     ElmNetwork network;
@@ -29,9 +29,9 @@ struct CompensatorPack::Block {
   std::vector<double> numbers;
 };
 
-CompensatorPack::CompensatorPack(const std::array<Compensator, kMaxAxes>& axes) {
+AxisCompensatorPack::AxisCompensatorPack(const std::array<AxisCompensator, kMaxAxes>& axes) {
   std::size_t count = 0;
-  for (const Compensator& c : axes) {
+  for (const AxisCompensator& c : axes) {
     if (c.is_bypass()) continue;
     const auto d = static_cast<std::size_t>(c.model()->layout.dimension());
     const auto l = static_cast<std::size_t>(c.model()->hidden_neurons());
@@ -73,19 +73,19 @@ CompensatorPack::CompensatorPack(const std::array<Compensator, kMaxAxes>& axes) 
   block_ = std::move(block);
 }
 
-bool CompensatorPack::is_bypass(std::size_t axis) const {
+bool AxisCompensatorPack::is_bypass(std::size_t axis) const {
   return block_ == nullptr || (block_->modelled & (1U << axis)) == 0;
 }
 
-void CompensatorPack::correct(const Rates& raw_dps, double temp_degC, unsigned axes,
-                              Rates& rate_dps) noexcept {
+void AxisCompensatorPack::correct(const Rates& raw_dps, double temp_degC, unsigned axes,
+                                  Rates& rate_dps) noexcept {
   const unsigned modelled = block_ ? block_->modelled & axes : 0U;
   for (std::size_t a = 0; a < kMaxAxes; ++a) {
     if ((axes & ~modelled & (1U << a)) != 0) rate_dps[a] = raw_dps[a];
   }
   if (modelled == 0) return;
   const Block& b = *block_;
-  // Each axis' normalised inputs (Compensator::correct and ElmModel::predict_one, per axis).
+  // Each axis' normalised inputs (AxisCompensator::correct and ElmModel::predict_one, per axis).
   double x[kMaxAxes][InputLayout::max_dimension()];
   const ElmNetwork* networks[kMaxAxes];
   const double* inputs[kMaxAxes];

@@ -1,6 +1,6 @@
 // Per-axis compensation on the real-time path.
 //
-// A Compensator applies one axis' model to a stream of raw samples, one at a time. The model it
+// A AxisCompensator applies one axis' model to a stream of raw samples, one at a time. The model it
 // holds is immutable and shared (several compensators, and a reloading thread, may hold the same
 // one); the compensator's only state is the axis' delay line of the last k raw samples
 // (model/delay_line.hpp). On a fresh or reset compensator the delay line is filled with the first
@@ -17,12 +17,12 @@
 
 namespace gyrogate::model {
 
-class Compensator {
+class AxisCompensator {
  public:
   // Bypass: correct() returns the raw rate unchanged.
-  Compensator() = default;
+  AxisCompensator() = default;
   // nullptr also means bypass.
-  explicit Compensator(std::shared_ptr<const ElmModel> model) : model_(std::move(model)) {}
+  explicit AxisCompensator(std::shared_ptr<const ElmModel> model) : model_(std::move(model)) {}
 
   // The corrected rate [deg/s] for a raw rate [deg/s] and the sensor temperature [degC] (used
   // only by models whose layout includes temperature).

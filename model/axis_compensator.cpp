@@ -1,8 +1,8 @@
-#include "model/compensator.hpp"
+#include "model/axis_compensator.hpp"
 
 namespace gyrogate::model {
 
-double Compensator::correct(double raw_dps, double temp_degC) noexcept {
+double AxisCompensator::correct(double raw_dps, double temp_degC) noexcept {
   if (!model_) return raw_dps;
   return model_->predict_one(line_.push(raw_dps, model_->layout.delay_taps), temp_degC);
 }
