@@ -61,7 +61,7 @@ Status run_report(const ReportCommand& command, CommandStreams io) {
     still = std::move(rec).value();
     auto fs_hz = sample_rate_hz(still);
     if (!fs_hz) return fs_hz.error();
-    const model::ModelFile improved = model_file_of(result.value(), Method::kImprovedElm);
+    const model::AxisModelFile improved = model_file_of(result.value(), Method::kImprovedElm);
     for (std::size_t axis = 0; axis < std::min(still.axis_count(), improved.axes.size()); ++axis) {
       const auto& raw = still.raw_dps(axis);
       auto c = compare_allan(std::string(axis_name(axis)), raw,

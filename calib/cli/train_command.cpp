@@ -24,7 +24,7 @@ Status run_train_gyro_model(const LoadedData& data, const TrainingOptions& t,
   o.threads = t.threads;
   auto trained = train_gyro_model_file(data.conditions, o);
   if (!trained) return trained.error();
-  const model::GyroTrainReport& r = trained.value();
+  const model::training::GyroTrainReport& r = trained.value();
   const model::GyroModelFile& file = r.file;
   std::string lead = "none";
   if (!file.model.lead.is_identity()) {
@@ -57,7 +57,7 @@ Status run_train_gyro_model(const LoadedData& data, const TrainingOptions& t,
   }
   // What the lead filter does to a servo loop (the contracts of model/training/lead_response),
   // and why an axis whose lag was identified keeps the identity.
-  model::ResponseContracts contracts;
+  model::training::ResponseContracts contracts;
   contracts.max_error_over_raw = o.lead_max_error_over_raw;
   std::fputs(lead_response_text(file.model.lead, file.axis_names, contracts).c_str(), io.out);
   if (r.lead) {
@@ -100,7 +100,7 @@ Status run_train(const TrainCommand& command, CommandStreams io) {
   auto data = load_data(data_options);
   if (!data) return data.error();
   if (!per_axis) return run_train_gyro_model(data.value(), t, command.ours, out, io);
-  const auto print_axis = [io](std::size_t axis, const model::TrainReport& report) {
+  const auto print_axis = [io](std::size_t axis, const model::training::TrainReport& report) {
     const model::ElmModel& e = report.model;
     std::fprintf(io.out,
                  "axis %s: %s, L = %d, a = %.6g, b = %.6g, c = %.6g, %d taps; training MAE %.3g "
@@ -113,7 +113,7 @@ Status run_train(const TrainCommand& command, CommandStreams io) {
   // Every axis of the recordings (load_data checked that they all have the same).
   auto trained = train_model_file(*per_axis, data.value().conditions, t.experiment(), print_axis);
   if (!trained) return trained.error();
-  const model::ModelFile& file = trained.value();
+  const model::AxisModelFile& file = trained.value();
   if (auto s = save_text(out, model::to_json(file)); !s) return s.error();
   std::fprintf(io.out, "model file: %s\n", out.c_str());
   return Done{};

@@ -6,7 +6,7 @@
 
 #include "calib/evaluation/floor_metrics.hpp"
 #include "calib/evaluation/parallel_evaluator.hpp"
-#include "model/compensator.hpp"
+#include "model/axis_compensator.hpp"
 #include "model/training/dataset.hpp"
 
 namespace gyrogate::calib {
@@ -50,8 +50,8 @@ std::string_view method_key(Method method) {
 std::vector<double> compensate_series(const model::AxisModel& axis_model,
                                       std::span<const double> raw_dps,
                                       std::span<const double> temp_degC) {
-  model::Compensator c(axis_model.elm ? std::make_shared<const model::ElmModel>(*axis_model.elm)
-                                      : nullptr);
+  model::AxisCompensator c(axis_model.elm ? std::make_shared<const model::ElmModel>(*axis_model.elm)
+                                          : nullptr);
   std::vector<double> out(raw_dps.size());
   for (std::size_t i = 0; i < raw_dps.size(); ++i) {
     out[i] = c.correct(raw_dps[i], temp_degC.empty() ? 0.0 : temp_degC[i]);
@@ -84,7 +84,7 @@ Status run_axis(const std::vector<ConditionInput>& conditions, const ExperimentO
                 int axes, AxisResult& out) {
   out.axis = axis_name(static_cast<std::size_t>(axis));
   // Training sets: the training rows of every condition that has them.
-  std::vector<model::AxisSeries> train_series, ours_series;
+  std::vector<model::training::AxisSeries> train_series, ours_series;
   std::vector<double> kalman_raw, kalman_ref;
   KalmanTuningOptions kalman_options;
   for (const ConditionInput& c : conditions) {
@@ -124,7 +124,7 @@ Status run_axis(const std::vector<ConditionInput>& conditions, const ExperimentO
   const model::AxisModel ours_model{out.axis, out.ours.model, {}};
   std::size_t scored = 0;
   for (const ConditionInput& c : conditions) scored += c.calibration_only ? 0 : 1;
-  out.stats.assign(kAllMethods.size(), std::vector<model::ErrorStats>(scored));
+  out.stats.assign(kAllMethods.size(), std::vector<model::training::ErrorStats>(scored));
   if (o.keep_series) {
     out.series.assign(kAllMethods.size(), std::vector<std::vector<double>>(scored));
   }
@@ -178,9 +178,9 @@ Status run_axis(const std::vector<ConditionInput>& conditions, const ExperimentO
 
 }  // namespace
 
-model::ErrorStats score_series(std::span<const double> estimate,
-                               std::span<const double> reference) {
-  model::ErrorStats s;
+model::training::ErrorStats score_series(std::span<const double> estimate,
+                                         std::span<const double> reference) {
+  model::training::ErrorStats s;
   for (std::size_t i = 0; i < estimate.size(); ++i) {
     const double e = estimate[i] - reference[i];
     s.mse += e * e;
@@ -245,10 +245,10 @@ Expected<ExperimentResult> run_experiment(const std::vector<ConditionInput>& con
   return result;
 }
 
-Expected<model::TrainReport> train_method(Method method, std::span<const model::AxisSeries> train,
-                                          const ExperimentOptions& o,
-                                          const std::function<void(int step)>& on_swarm_step) {
-  model::TrainOptions options;
+Expected<model::training::TrainReport> train_method(
+    Method method, std::span<const model::training::AxisSeries> train, const ExperimentOptions& o,
+    const std::function<void(int step)>& on_swarm_step) {
+  model::training::TrainOptions options;
   const char* what = "improved ELM";
   switch (method) {
     case Method::kImprovedElm:
@@ -264,39 +264,40 @@ Expected<model::TrainReport> train_method(Method method, std::span<const model::
       options.method =
           "ours: " + std::to_string(o.ours_delay_taps) + "-tap correction ELM, hold-out PSO, Huber";
       options.layout.delay_taps = o.ours_delay_taps;
-      options.search = model::ElmSearchOptions{};  // hold-out fitness, the paper's bounds
-      options.search.residual = true;              // learn the correction, not the rate
-      options.refine = model::RefineOptions{};     // Huber, scale from the MAD
+      options.search = model::training::ElmSearchOptions{};  // hold-out fitness, the paper's bounds
+      options.search.residual = true;                        // learn the correction, not the rate
+      options.refine = model::training::RefineOptions{};     // Huber, scale from the MAD
       break;
     default:
       return Error{std::string(to_string(method)), "is not a learned method"};
   }
-  auto data = model::make_dataset(train, options.layout);
+  auto data = model::training::make_dataset(train, options.layout);
   if (!data)
     return Error{std::string(what) + " training set: " + data.error().where, data.error().what};
   options.search.pso.seed = o.seed;
   options.search.pso.iterations = o.pso_iterations;
   options.search.pso.swarm_size = o.swarm_size;
   options.search.elm_seed = o.seed;
-  model::PsoBatchEvaluator evaluator = parallel_evaluator(o.threads);
+  model::training::PsoBatchEvaluator evaluator = parallel_evaluator(o.threads);
   if (on_swarm_step) {
     // The swarm is evaluated once at initialisation and once per iteration.
     evaluator = [inner = std::move(evaluator), &on_swarm_step, step = 0](
-                    const model::PsoObjective& objective,
+                    const model::training::PsoObjective& objective,
                     std::span<const std::vector<double>> positions,
                     std::span<double> values) mutable {
       inner(objective, positions, values);
       on_swarm_step(++step);
     };
   }
-  auto r = model::train_axis(data.value(), options, evaluator);
+  auto r = model::training::train_axis(data.value(), options, evaluator);
   if (!r) return Error{std::string(what) + ": " + r.error().where, r.error().what};
   return r;
 }
 
-Expected<model::ModelFile> train_model_file(
+Expected<model::AxisModelFile> train_model_file(
     Method method, const std::vector<ConditionInput>& conditions, const ExperimentOptions& options,
-    const std::function<void(std::size_t axis, const model::TrainReport& report)>& on_axis,
+    const std::function<void(std::size_t axis, const model::training::TrainReport& report)>&
+        on_axis,
     const std::function<void(std::size_t axis, int step)>& on_swarm_step) {
   if (conditions.empty() || conditions.front().recording == nullptr) {
     return Error{"recordings", "none given"};
@@ -306,9 +307,9 @@ Expected<model::ModelFile> train_model_file(
     if (c.recording == nullptr) return Error{c.name, "has no recording"};
     if (auto e = different_axes(c, axes)) return *e;
   }
-  model::ModelFile file;
+  model::AxisModelFile file;
   for (std::size_t axis = 0; axis < axes; ++axis) {
-    std::vector<model::AxisSeries> train;
+    std::vector<model::training::AxisSeries> train;
     for (const ConditionInput& c : conditions) {
       if (c.train_end == c.train_begin) continue;
       const protocol::Recording& r = *c.recording;
@@ -328,12 +329,12 @@ Expected<model::ModelFile> train_model_file(
   return file;
 }
 
-model::ModelFile model_file_of(const ExperimentResult& result, Method method) {
-  model::ModelFile file;
+model::AxisModelFile model_file_of(const ExperimentResult& result, Method method) {
+  model::AxisModelFile file;
   for (const AxisResult& a : result.axes) {
-    const model::TrainReport& r = method == Method::kOurs          ? a.ours
-                                  : method == Method::kStandardElm ? a.standard
-                                                                   : a.improved;
+    const model::training::TrainReport& r = method == Method::kOurs          ? a.ours
+                                            : method == Method::kStandardElm ? a.standard
+                                                                             : a.improved;
     file.axes.push_back({a.axis, r.model, r.summary});
   }
   return file;

@@ -16,7 +16,7 @@
 //    under a Huber loss, trained on the paper's training rows plus any calibration run (a rate
 //    sweep with motion): three constant rates cannot teach a model about the rates in between or
 //    about motion, so without such a run no learned map is safe on a moving platform.
-// The ELMs, ours included, run through model::Compensator, i.e. exactly what the gateway runs,
+// The ELMs, ours included, run through model::AxisCompensator, i.e. exactly what the gateway runs,
 // over each recording from its first sample, so the test part's delay line is primed by the
 // samples before it.
 //
@@ -104,10 +104,10 @@ struct ExperimentOptions {
 struct AxisResult {
   std::string axis;  // "x", "y" or "z"
   // stats[method index in kAllMethods][condition index]
-  std::vector<std::vector<model::ErrorStats>> stats;
-  model::TrainReport improved;
-  model::TrainReport standard;
-  model::TrainReport ours;
+  std::vector<std::vector<model::training::ErrorStats>> stats;
+  model::training::TrainReport improved;
+  model::training::TrainReport standard;
+  model::training::TrainReport ours;
   KalmanTuning kalman;
   // With keep_series: series[method][condition] over the condition's test rows [deg/s].
   std::vector<std::vector<std::vector<double>>> series;
@@ -123,8 +123,8 @@ struct ExperimentResult {
 };
 
 // MAE and MSE of estimate against reference, element by element (equal sizes, at least one).
-[[nodiscard]] model::ErrorStats score_series(std::span<const double> estimate,
-                                             std::span<const double> reference);
+[[nodiscard]] model::training::ErrorStats score_series(std::span<const double> estimate,
+                                                       std::span<const double> reference);
 
 // Errors: no condition with training rows, a recording without reference, recordings with
 // different axes (two and three), a range beyond its recording, or a failing method (named).
@@ -134,25 +134,26 @@ struct ExperimentResult {
 // Trains one of the learned methods (kImprovedElm, kStandardElm, kOurs) on the given training
 // rows of one axis, with the experiment's settings. `on_swarm_step(step)` (if set) is called
 // after each swarm evaluation, step = 1 .. pso_iterations + 1.
-[[nodiscard]] Expected<model::TrainReport> train_method(
-    Method method, std::span<const model::AxisSeries> train, const ExperimentOptions& options,
-    const std::function<void(int step)>& on_swarm_step = {});
+[[nodiscard]] Expected<model::training::TrainReport> train_method(
+    Method method, std::span<const model::training::AxisSeries> train,
+    const ExperimentOptions& options, const std::function<void(int step)>& on_swarm_step = {});
 
 // Trains `method` (kImprovedElm, kStandardElm, kOurs) on the training rows of every condition
 // that has them (calibration runs included) for every axis of the recordings, into one model
 // file with axes "x", "y" (and "z"). After each axis, `on_axis(axis, report)` (if set); during
 // it, `on_swarm_step(axis, step)` as train_method says. Errors: no condition, recordings with
 // different axes, a failing training (prefixed by "axis NAME").
-[[nodiscard]] Expected<model::ModelFile> train_model_file(
+[[nodiscard]] Expected<model::AxisModelFile> train_model_file(
     Method method, const std::vector<ConditionInput>& conditions, const ExperimentOptions& options,
-    const std::function<void(std::size_t axis, const model::TrainReport& report)>& on_axis = {},
+    const std::function<void(std::size_t axis, const model::training::TrainReport& report)>&
+        on_axis = {},
     const std::function<void(std::size_t axis, int step)>& on_swarm_step = {});
 
 // The model file of one method (kImprovedElm, kStandardElm or kOurs) for every axis of the
 // result ("x", "y" and "z" when present).
-[[nodiscard]] model::ModelFile model_file_of(const ExperimentResult& result, Method method);
+[[nodiscard]] model::AxisModelFile model_file_of(const ExperimentResult& result, Method method);
 
-// Compensates one axis' raw series with a model through model::Compensator, from sample 0.
+// Compensates one axis' raw series with a model through model::AxisCompensator, from sample 0.
 [[nodiscard]] std::vector<double> compensate_series(const model::AxisModel& model,
                                                     std::span<const double> raw_dps,
                                                     std::span<const double> temp_degC);

@@ -26,7 +26,7 @@
 #include "model/linear_stage.hpp"
 #include "model/training/robust_loss.hpp"
 
-namespace gyrogate::model {
+namespace gyrogate::model::training {
 
 // N samples of a gyro with n axes: raw_dps and reference_dps N x n [deg/s], temp_degC N [degC],
 // acc_g N x 3 [g] the accelerometer's x, y, z (0 columns: none; needed for
@@ -89,4 +89,4 @@ struct LinearFitResult {
 [[nodiscard]] Expected<LinearStage> fit_linear_stage_closed_form(const LinearSamples& samples,
                                                                  const LinearFitOptions& options);
 
-}  // namespace gyrogate::model
+}  // namespace gyrogate::model::training

@@ -126,7 +126,7 @@ TEST(OursWithResiduals, StayWithinTheCausalFloorOfTheEnvironmentalErrors) {
   }
   std::printf("excess over the causal floor, summed: ours %.3f, linear stage %.3f\n", excess_ours,
               excess_linear);
-  // Measured 0.62 (seeds 3/7) and 0.64 (5/9): the networks remove the thermal part, most of
+  // Measured 0.61 (seeds 3/7) and 0.64 (5/9): the networks remove the thermal part, most of
   // what the linear stage leaves (thermal cycle x: 0.53 -> 0.07 of the floor).
   EXPECT_LT(excess_ours, 0.75 * excess_linear);
   // Everywhere else (motion, vibration, outside the range) the networks change little.

@@ -21,18 +21,18 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string model_json(double scale_error) {
-  model::Dataset d;
+  model::training::Dataset d;
   d.inputs.resize(30, 1);
   d.targets.resize(30);
   for (int i = 0; i < 30; ++i) {
     d.targets(i) = -20.0 + i;
     d.inputs(i, 0) = (1.0 + scale_error) * d.targets(i);
   }
-  model::ElmSpec spec;
+  model::training::ElmSpec spec;
   spec.hidden_neurons = 3;
-  model::AxisModel x{"x", model::train_elm(d, model::InputLayout{}, spec).value(), {}};
+  model::AxisModel x{"x", model::training::train_elm(d, model::InputLayout{}, spec).value(), {}};
   x.training.method = "test";
-  return model::to_json(model::ModelFile{{x, model::AxisModel{"y", std::nullopt, {}}}});
+  return model::to_json(model::AxisModelFile{{x, model::AxisModel{"y", std::nullopt, {}}}});
 }
 
 class ModelStoreTest : public ::testing::Test {
@@ -63,7 +63,7 @@ TEST_F(ModelStoreTest, BypassUntilAModelIsLoaded) {
   EXPECT_TRUE(store.loaded());
   EXPECT_EQ(store.generation(), 1u);
   EXPECT_EQ(store.identity(), "model.json (test)");
-  model::Compensator x = store.compensator("x");
+  model::AxisCompensator x = store.compensator("x");
   EXPECT_FALSE(x.is_bypass());
   EXPECT_NEAR(x.correct(1.02 * -10.0), -10.0, 1e-3);
   EXPECT_TRUE(store.compensator("y").is_bypass());  // a bypass entry
@@ -74,7 +74,7 @@ TEST_F(ModelStoreTest, ABadFileIsRefusedAndTheOldModelStays) {
   ModelStore store;
   write(model_json(0.02));
   ASSERT_TRUE(store.load(path_).ok());
-  model::Compensator before = store.compensator("x");
+  model::AxisCompensator before = store.compensator("x");
   const double expected = before.correct(-15.3);
 
   const std::string good = model_json(0.05);
