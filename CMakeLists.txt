@@ -11,6 +11,12 @@ set(GYROGATE_SANITIZE "" CACHE STRING
 option(GYROGATE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GYROGATE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(GYROGATE_VCAN_TESTS "Build the vcan tests (run inside User-Mode Linux; label vcan)" ON)
+# The optimisation of the test programs' own code (the libraries they test keep the build
+# type's): -O1 in the host presets compiles the test files about a fifth faster than -O2
+# (docs/testing.md); empty: the build type's. Not in the arm64 preset, where -O1 and -O2 may
+# contract floating-point expressions differently (fused multiply-add) in a test's own reference
+# computations.
+set(GYROGATE_TEST_OPTIMIZATION "" CACHE STRING "Optimisation flag of the test programs' own code")
 set(GYROGATE_TESTS_ONLY "" CACHE STRING
     "When set, only these test files (<folder>/<name> as gyrogate_test names them) are built")
 option(GYROGATE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; CMake preset \"fuzz\")" OFF)

@@ -67,7 +67,8 @@ BENCHMARK(BM_Inference)->Args({20, 1})->Args({64, 16})->ArgNames({"L", "k"});
 // 3x3 matrix, quadratic) and on every axis a residual ELM of L neurons on the three raw rates and
 // the temperature (hidden = 0: no residuals), behind a lead filter of lead_taps taps (1: none;
 // `gyrocal train` fits 32 by default); with `acceleration` each network also takes the three
-// accelerations and the temperature rate (issue 27's inputs: 8 inputs a network). The samples
+// accelerations and the temperature rate (issue 27's inputs: 8 inputs a network), and the linear
+// stage has its acceleration sensitivity H. The samples
 // stay inside the envelope, so all three networks run.
 std::shared_ptr<const gm::GyroModel> three_axis_model(int hidden, int lead_taps,
                                                       bool acceleration = false) {
@@ -85,6 +86,11 @@ std::shared_ptr<const gm::GyroModel> three_axis_model(int hidden, int lead_taps,
   m.linear.scale_matrix = {{{1.01, 0.01, 0.0}, {-0.01, 0.99, 0.005}, {0.002, 0.0, 1.02}}};
   m.linear.quadratic_per_dps = {1e-4, -1e-4, 5e-5};
   m.linear.scale_temp_per_degC = {-1e-4, 6e-5, 8e-5};  // K(T), as a model fitted over temperature
+  if (acceleration) {  // and the acceleration sensitivity H, as the mpu6000's calibration fits
+    m.linear.acc_sensitivity_dps_per_g = {
+        {{-0.07, 0.058, -0.039}, {-0.027, -0.057, 0.056}, {0.064, -0.013, -0.076}}};
+    m.linear.acc_reference_g = {0.0, 0.0, 1.0};
+  }
   std::mt19937_64 g(4);
   std::uniform_real_distribution<double> rate(-50.0, 50.0), temp(10.0, 40.0);
   for (int axis = 0; axis < 3 && hidden > 0; ++axis) {

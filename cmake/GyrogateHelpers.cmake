@@ -60,6 +60,9 @@ function(gyrogate_test path)
   if(NOT TARGET ${target})
     add_executable(${target})
     target_link_libraries(${target} PRIVATE GTest::gtest_main GTest::gmock)
+    if(GYROGATE_TEST_OPTIMIZATION)  # after the build type's flags: it wins
+      target_compile_options(${target} PRIVATE ${GYROGATE_TEST_OPTIMIZATION})
+    endif()
     target_compile_definitions(${target} PRIVATE
       GYROGATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GYROGATE_BINARY_DIR="${PROJECT_BINARY_DIR}")
     set_target_properties(${target} PROPERTIES UNITY_BUILD ${GYROGATE_UNITY_TESTS}

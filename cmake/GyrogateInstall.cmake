@@ -6,7 +6,8 @@
 #                           share/gyrogate/gyrogate.dbc, gyrogate.eds; lib/systemd/system/gyrogate.service;
 #                           share/doc/gyrogate/README.md (+ docs/ when it has files)
 #   component Development:  the model's runtime library (gyrogate::model, no Ceres) for programs
-#                           that apply a model file: include/gyrogate/{model,base}/*.hpp,
+#                           that apply a model file: include/gyrogate/{model,base}/*.hpp (not
+#                           the implementation's own headers, GYROGATE_MODEL_INTERNAL_HEADERS),
 #                           <libdir>/libgyrogate_model.a,
 #                           <libdir>/cmake/gyrogate/ (find_package(gyrogate CONFIG))
 # `cpack -G DEB` (./run package) makes gyrogate_<version>_<arch>.deb of the Runtime component
@@ -56,8 +57,14 @@ endforeach()
 install(TARGETS gyrogate_model gyrogate_base EXPORT gyrogateTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Development
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gyrogate)
+# Every model/*.hpp but the implementation's own (GYROGATE_MODEL_INTERNAL_HEADERS, model/).
+set(internal_patterns)
+foreach(h IN LISTS GYROGATE_MODEL_INTERNAL_HEADERS)
+  list(APPEND internal_patterns PATTERN "${h}" EXCLUDE)
+endforeach()
 install(DIRECTORY model/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gyrogate/model
-        COMPONENT Development FILES_MATCHING PATTERN "*.hpp" PATTERN "training" EXCLUDE)
+        COMPONENT Development FILES_MATCHING PATTERN "*.hpp" PATTERN "training" EXCLUDE
+        ${internal_patterns})
 install(DIRECTORY base/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/gyrogate/base
         COMPONENT Development FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT gyrogateTargets NAMESPACE gyrogate:: DESTINATION ${GYROGATE_CMAKE_DIR}

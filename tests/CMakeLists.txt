@@ -144,7 +144,7 @@ if(NOT GYROGATE_TARGET_ONLY)  # they package, install and run gyrocal
   include(GNUInstallDirs)
   add_executable(install_apply_model install/consumer/apply_model.cpp)  # the consumer, in-tree
   target_link_libraries(install_apply_model PRIVATE gyrogate_model)
-  add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer -DMODEL_SOURCE=${PROJECT_SOURCE_DIR}/model -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DGYROCAL=$<TARGET_FILE:gyrocal> -DREFERENCE=$<TARGET_FILE:install_apply_model> -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_TYPE=$<CONFIG> -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.cmake)
+  add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/install/consumer -DMODEL_SOURCE=${PROJECT_SOURCE_DIR}/model "-DMODEL_INTERNAL=${GYROGATE_MODEL_INTERNAL_HEADERS}" -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DGYROCAL=$<TARGET_FILE:gyrocal> -DREFERENCE=$<TARGET_FILE:install_apply_model> -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DBUILD_TYPE=$<CONFIG> -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.cmake)
   add_test(NAME install_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_package)
   set_tests_properties(install_consumer install_package PROPERTIES LABELS install RESOURCE_LOCK gyrogate_install TIMEOUT 300 COST 200)
 endif()

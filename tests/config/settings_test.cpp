@@ -125,7 +125,9 @@ TEST(SettingsTest, ExampleFileListsEveryKey) {
     const bool left_out = std::find(node_ids.begin(), node_ids.end(),
                                     line.substr(0, line.find(" = "))) != node_ids.end();
     EXPECT_THAT(example, HasSubstr(left_out ? "\n# " + head : "\n" + head)) << head;
-    if (left_out) EXPECT_THAT(example, Not(HasSubstr("\n" + head))) << head;
+    if (left_out) {
+      EXPECT_THAT(example, Not(HasSubstr("\n" + head))) << head;
+    }
     ++keys;
   }
   // tables + serial, frame, model, can, modbus, record, log, identity

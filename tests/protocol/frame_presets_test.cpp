@@ -404,7 +404,9 @@ TEST(Stim300Family, DatasheetDatagramsDecode) {
       EXPECT_TRUE(s.status_ok);
       const bool temp = c.id == 0x94 || c.id >= 0xA5;
       EXPECT_EQ(s.has_temp, temp) << c.preset;
-      if (temp) EXPECT_DOUBLE_EQ(s.temp_degC, (35.5 + 36.0 + 36.75) / 3.0) << c.preset;
+      if (temp) {
+        EXPECT_DOUBLE_EQ(s.temp_degC, (35.5 + 36.0 + 36.75) / 3.0) << c.preset;
+      }
       // The accelerometer block feeds the sample's accelerations (in g) where the datagram has
       // it (0x91, 0x93, 0xA5, 0xA7).
       const bool acc = c.id == 0x91 || c.id == 0x93 || c.id == 0xA5 || c.id == 0xA7;

@@ -139,7 +139,9 @@ TEST_F(LeadFilterFitStim300, VibrationWithinTheErrorBoundAndShocksBetterThanRaw)
     const double raw = mse(held.raw, held.desired, 100);
     const double ours = mse(filtered(f, held.raw), held.desired, 100);
     EXPECT_LE(ours, kErrorBound * kErrorBound * raw) << hz << " Hz";
-    if (hz == 10.0) EXPECT_LT(ours, 0.9 * raw);
+    if (hz == 10.0) {
+      EXPECT_LT(ours, 0.9 * raw);
+    }
   }
   const OneAxis shocks("steps", 8'000, kStim300, 0.1, 3);
   EXPECT_LT(mse(filtered(f, shocks.raw), shocks.desired, 100),
