@@ -555,6 +555,18 @@ std::string try_scale_temperature(const LinearSamples& ls, LinearFitOptions& lo,
   return note.str();
 }
 
+// The accelerometer axes whose accelerations span min_acc_span_g over the training rows (none
+// without accelerations): what H and the residuals may take.
+std::array<bool, 3> spanned_acceleration_axes(const Coverage& cov, bool has_acc,
+                                              const GyroTrainOptions& o) {
+  std::array<bool, 3> spanned{};
+  for (std::size_t j = 0; j < 3; ++j) {
+    const SeenRange& r = cov.envelope.acc_range_g[j];
+    spanned[j] = has_acc && r.hi - r.lo >= o.min_acc_span_g;
+  }
+  return spanned;
+}
+
 // H: fitted (lo.acceleration) on the accelerometer axes that span min_acc_span_g when every fold
 // of the blocked validation determines it and, fitted on all the rows, it lowers their MSE by
 // more than 0.5 % (nine parameters fitted to noise alone lower it by about 9 / rows; a gyro whose
@@ -569,11 +581,9 @@ std::string try_scale_temperature(const LinearSamples& ls, LinearFitOptions& lo,
 std::string try_acceleration_sensitivity(const LinearSamples& ls, LinearFitOptions& lo,
                                          const Coverage& cov, bool has_acc,
                                          const GyroTrainOptions& o) {
-  std::array<bool, 3> spanned{};
+  const std::array<bool, 3> spanned = spanned_acceleration_axes(cov, has_acc, o);
   std::string on;
   for (std::size_t j = 0; j < 3; ++j) {
-    const SeenRange& r = cov.envelope.acc_range_g[j];
-    spanned[j] = has_acc && r.hi - r.lo >= o.min_acc_span_g;
     if (spanned[j]) on += " acc_" + std::string(axis_name(j));
   }
   if (on.empty() || !o.acceleration_sensitivity.value_or(true)) return "";
@@ -717,11 +727,8 @@ Candidates residual_candidates(const Coverage& cov, bool has_acc, bool temperatu
                                const GyroTrainOptions& o) {
   Candidates cand{o.axes, o.rate_taps, temperature_varies,
                   temperature_varies && o.temperature_rate_input};
-  for (int a = 0; a < 3; ++a) {
-    const SeenRange& r = cov.envelope.acc_range_g[static_cast<std::size_t>(a)];
-    cand.acceleration[static_cast<std::size_t>(a)] =
-        has_acc && o.acceleration_inputs && r.hi - r.lo >= o.min_acc_span_g;
-  }
+  const std::array<bool, 3> spanned = spanned_acceleration_axes(cov, has_acc, o);
+  for (std::size_t a = 0; a < 3; ++a) cand.acceleration[a] = o.acceleration_inputs && spanned[a];
   return cand;
 }
 
