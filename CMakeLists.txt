@@ -12,10 +12,8 @@ option(GYROGATE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GYROGATE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(GYROGATE_VCAN_TESTS "Build the vcan tests (run inside User-Mode Linux; label vcan)" ON)
 # The optimisation of the test programs' own code (the libraries they test keep the build
-# type's): -O1 in the host presets compiles the test files about a fifth faster than -O2
-# (docs/testing.md); empty: the build type's. Not in the arm64 preset, where -O1 and -O2 may
-# contract floating-point expressions differently (fused multiply-add) in a test's own reference
-# computations.
+# type's): -O1 compiles the test files about a fifth faster than -O2 (docs/testing.md); empty:
+# the build type's. Both give the same IEEE results, -ffp-contract=off below being everywhere.
 set(GYROGATE_TEST_OPTIMIZATION "" CACHE STRING "Optimisation flag of the test programs' own code")
 set(GYROGATE_TESTS_ONLY "" CACHE STRING
     "When set, only these test files (<folder>/<name> as gyrogate_test names them) are built")
@@ -48,6 +46,11 @@ if(GYROGATE_SANITIZE STREQUAL "thread")
 elseif(GYROGATE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  # clang: the third-party headers of cmake/sanitize-ignorelist.txt are not instrumented (it says
+  # why and what still checks them). GCC has no ignore lists.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    add_compile_options(-fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/cmake/sanitize-ignorelist.txt)
+  endif()
 endif()
 
 # Every dependency is a Debian 12 package (see ./run for the package names).

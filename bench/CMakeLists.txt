@@ -12,6 +12,7 @@ add_library(gyrogate_bench_scenarios STATIC gateway_scenarios.cpp bench_report.c
             distribution.cpp gyro_feeder.cpp modbus_load.cpp proc_usage.cpp)
 target_link_libraries(gyrogate_bench_scenarios PUBLIC gyrogate_gateway gyrogate_model_training
                       nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::MODBUS Threads::Threads)
+gyrogate_unity_batches(gyrogate_bench_scenarios)
 add_executable(minimal_relay minimal_relay.cpp)
 add_executable(gateway_bench gateway_bench_main.cpp)
 target_link_libraries(gateway_bench PRIVATE gyrogate_bench_scenarios)

@@ -160,6 +160,48 @@ function(gyrogate_benchmark name)
   target_link_libraries(${name}_bench PRIVATE ${ARG_LIBS} benchmark::benchmark)
 endfunction()
 
+# Unity batches of the libraries (gyrogate_library, gyrogate_room, gyrogate_unity_batches): ON by
+# default; OFF compiles every source on its own (to find which file a clash of file-local names
+# comes from, or a missing #include another file of the batch provided).
+option(GYROGATE_UNITY_LIBRARIES "Compile each library's sources in unity batches" ON)
+set(GYROGATE_UNITY_LIBRARY_FILES 8 CACHE STRING "Sources per unity batch of a library, about")
+
+# gyrogate_unity_batches(<target>)
+#   Compiles the static library <target>'s sources in unity batches of about
+#   GYROGATE_UNITY_LIBRARY_FILES files: a library's files share most of their headers (spdlog, Eigen,
+#   the folder's own), and parsing them once per batch instead of once per file halves the
+#   libraries' compile time (docs/testing.md, "What each phase costs"). A file's batch follows from
+#   its name (a hash) and the library's number of batches, ceil(files / GYROGATE_UNITY_LIBRARY_FILES):
+#   a file added moves the others only when that number changes. A source with its own compile
+#   options, or SKIP_UNITY_BUILD_INCLUSION (a file whose system headers clash with another's:
+#   gateway/termios2.cpp), compiles on its own. Two files of one library must not define the same
+#   file-local name (an anonymous namespace's type or function): the compiler then says
+#   "redefinition of ..." or "... is ambiguous" with a path under Unity/; rename one.
+function(gyrogate_unity_batches target)
+  if(NOT GYROGATE_UNITY_LIBRARIES)
+    return()
+  endif()
+  get_target_property(sources ${target} SOURCES)
+  list(FILTER sources INCLUDE REGEX "\\.cpp$")
+  list(LENGTH sources count)
+  math(EXPR batches "(${count} + ${GYROGATE_UNITY_LIBRARY_FILES} - 1) / ${GYROGATE_UNITY_LIBRARY_FILES}")
+  if(batches LESS 1 OR count LESS 2)
+    return()
+  endif()
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  # GCC takes a source the unity file includes for a header, and warns of a class whose member's
+  # type is in that file's anonymous namespace (-Wsubobject-linkage): in a .cpp that is no defect.
+  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-subobject-linkage>)
+  foreach(source IN LISTS sources)
+    get_filename_component(name "${source}" NAME_WE)
+    string(MD5 hash "${name}")
+    string(SUBSTRING "${hash}" 0 4 hash)
+    math(EXPR batch "0x${hash} % ${batches}")
+    set_source_files_properties("${source}" TARGET_DIRECTORY ${target}
+                                PROPERTIES UNITY_GROUP "${target}_${batch}")
+  endforeach()
+endfunction()
+
 # gyrogate_library(<name> [DEPS libs...])
 #   The current folder's one library, gyrogate_<name>, from every *.cpp of the folder (not of its
 #   subfolders: model/training has its own library, calib/'s rooms theirs, gyrogate_room) except
@@ -173,6 +215,7 @@ function(gyrogate_library folder)
     add_library(gyrogate_${folder} STATIC ${sources})
     target_include_directories(gyrogate_${folder} PUBLIC "${PROJECT_SOURCE_DIR}")
     target_link_libraries(gyrogate_${folder} PUBLIC ${ARG_DEPS})
+    gyrogate_unity_batches(gyrogate_${folder})
   else()
     add_library(gyrogate_${folder} INTERFACE)
     target_include_directories(gyrogate_${folder} INTERFACE "${PROJECT_SOURCE_DIR}")
@@ -196,6 +239,7 @@ function(gyrogate_room folder room)
   add_library(gyrogate_${folder}_${room} STATIC ${sources})
   target_include_directories(gyrogate_${folder}_${room} PUBLIC "${PROJECT_SOURCE_DIR}")
   target_link_libraries(gyrogate_${folder}_${room} PUBLIC ${ARG_DEPS})
+  gyrogate_unity_batches(gyrogate_${folder}_${room})
 endfunction()
 
 # gyrogate_vcan_test(<folder>/<name> [LIBS libs...] [TIMEOUT seconds])

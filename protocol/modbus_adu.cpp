@@ -19,11 +19,6 @@ std::string hex(unsigned value, int digits) {
   return out;
 }
 
-bool is_supported(std::uint8_t function) {
-  return function == kModbusFcReadHoldingRegisters || function == kModbusFcReadInputRegisters ||
-         function == kModbusFcWriteSingleRegister || function == kModbusFcWriteMultipleRegisters;
-}
-
 bool crc_matches(std::span<const std::uint8_t> frame) {
   const std::size_t n = frame.size();
   const std::array<std::uint8_t, 2> crc = modbus_rtu_crc_bytes(frame.first(n - 2));
@@ -176,7 +171,7 @@ std::span<const std::uint8_t> modbus_rtu_pdu(std::span<const std::uint8_t> adu) 
 ModbusPduResult parse_modbus_pdu(std::span<const std::uint8_t> pdu) {
   if (pdu.empty()) return illegal_value("empty PDU (no function code)");
   const std::uint8_t function = pdu[0];
-  if (!is_supported(function)) {
+  if (!is_supported_modbus_function(function)) {
     return ModbusRejection{
         ModbusExceptionCode::kIllegalFunction,
         function_name(function) + " is not supported (only 0x03, 0x04, 0x06, 0x10)"};

@@ -61,6 +61,12 @@ inline constexpr std::uint8_t kModbusFcReadInputRegisters = 0x04;
 inline constexpr std::uint8_t kModbusFcWriteSingleRegister = 0x06;
 inline constexpr std::uint8_t kModbusFcWriteMultipleRegisters = 0x10;
 
+// The function codes gyrogate answers (the four above); any other gets exception 01.
+[[nodiscard]] constexpr bool is_supported_modbus_function(std::uint8_t function) {
+  return function == kModbusFcReadHoldingRegisters || function == kModbusFcReadInputRegisters ||
+         function == kModbusFcWriteSingleRegister || function == kModbusFcWriteMultipleRegisters;
+}
+
 // TCP: MBAP header bytes (unit id included), the MBAP length field's range, the largest ADU.
 inline constexpr std::size_t kModbusMbapHeaderLength = 7;
 inline constexpr std::uint16_t kModbusMbapMinLength = 2;    // unit id + function code

@@ -25,10 +25,6 @@ bool has_fixed_length_8(std::uint8_t function) {
          function == kModbusFcWriteSingleRegister;
 }
 
-bool is_supported(std::uint8_t function) {
-  return has_fixed_length_8(function) || function == kModbusFcWriteMultipleRegisters;
-}
-
 constexpr std::size_t kFixedLength = 8;
 constexpr std::size_t kWriteMultipleHeader = 7;  // address, function, start, quantity, count
 
@@ -202,7 +198,7 @@ std::optional<ModbusRtuFramer::Frame> ModbusRtuFramer::next(std::span<const std:
       frame.adu = std::span<const std::uint8_t>(bytes_.data() + begin_, length);
       frame.address = frame.adu[0];
       frame.function = frame.adu[1];
-      frame.supported = is_supported(frame.function);
+      frame.supported = is_supported_modbus_function(frame.function);
       pending_consume_ = length;
       ++counters_.frames;
       return frame;

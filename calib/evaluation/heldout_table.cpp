@@ -7,6 +7,7 @@
 #include "base/number_text.hpp"
 #include "calib/evaluation/floor_metrics.hpp"
 #include "calib/evaluation/sine_delay.hpp"
+#include "calib/recording/recording_file.hpp"
 
 namespace gyrogate::calib {
 
@@ -17,11 +18,6 @@ std::optional<double> held_out_sine_hz(std::string_view name) {
 }
 
 namespace {
-
-double sample_rate_hz(const protocol::Recording& r) {
-  if (r.size() < 2) return 0.0;
-  return static_cast<double>(r.size() - 1) / (r.time_s.back() - r.time_s.front());
-}
 
 // Mean of (out - ref) over [begin, end).
 double mean_error(std::span<const double> out, std::span<const double> ref, std::size_t begin,
@@ -72,8 +68,9 @@ Expected<std::vector<HeldOutRow>> held_out_table(const std::vector<HeldOutRecord
         row.mean_error_drift_dps =
             mean_error(out, r.ref_dps(axis), out.size() - tenth, out.size()) -
             mean_error(out, r.ref_dps(axis), 0, tenth);
-        if (h.sine_hz) {
-          if (const auto d = sine_delay(r.ref_dps(axis), out, *h.sine_hz, sample_rate_hz(r))) {
+        const auto rate_hz = sample_rate_hz(r);  // a recording of under 2 samples has no lag
+        if (h.sine_hz && rate_hz) {
+          if (const auto d = sine_delay(r.ref_dps(axis), out, *h.sine_hz, rate_hz.value())) {
             row.lag_samples = d->delay_samples;
           }
         }

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <utility>
 
+#include "base/two_pi.hpp"
+
 namespace gyrogate::calib {
 namespace {
 
@@ -17,8 +19,6 @@ constexpr std::array<std::string_view, 19> kHeldOutNames = {
     "heldout-vibration-200hz", "heldout-broadband",      "heldout-tilt",
     "heldout-centrifuge",      "heldout-shaker",         "heldout-thermal-cycle",
     "heldout-combined"};
-
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 // The rates of one segment about axis `axis` alone (0 x, 1 y, 2 z).
 TurntableProfile about_axis(std::size_t axis, const RateProfile& profile) {

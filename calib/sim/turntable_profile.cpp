@@ -9,6 +9,8 @@
 #include <utility>
 #include <variant>
 
+#include "base/two_pi.hpp"
+
 namespace gyrogate::calib {
 
 namespace {
@@ -34,7 +36,6 @@ struct SequenceNode {
   std::vector<ProfileSegment> segments;
 };
 
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
 }  // namespace
 
 struct RateProfile::Node {

@@ -15,6 +15,7 @@ add_library(gyrogate_model_training_core STATIC
             stage_inverse.cpp)
 target_include_directories(gyrogate_model_training_core PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(gyrogate_model_training_core PUBLIC gyrogate_model)
+gyrogate_unity_batches(gyrogate_model_training_core)
 if(GYROGATE_TARGET_ONLY)
   add_library(gyrogate_model_training INTERFACE)
   target_link_libraries(gyrogate_model_training INTERFACE gyrogate_model_training_core)
@@ -27,6 +28,7 @@ else()
   add_library(gyrogate_model_training STATIC ${sources})
   target_include_directories(gyrogate_model_training PUBLIC "${PROJECT_SOURCE_DIR}")
   target_link_libraries(gyrogate_model_training PUBLIC gyrogate_model_training_core Ceres::ceres)
+  gyrogate_unity_batches(gyrogate_model_training)
 endif()
 # The normal equations' loops must vectorise (see model/CMakeLists.txt).
 set_source_files_properties(normal_equations.cpp TARGET_DIRECTORY gyrogate_model_training_core

@@ -45,23 +45,34 @@ double barrier(const ConvexProblem& p, const Eigen::VectorXd& x, double t) {
   return f;
 }
 
+// The matrices of one Newton step, kept from step to step: the same sizes every step, so the
+// solve allocates them once (the stacked rows are (m1 + 3 m2) x n, megabytes for a lead filter's
+// frequency grid).
+struct NewtonWorkspace {
+  Eigen::MatrixXd rows, dgrad, hess, full;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt;
+};
+
 // The Newton step of the barrier at x for parameter t; `decrement` the Newton decrement squared.
 Expected<Eigen::VectorXd> newton_step(const ConvexProblem& p, const Eigen::VectorXd& x, double t,
-                                      double& decrement) {
+                                      double& decrement, NewtonWorkspace& w) {
   const Eigen::Index n = x.size(), m1 = p.linear_a.rows(), m2 = p.disk_u.rows();
   const Values v = values(p, x);
   Eigen::VectorXd grad = t * (p.objective_h * x + p.objective_g);
-  Eigen::MatrixXd hess = t * p.objective_h;
+  Eigen::MatrixXd& hess = w.hess;
+  hess = t * p.objective_h;
   // Each constraint's gradient g_i enters the gradient as g_i / s_i and the Hessian as
   // g_i g_i' / s_i^2 (s_i = -phi_i), its own curvature H_i as H_i / s_i: stacked as rows whose
   // Gram matrix is that sum.
-  Eigen::MatrixXd rows(m1 + 3 * m2, n);
+  Eigen::MatrixXd& rows = w.rows;
+  rows.resize(m1 + 3 * m2, n);
   const Eigen::ArrayXd s1 = -v.linear.array();
   grad += p.linear_a.transpose() * s1.inverse().matrix();
   rows.topRows(m1) = s1.inverse().matrix().asDiagonal() * p.linear_a;
   const Eigen::ArrayXd s2 = -v.disk.array();
-  const Eigen::MatrixXd dgrad = (2.0 * v.disk_re.array()).matrix().asDiagonal() * p.disk_u +
-                                (2.0 * v.disk_im.array()).matrix().asDiagonal() * p.disk_v;
+  Eigen::MatrixXd& dgrad = w.dgrad;
+  dgrad = (2.0 * v.disk_re.array()).matrix().asDiagonal() * p.disk_u +
+          (2.0 * v.disk_im.array()).matrix().asDiagonal() * p.disk_v;
   grad += dgrad.transpose() * s2.inverse().matrix();
   const Eigen::VectorXd root = (2.0 / s2).sqrt().matrix();
   rows.middleRows(m1, m2) = s2.inverse().matrix().asDiagonal() * dgrad;
@@ -77,11 +88,12 @@ Expected<Eigen::VectorXd> newton_step(const ConvexProblem& p, const Eigen::Vecto
   }
   // A ridge of 1e-14 of the largest curvature: a direction nothing bends must not make the
   // system singular; the step stays a descent direction.
-  Eigen::MatrixXd full = hess.selfadjointView<Eigen::Lower>();
+  Eigen::MatrixXd& full = w.full;
+  full = hess.selfadjointView<Eigen::Lower>();
   full.diagonal().array() += 1e-14 * std::max(full.diagonal().maxCoeff(), 1.0);
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(full);
-  if (ldlt.info() != Eigen::Success) return Error{"newton", "the Newton system is singular"};
-  Eigen::VectorXd dx = -ldlt.solve(grad);
+  w.ldlt.compute(full);
+  if (w.ldlt.info() != Eigen::Success) return Error{"newton", "the Newton system is singular"};
+  Eigen::VectorXd dx = -w.ldlt.solve(grad);
   decrement = -grad.dot(dx);
   if (!std::isfinite(decrement)) return Error{"newton", "the Newton step is not finite"};
   return dx;
@@ -118,10 +130,11 @@ Expected<BarrierResult> solve_barrier(const ConvexProblem& p, const Eigen::Vecto
       static_cast<double>(p.linear_a.rows() + p.disk_u.rows() + (p.has_ellipsoid ? 1 : 0));
   BarrierResult result;
   Eigen::VectorXd x = start;
+  NewtonWorkspace workspace;
   for (double t = o.t_start;; t *= o.t_factor) {
     for (int k = 0; k < o.max_newton_steps; ++k) {
       double decrement = 0.0;
-      auto dx = newton_step(p, x, t, decrement);
+      auto dx = newton_step(p, x, t, decrement, workspace);
       if (!dx) return dx.error();
       ++result.newton_steps;
       if (decrement <= 2e-10) break;

@@ -829,16 +829,16 @@ Expected<std::vector<bool>> forward_selection(const ResidualSearch& search,
   return chosen;
 }
 
-struct AxisResidual {
+struct TrainedResidual {
   AxisResidualReport report;
   std::optional<ResidualElm> elm;  // when kept
 };
 
 // 3. Axis i's residual network: its inputs, the search, the hold-out and blocked validations
 // that keep it or not, and when kept the network trained and refined.
-Expected<AxisResidual> train_residual(int i, const ResidualRows& rows, const Candidates& cand,
-                                      const GyroTrainOptions& o,
-                                      const PsoBatchEvaluator& evaluator) {
+Expected<TrainedResidual> train_residual(int i, const ResidualRows& rows, const Candidates& cand,
+                                         const GyroTrainOptions& o,
+                                         const PsoBatchEvaluator& evaluator) {
   const std::string at =
       "axis " + std::string(axis_name(static_cast<std::size_t>(i))) + " residual: ";
   const auto failed = [&at](const Error& e, const std::string& step = "") {
@@ -847,7 +847,7 @@ Expected<AxisResidual> train_residual(int i, const ResidualRows& rows, const Can
   ElmSearchOptions so = o.search, sel = o.selection_search;
   so.residual = sel.residual = false;  // the targets are already the corrections
   const Eigen::Index count = rows.x.rows();
-  AxisResidual out;
+  TrainedResidual out;
   AxisResidualReport& ar = out.report;
   ar.samples = static_cast<std::size_t>(count);
   double held = 0.0;

@@ -18,7 +18,7 @@ namespace {
 // Residual of axis `axis` of one sample. Parameter blocks: [0] K (n*n, row-major),
 // [1] bias coefficients (n*(degree+1), axis-major), then q (n; only when fitted), then g (n;
 // only when fitted), then H (n*3, row-major; only when fitted).
-struct AxisResidual {
+struct LinearStageCost {
   const double* raw;  // n raw rates of this sample
   const double* acc;  // f - f0 of this sample (3; 0 where H's column is not fitted), or nullptr
   double dt;          // T - T_ref
@@ -319,9 +319,9 @@ Expected<LinearFitResult> fit_linear_stage(const LinearSamples& s, const LinearF
   ceres::Problem problem(problem_options);
   for (Eigen::Index r = 0; r < rows; ++r) {
     for (int i = 0; i < n; ++i) {
-      auto* cost = new ceres::DynamicAutoDiffCostFunction<AxisResidual, 8>(
-          new AxisResidual{raw.row(r).data(), with_acc ? acc.row(r).data() : nullptr, dt(r),
-                           s.reference_dps(r, i), n, deg, i, o.quadratic, o.scale_temperature});
+      auto* cost = new ceres::DynamicAutoDiffCostFunction<LinearStageCost, 8>(
+          new LinearStageCost{raw.row(r).data(), with_acc ? acc.row(r).data() : nullptr, dt(r),
+                              s.reference_dps(r, i), n, deg, i, o.quadratic, o.scale_temperature});
       cost->AddParameterBlock(n * n);
       cost->AddParameterBlock(n * (deg + 1));
       std::vector<double*> blocks = {kp.data(), bp.data()};
