@@ -5,7 +5,6 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <optional>
 #include <utility>
 
 #include "posix/descriptor_io.hpp"
@@ -162,7 +161,8 @@ Expected<DrainEnd> FrameStream::drain(const WaitOptions& wait) {
   // the queue must stay empty for kDrainQuietPeriod: closing the master earlier would drop them.
   auto last_progress = Clock::now();
   int last_pending = -1;
-  auto empty_since = std::optional<Clock::time_point>();
+  // Since when the queue has been empty; Clock::time_point::max() while it is not.
+  auto empty_since = Clock::time_point::max();
   for (;;) {
     const posix::PollOutcome p = posix::poll_one(pty_slave_.get(), POLLIN, {});
     if (p.ready < 0 && p.error != EINTR) {
@@ -170,11 +170,12 @@ Expected<DrainEnd> FrameStream::drain(const WaitOptions& wait) {
     }
     if (stop_requested(wait)) return DrainEnd::kStopped;
     if (p.ready == 0) {
-      if (!empty_since) empty_since = Clock::now();
-      if (Clock::now() - *empty_since >= kDrainQuietPeriod) return DrainEnd::kDrained;
+      const auto now = Clock::now();
+      if (empty_since == Clock::time_point::max()) empty_since = now;
+      if (now - empty_since >= kDrainQuietPeriod) return DrainEnd::kDrained;
       last_progress = Clock::now();
     } else {
-      empty_since.reset();
+      empty_since = Clock::time_point::max();
       const posix::PendingOutcome queued = posix::pending_input(pty_slave_.get());
       if (queued.error != 0) return call_failed(where, "ioctl(slave, FIONREAD)", queued.error);
       const int pending = queued.bytes;
