@@ -3,7 +3,7 @@
 namespace gyrogate::gateway {
 
 Expected<std::unique_ptr<ControlMailbox>> ControlMailbox::create() {
-  Expected<EventFd> event = EventFd::create("control mailbox");
+  Expected<posix::EventFd> event = posix::EventFd::create("control mailbox");
   if (!event) return event.error();
   return std::unique_ptr<ControlMailbox>(new ControlMailbox(std::move(event).value()));
 }

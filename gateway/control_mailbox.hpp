@@ -21,7 +21,7 @@
 
 #include "base/expected.hpp"
 #include "config/settings.hpp"
-#include "gateway/event_fd.hpp"
+#include "posix/event_fd.hpp"
 
 namespace gyrogate::gateway {
 
@@ -49,9 +49,9 @@ class ControlMailbox {
   [[nodiscard]] int fd() const noexcept { return event_.fd(); }
 
  private:
-  explicit ControlMailbox(EventFd event) : event_(std::move(event)) {}
+  explicit ControlMailbox(posix::EventFd event) : event_(std::move(event)) {}
 
-  EventFd event_;
+  posix::EventFd event_;
   std::mutex mutex_;
   ControlRequest pending_;
 };

@@ -21,30 +21,31 @@
 #include "config/identity.hpp"
 #include "gateway/log_level.hpp"
 #include "gateway/model_loading.hpp"
-#include "gateway/realtime_priority.hpp"
 #include "gateway/settings_adapters.hpp"
+#include "posix/realtime_priority.hpp"
 
 namespace gyrogate::gateway {
 
 using protocol::CanFaultCode;
 
 Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& settings,
-                                                   SignalFd signals, GatewayOptions options) {
+                                                   posix::SignalFd signals,
+                                                   GatewayOptions options) {
   if (Status s = config::validate_settings(settings); !s) return s.error();
   for (const std::string& w : config::identity_warnings(settings.identity)) {
     spdlog::warn("{} (set it in [identity] of the settings file)", w);
   }
   auto path = DataPath::create(data_path_options(settings));
   if (!path) return path.error();
-  auto epoll = Epoll::create();
+  auto epoll = posix::Epoll::create();
   if (!epoll) return epoll.error();
-  auto timer = TimerFd::create();
+  auto timer = posix::TimerFd::create();
   if (!timer) return timer.error();
   auto backoff = ReconnectBackoff::create();
   if (!backoff) return backoff.error();
-  auto wake = EventFd::create();
+  auto wake = posix::EventFd::create();
   if (!wake) return wake.error();
-  auto serial_wake = EventFd::create();
+  auto serial_wake = posix::EventFd::create();
   if (!serial_wake) return serial_wake.error();
   std::unique_ptr<Gateway> g(new Gateway(settings, options, std::move(path).value(),
                                          std::move(signals), std::move(epoll).value(),
@@ -84,8 +85,8 @@ Expected<std::unique_ptr<Gateway>> Gateway::create(const config::Settings& setti
 }
 
 Gateway::Gateway(const config::Settings& settings, GatewayOptions options, DataPath path,
-                 SignalFd signals, Epoll epoll, TimerFd timer, ReconnectBackoff backoff,
-                 EventFd wake, EventFd serial_wake)
+                 posix::SignalFd signals, posix::Epoll epoll, posix::TimerFd timer,
+                 ReconnectBackoff backoff, posix::EventFd wake, posix::EventFd serial_wake)
     : options_(options),
       started_(Clock::now()),
       sequence_(path.rate_sequence()),
@@ -184,7 +185,7 @@ GatewaySnapshot Gateway::snapshot() const {
 void Gateway::apply_control_priority() const {
   const int priority = options_.realtime_priority - 1;
   if (priority <= 0) return;
-  if (const int e = request_fifo_priority(priority); e != 0) {
+  if (const int e = posix::request_fifo_priority(priority); e != 0) {
     spdlog::warn(
         "control thread: SCHED_FIFO priority {} refused ({}); SDO and the heartbeat are handled "
         "at the normal policy (late on a loaded box)",

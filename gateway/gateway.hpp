@@ -167,7 +167,6 @@
 #include "gateway/canopen_node.hpp"
 #include "gateway/control_mailbox.hpp"
 #include "gateway/data_path.hpp"
-#include "gateway/epoll.hpp"
 #include "gateway/fault_monitor.hpp"
 #include "gateway/gateway_snapshot.hpp"
 #include "gateway/latency_histogram.hpp"
@@ -180,12 +179,13 @@
 #include "gateway/seqlock.hpp"
 #include "gateway/serial_port.hpp"
 #include "gateway/serial_thread.hpp"
-#include "gateway/signal_fd.hpp"
 #include "gateway/spsc_queue.hpp"
 #include "gateway/thread_links.hpp"
-#include "gateway/timer_fd.hpp"
 #include "gateway/watchdog_feed.hpp"
+#include "posix/epoll.hpp"
+#include "posix/signal_fd.hpp"
 #include "posix/systemd_notify.hpp"
+#include "posix/timer_fd.hpp"
 #include "protocol/frame_preset_detector.hpp"
 
 namespace gyrogate::gateway {
@@ -288,7 +288,7 @@ class Gateway final {
   // asked for a recording). The devices are opened by run(). `signals` must watch SIGTERM,
   // SIGINT and SIGHUP.
   [[nodiscard]] static Expected<std::unique_ptr<Gateway>> create(const config::Settings& settings,
-                                                                 SignalFd signals,
+                                                                 posix::SignalFd signals,
                                                                  GatewayOptions options = {});
 
   Gateway(const Gateway&) = delete;
@@ -342,8 +342,9 @@ class Gateway final {
     Gateway& g_;
   };
 
-  Gateway(const config::Settings& settings, GatewayOptions options, DataPath path, SignalFd signals,
-          Epoll epoll, TimerFd timer, ReconnectBackoff backoff, EventFd wake, EventFd serial_wake);
+  Gateway(const config::Settings& settings, GatewayOptions options, DataPath path,
+          posix::SignalFd signals, posix::Epoll epoll, posix::TimerFd timer,
+          ReconnectBackoff backoff, posix::EventFd wake, posix::EventFd serial_wake);
 
   // The control thread's SCHED_FIFO at realtime_priority - 1 (see GatewayOptions).
   void apply_control_priority() const;
@@ -442,9 +443,9 @@ class Gateway final {
   Clock::time_point bias_started_{}, bias_end_{};
   BiasEstimate bias_last_;
   std::uint32_t config_generation_ = 0;
-  SignalFd signals_;
-  Epoll epoll_;
-  TimerFd timer_;
+  posix::SignalFd signals_;
+  posix::Epoll epoll_;
+  posix::TimerFd timer_;
   std::optional<Clock::time_point> timer_at_;  // when the armed timerfd fires (none: disarmed)
   ControlMailbox* control_ = nullptr;
   Clock::time_point can_retry_at_{};

@@ -15,7 +15,6 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -27,11 +26,12 @@
 #include "config/canopen_objects.hpp"
 #include "config/identity.hpp"
 #include "config/settings.hpp"
+#include "config/settings_file.hpp"
 #include "gateway/control_mailbox.hpp"
 #include "gateway/gateway.hpp"
 #include "gateway/log_level.hpp"
 #include "gateway/modbus_server.hpp"
-#include "gateway/signal_fd.hpp"
+#include "posix/signal_fd.hpp"
 #include "posix/systemd_notify.hpp"
 #include "protocol/can_layout.hpp"
 #include "protocol/canopen_object_dictionary.hpp"
@@ -70,14 +70,10 @@ Enum from_name(const std::array<Enum, N>& all, const std::string& name) {
   return all[0];
 }
 
+// The settings of --config PATH, or the defaults without one.
 Expected<config::Settings> read_settings(const std::string& path) {
   if (path.empty()) return config::Settings{};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path, "cannot be opened for reading"};
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return Error{path, "read failed"};
-  return config::load_settings(text.str(), path);
+  return config::load_settings_file(path);
 }
 
 // processing_time_ns is all 0 with "measured": false unless --measure-processing-time.
@@ -253,7 +249,7 @@ int main(int argc, char** argv) {
   spdlog::set_level(gateway::spdlog_level(settings.log.level));
 
   // Before any thread starts: every thread inherits the blocked mask.
-  auto signals = gateway::SignalFd::block({SIGTERM, SIGINT, SIGHUP});
+  auto signals = posix::SignalFd::block({SIGTERM, SIGINT, SIGHUP});
   if (!signals) return fail(signals.error().message());
   std::signal(SIGPIPE, SIG_IGN);
 

@@ -9,25 +9,24 @@
 // Modbus read returned compensated values); 1 otherwise or on an error (the message says which);
 // 2 for usage. The last line is the verdict ("verdict: compensated rates arrived on ...").
 #include <modbus/modbus.h>
-#include <poll.h>
 
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <utility>
 
 #include <CLI/CLI.hpp>
 
 #include "config/settings.hpp"
+#include "config/settings_file.hpp"
 #include "gateway/can_frame_bytes.hpp"
 #include "gateway/can_monitor.hpp"
 #include "gateway/can_socket.hpp"
+#include "posix/descriptor_io.hpp"
 #include "protocol/modbus_register_map.hpp"
 #include "protocol/modbus_word_order.hpp"
 
@@ -111,13 +110,10 @@ class ModbusReader {
   protocol::ModbusWordOrder order_;
 };
 
+// The settings of --config PATH, or the defaults without one.
 Expected<config::Settings> read_settings(const std::string& path) {
   if (path.empty()) return config::Settings{};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path, "cannot be opened for reading"};
-  std::ostringstream text;
-  text << in.rdbuf();
-  return config::load_settings(text.str(), path);
+  return config::load_settings_file(path);
 }
 
 }  // namespace
@@ -159,7 +155,7 @@ int main(int argc, char** argv) {
     for (int attempt = 0; attempt < 50 && !reader; ++attempt) {
       reader = ModbusReader::connect(modbus.substr(0, colon), port,
                                      settings.value().modbus.word_order, &error);
-      if (!reader) ::poll(nullptr, 0, 100);
+      if (!reader) posix::pause_for(std::chrono::milliseconds(100));
     }
     if (!reader) return fail(error);
   }
@@ -181,8 +177,8 @@ int main(int argc, char** argv) {
     const auto now = Clock::now();
     const int wait_ms = static_cast<int>(std::max<long long>(
         0, std::chrono::duration_cast<std::chrono::milliseconds>(next_line - now).count()));
-    pollfd p{socket.value().fd(), POLLIN, 0};
-    if (::poll(&p, 1, wait_ms) > 0) {
+    if (posix::poll_one(socket.value().fd(), POLLIN, std::chrono::milliseconds(wait_ms)).ready >
+        0) {
       for (int i = 0; i < 256; ++i) {
         canfd_frame f{};
         const auto r = socket.value().receive(f);

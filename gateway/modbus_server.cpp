@@ -25,12 +25,12 @@
 #include "config/ipv4_network.hpp"
 #include "config/modbus_settings.hpp"
 #include "config/settings_file.hpp"
-#include "gateway/epoll.hpp"
-#include "gateway/event_fd.hpp"
 #include "gateway/modbus_input_values.hpp"
 #include "gateway/serial_port.hpp"
 #include "gateway/settings_adapters.hpp"
+#include "posix/epoll.hpp"
 #include "posix/errno_text.hpp"
+#include "posix/event_fd.hpp"
 #include "posix/unique_fd.hpp"
 #include "protocol/device_identity.hpp"
 #include "protocol/modbus_adu.hpp"
@@ -219,7 +219,8 @@ class ModbusServer::Loop {
 
   Loop(const config::Settings& settings, std::filesystem::path config_path,
        SnapshotFunction snapshot, ControlMailbox& mailbox, const ModbusServerOptions& options,
-       std::vector<config::Ipv4Network> allow, Epoll epoll, EventFd stop, ModbusMapping mapping)
+       std::vector<config::Ipv4Network> allow, posix::Epoll epoll, posix::EventFd stop,
+       ModbusMapping mapping)
       : options_(options),
         config_path_(std::move(config_path)),
         snapshot_(std::move(snapshot)),
@@ -266,8 +267,8 @@ class ModbusServer::Loop {
   const SnapshotFunction snapshot_;
   ControlMailbox& mailbox_;
   const std::vector<config::Ipv4Network> allow_;
-  Epoll epoll_;
-  EventFd stop_;
+  posix::Epoll epoll_;
+  posix::EventFd stop_;
   ModbusMapping mapping_;
 
   posix::UniqueFd listen_;
@@ -305,9 +306,9 @@ Expected<std::unique_ptr<ModbusServer::Loop>> ModbusServer::Loop::create(
   Expected<std::vector<config::Ipv4Network>> allow = config::modbus_allow_list(modbus);
   if (!allow) return allow.error();
 
-  Expected<EventFd> stop = EventFd::create("modbus server");
+  Expected<posix::EventFd> stop = posix::EventFd::create("modbus server");
   if (!stop) return stop.error();
-  Expected<Epoll> epoll = Epoll::create();
+  Expected<posix::Epoll> epoll = posix::Epoll::create();
   if (!epoll) return epoll.error();
   if (Status s = epoll.value().add(stop.value().fd(), EPOLLIN, kTagStop); !s) return s.error();
 

@@ -8,8 +8,8 @@
 
 #include <spdlog/spdlog.h>
 
-#include "gateway/ready_wait.hpp"
-#include "gateway/realtime_priority.hpp"
+#include "posix/ready_wait.hpp"
+#include "posix/realtime_priority.hpp"
 #include "protocol/canopen_nmt.hpp"
 
 namespace gyrogate::gateway {
@@ -37,7 +37,7 @@ void SerialThread::join() {
 void SerialThread::apply_realtime_priority() const {
   const int priority = options_.realtime_priority;
   if (priority <= 0) return;
-  if (const int e = request_fifo_priority(priority); e != 0) {
+  if (const int e = posix::request_fifo_priority(priority); e != 0) {
     // Not fatal: the data path works with the normal policy, only its latency under load is
     // worse; stopping would take the gyro's rates off the bus for a deployment detail.
     spdlog::warn(
@@ -75,8 +75,8 @@ void SerialThread::loop() {
     // a stop request is seen); NMT and SYNC first, so that a stop that came with a gyro frame
     // is obeyed before that frame, and SYNC is answered without waiting for the gyro.
     const int wait_ms = options_.port.read_timeout_ds * 100;
-    const Readiness ready =
-        wait_readable(serial_->fd(), listen_can_ ? listen_can_->fd() : -1, wait_ms);
+    const posix::Readiness ready =
+        posix::wait_readable(serial_->fd(), listen_can_ ? listen_can_->fd() : -1, wait_ms);
     if (ready.second) {
       apply_commands();  // a new node id or socket first
       if (read_listen()) publish_state();
@@ -114,7 +114,7 @@ void SerialThread::loop() {
   // (it sends again within a frame period, so a blocking read would never time out).
   const Clock::time_point drain_end = Clock::now() + kShutdownDrainLimit;
   while (serial_ && Clock::now() < drain_end) {
-    if (!readable_now(serial_->fd())) break;
+    if (!posix::readable_now(serial_->fd())) break;
     const ReadResult r = serial_->read(buffer);
     if (r.status != ReadStatus::kData) break;
     read_samples_before_ = samples_;
@@ -280,8 +280,8 @@ bool SerialThread::wait_for_serial_retry() {
   const int timeout_ms = static_cast<int>(std::clamp<std::int64_t>(
       std::chrono::ceil<std::chrono::milliseconds>(left).count(), 0, 1000));
   if (!links_.serial_stop_requested()) {
-    const Readiness ready =
-        wait_readable(links_.serial_wake.fd(), listen_can_ ? listen_can_->fd() : -1, timeout_ms);
+    const posix::Readiness ready = posix::wait_readable(
+        links_.serial_wake.fd(), listen_can_ ? listen_can_->fd() : -1, timeout_ms);
     if (ready.first) links_.serial_wake.drain();
     if (ready.second) {
       apply_commands();

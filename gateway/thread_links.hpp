@@ -32,10 +32,10 @@
 
 #include "gateway/can_output.hpp"
 #include "gateway/data_path.hpp"
-#include "gateway/event_fd.hpp"
 #include "gateway/path_handover.hpp"
 #include "gateway/seqlock.hpp"
 #include "gateway/spsc_queue.hpp"
+#include "posix/event_fd.hpp"
 #include "protocol/frame_decoder.hpp"
 
 namespace gyrogate::gateway {
@@ -61,8 +61,8 @@ struct GatewaySerialState {
 using NmtForward = std::array<std::uint8_t, 2>;
 
 struct ThreadLinks {
-  ThreadLinks(std::size_t command_slots, std::size_t nmt_slots, EventFd control_wake_fd,
-              EventFd serial_wake_fd)
+  ThreadLinks(std::size_t command_slots, std::size_t nmt_slots, posix::EventFd control_wake_fd,
+              posix::EventFd serial_wake_fd)
       : commands(command_slots),
         nmt_to_control(nmt_slots),
         control_wake(std::move(control_wake_fd)),
@@ -100,8 +100,8 @@ struct ThreadLinks {
   std::atomic<std::uint64_t> nmt_forward_dropped{0};
   std::atomic<std::uint64_t> nmt_published{0};
   std::atomic<std::uint64_t> serial_progress{0};
-  EventFd control_wake;  // serial -> control (in the control thread's epoll)
-  EventFd serial_wake;   // control -> serial (in its poll() while the port is closed)
+  posix::EventFd control_wake;  // serial -> control (in the control thread's epoll)
+  posix::EventFd serial_wake;   // control -> serial (in its poll() while the port is closed)
 
  private:
   std::atomic<bool> wake_pending{false};

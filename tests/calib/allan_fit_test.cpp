@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "calib/allan/allan_variance.hpp"
+#include "tests/support/normal_deviates.hpp"
 
 namespace gyrogate::calib {
 namespace {
@@ -18,28 +19,7 @@ using ::testing::HasSubstr;
 
 // ---- Synthetic gyro noise, each process from its own fixed seed ----------------------------
 
-// Standard normal deviates by Box-Muller.
-class Normal {
- public:
-  explicit Normal(std::uint64_t seed) : engine_(seed) {}
-  double operator()() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const double u1 = (static_cast<double>(engine_() >> 11) + 0.5) * 0x1.0p-53;  // (0, 1)
-    const double u2 = static_cast<double>(engine_() >> 11) * 0x1.0p-53;          // [0, 1)
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    spare_ = r * std::sin(2.0 * std::numbers::pi * u2);
-    has_spare_ = true;
-    return r * std::cos(2.0 * std::numbers::pi * u2);
-  }
-
- private:
-  std::mt19937_64 engine_;
-  double spare_ = 0.0;
-  bool has_spare_ = false;
-};
+using Normal = gyrogate::testing::NormalDeviates;
 
 // White rate noise of density n (deg/sqrt(s)): sigma^2(tau) = n^2 / tau.
 void AddWhiteNoise(std::vector<double>& rate, double n, double fs, std::uint64_t seed) {

@@ -10,34 +10,15 @@
 #include <random>
 #include <vector>
 
+#include "tests/support/normal_deviates.hpp"
+
 namespace gyrogate::calib {
 namespace {
 
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
-// Standard normal deviates by Box-Muller from a fixed-seed engine.
-class Normal {
- public:
-  explicit Normal(std::uint64_t seed) : engine_(seed) {}
-  double operator()() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const double u1 = (static_cast<double>(engine_() >> 11) + 0.5) * 0x1.0p-53;  // (0, 1)
-    const double u2 = static_cast<double>(engine_() >> 11) * 0x1.0p-53;          // [0, 1)
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    spare_ = r * std::sin(2.0 * std::numbers::pi * u2);
-    has_spare_ = true;
-    return r * std::cos(2.0 * std::numbers::pi * u2);
-  }
-
- private:
-  std::mt19937_64 engine_;
-  double spare_ = 0.0;
-  bool has_spare_ = false;
-};
+using Normal = gyrogate::testing::NormalDeviates;
 
 // White rate noise of density n (deg/sqrt(s)) at fs: per-sample standard deviation n sqrt(fs).
 std::vector<double> WhiteNoise(std::size_t count, double n_deg_per_sqrt_s, double fs_hz,

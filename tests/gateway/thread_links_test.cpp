@@ -16,14 +16,14 @@ bool readable(int fd) {
 }
 
 ThreadLinks make_links() {
-  auto control = EventFd::create();
-  auto serial = EventFd::create();
+  auto control = posix::EventFd::create();
+  auto serial = posix::EventFd::create();
   EXPECT_TRUE(control && serial);
   return ThreadLinks(2, 4, std::move(control).value(), std::move(serial).value());
 }
 
 TEST(ThreadLinksTest, EventFdIsReadableFromSignalUntilDrained) {
-  auto e = EventFd::create();
+  auto e = posix::EventFd::create();
   ASSERT_TRUE(e);
   EXPECT_FALSE(readable(e.value().fd()));
   e.value().signal();

@@ -17,7 +17,7 @@
 #include "base/expected.hpp"
 #include "posix/unique_fd.hpp"
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 class Epoll {
  public:
@@ -39,4 +39,4 @@ class Epoll {
   posix::UniqueFd fd_;
 };
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

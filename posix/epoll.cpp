@@ -1,10 +1,10 @@
-#include "gateway/epoll.hpp"
+#include "posix/epoll.hpp"
 
 #include <cerrno>
 
 #include "posix/errno_text.hpp"
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 Expected<Epoll> Epoll::create() {
   const int fd = ::epoll_create1(EPOLL_CLOEXEC);
@@ -41,4 +41,4 @@ Expected<std::size_t> Epoll::wait(std::span<epoll_event> events, std::chrono::na
   return static_cast<std::size_t>(n);
 }
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

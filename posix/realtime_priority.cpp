@@ -1,9 +1,9 @@
-#include "gateway/realtime_priority.hpp"
+#include "posix/realtime_priority.hpp"
 
 #include <pthread.h>
 #include <sched.h>
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 int request_fifo_priority(int priority) {
   sched_param param{};
@@ -11,4 +11,4 @@ int request_fifo_priority(int priority) {
   return pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
 }
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

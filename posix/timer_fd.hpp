@@ -19,7 +19,7 @@
 #include "base/expected.hpp"
 #include "posix/unique_fd.hpp"
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 class TimerFd {
  public:
@@ -41,4 +41,4 @@ class TimerFd {
   posix::UniqueFd fd_;
 };
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

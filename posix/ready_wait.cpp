@@ -1,10 +1,10 @@
-#include "gateway/ready_wait.hpp"
+#include "posix/ready_wait.hpp"
 
 #include <poll.h>
 
 #include <array>
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 Readiness wait_readable(int first, int second, int timeout_ms) {
   std::array<pollfd, 2> waits{pollfd{first, POLLIN, 0}, pollfd{second, POLLIN, 0}};
@@ -22,4 +22,4 @@ bool readable_now(int fd) {
   return ::poll(&p, 1, 0) > 0 && (p.revents & POLLIN) != 0;
 }
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

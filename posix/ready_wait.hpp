@@ -3,7 +3,7 @@
 // socket. The descriptors stay the caller's; any thread (each call stands alone).
 #pragma once
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 struct Readiness {
   int ready = 0;        // > 0: descriptors with an event; 0: the timeout passed; < 0: poll() failed
@@ -18,4 +18,4 @@ struct Readiness {
 // Whether `fd` has bytes to read now (POLLIN; a hang-up or error without data is not).
 [[nodiscard]] bool readable_now(int fd);
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

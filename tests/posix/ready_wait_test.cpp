@@ -1,11 +1,11 @@
 // Waiting for one of two descriptors: which one is readable, a timeout, a descriptor of -1.
-#include "gateway/ready_wait.hpp"
+#include "posix/ready_wait.hpp"
 
 #include <gtest/gtest.h>
 
-#include "gateway/event_fd.hpp"
+#include "posix/event_fd.hpp"
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 namespace {
 
 TEST(ReadyWaitTest, SaysWhichDescriptorIsReadable) {
@@ -30,4 +30,4 @@ TEST(ReadyWaitTest, SaysWhichDescriptorIsReadable) {
 }
 
 }  // namespace
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

@@ -1,4 +1,4 @@
-#include "gateway/signal_fd.hpp"
+#include "posix/signal_fd.hpp"
 
 #include <signal.h>
 #include <sys/signalfd.h>
@@ -8,7 +8,7 @@
 
 #include "posix/errno_text.hpp"
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 Expected<SignalFd> SignalFd::block(std::initializer_list<int> signals) {
   sigset_t mask;
@@ -32,4 +32,4 @@ std::optional<int> SignalFd::next() {
   }
 }
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

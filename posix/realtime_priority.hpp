@@ -4,10 +4,10 @@
 // normal policy).
 #pragma once
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 // SCHED_FIFO at `priority` (1..99) for the calling thread: 0, or the error number
 // (pthread_setschedparam's: EPERM without CAP_SYS_NICE or RLIMIT_RTPRIO >= priority).
 [[nodiscard]] int request_fifo_priority(int priority);
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

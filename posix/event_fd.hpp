@@ -14,7 +14,7 @@
 #include "base/expected.hpp"
 #include "posix/unique_fd.hpp"
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 class EventFd {
  public:
@@ -33,4 +33,4 @@ class EventFd {
   posix::UniqueFd fd_;
 };
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

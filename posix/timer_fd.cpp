@@ -1,4 +1,4 @@
-#include "gateway/timer_fd.hpp"
+#include "posix/timer_fd.hpp"
 
 #include <sys/timerfd.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 
 #include "posix/errno_text.hpp"
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 static_assert(std::is_same_v<TimerFd::Clock, std::chrono::steady_clock>,
               "arm_at() passes steady_clock times to a CLOCK_MONOTONIC timerfd");
@@ -37,4 +37,4 @@ void TimerFd::clear() noexcept {
   }
 }
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

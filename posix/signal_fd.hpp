@@ -12,7 +12,7 @@
 #include "base/expected.hpp"
 #include "posix/unique_fd.hpp"
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 class SignalFd {
  public:
@@ -30,4 +30,4 @@ class SignalFd {
   posix::UniqueFd fd_;
 };
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix

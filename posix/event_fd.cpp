@@ -1,4 +1,4 @@
-#include "gateway/event_fd.hpp"
+#include "posix/event_fd.hpp"
 
 #include <sys/eventfd.h>
 #include <unistd.h>
@@ -9,7 +9,7 @@
 
 #include "posix/errno_text.hpp"
 
-namespace gyrogate::gateway {
+namespace gyrogate::posix {
 
 Expected<EventFd> EventFd::create(std::string_view where) {
   posix::UniqueFd fd(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC));
@@ -29,4 +29,4 @@ void EventFd::drain() const noexcept {
   (void)!::read(fd_.get(), &count, sizeof count);
 }
 
-}  // namespace gyrogate::gateway
+}  // namespace gyrogate::posix
