@@ -12,8 +12,10 @@ option(GYROGATE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GYROGATE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(GYROGATE_VCAN_TESTS "Build the vcan tests (run inside User-Mode Linux; label vcan)" ON)
 # The optimisation of the test programs' own code (the libraries they test keep the build
-# type's): -O1 compiles the test files about a fifth faster than -O2 (docs/testing.md); empty:
-# the build type's. Both give the same IEEE results, -ffp-contract=off below being everywhere.
+# type's): -O1 compiles the test files about a fifth faster than -O2, -O0 another sixth
+# (docs/testing.md): -O0 in the release preset, whose suite waits on its User-Mode Linux tests
+# anyway; -O1 where the test bodies' own speed shows (sanitizers, qemu-user). Empty: the build
+# type's. All give the same IEEE results, -ffp-contract=off below being everywhere.
 set(GYROGATE_TEST_OPTIMIZATION "" CACHE STRING "Optimisation flag of the test programs' own code")
 set(GYROGATE_TESTS_ONLY "" CACHE STRING
     "When set, only these test files (<folder>/<name> as gyrogate_test names them) are built")

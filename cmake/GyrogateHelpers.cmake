@@ -126,7 +126,10 @@ endfunction()
 # Unity batches of the test programs (gyrogate_test): ON by default; OFF compiles every test file
 # on its own (to find which file a clash of file-local names comes from).
 option(GYROGATE_UNITY_TESTS "Compile each folder's test files in unity batches" ON)
-set(GYROGATE_UNITY_BATCHES 4 CACHE STRING "Unity batches per folder's test program (gyrogate_test)")
+# Two batches per folder: 20 % less compile time of the test programs than four (GCC, the seven
+# folders, measured 2026-12-25: 92 s against 115 s of wall time on two cores), and still enough
+# translation units to keep two cores busy.
+set(GYROGATE_UNITY_BATCHES 2 CACHE STRING "Unity batches per folder's test program (gyrogate_test)")
 
 # Called at the end of the directory that created the folder's test program <target>, once all of
 # its files are known: registers its TESTs (natively: one ctest entry per TEST, the ONE_PROCESS

@@ -664,6 +664,31 @@ TEST_F(GyrocalCli, PlateausOfOneLongRunAndAPlanThatCutsIt) {
 }
 
 // gyrocal streams into a pty it creates; a reader opens the link and decodes every frame.
+// Opens the pty `link` that gyrocal streams into and decodes what it sends until gyrocal closes
+// it (after everything was read), a minute at most between two reads.
+void read_until_hangup(const std::string& link, gyrogate::protocol::FrameDecoder& decoder,
+                       std::vector<gyrogate::protocol::GyroSample>& samples) {
+  const int fd = ::open(link.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  EXPECT_GE(fd, 0) << link << ": " << std::strerror(errno);
+  if (fd < 0) return;
+  std::array<std::uint8_t, 4096> buffer{};
+  for (;;) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 60'000) == 0) {
+      ADD_FAILURE() << "no hangup";
+      break;
+    }
+    const ssize_t n = ::read(fd, buffer.data(), buffer.size());
+    if (n > 0) {
+      decoder.feed(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)),
+                   [&](const gyrogate::protocol::GyroSample& s) { samples.push_back(s); });
+    } else if ((p.revents & POLLHUP) != 0) {
+      break;
+    }
+  }
+  ::close(fd);
+}
+
 TEST_F(GyrocalCli, SimulateStreamsIntoAPty) {
   const std::string link = (dir_ / "gyro").string();
   const std::string err = (dir_ / "stderr.txt").string();
@@ -685,26 +710,7 @@ TEST_F(GyrocalCli, SimulateStreamsIntoAPty) {
 
   gyrogate::protocol::FrameDecoder decoder(gyrogate::protocol::stim300_rate_layout());
   std::vector<gyrogate::protocol::GyroSample> samples;
-  const int fd = ::open(link.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  EXPECT_GE(fd, 0) << link << ": " << std::strerror(errno);
-  if (fd >= 0) {
-    std::array<std::uint8_t, 4096> buffer{};
-    for (;;) {  // until gyrocal closes the pty (after everything was read)
-      pollfd p{fd, POLLIN, 0};
-      if (::poll(&p, 1, 60'000) == 0) {
-        ADD_FAILURE() << "no hangup";
-        break;
-      }
-      const ssize_t n = ::read(fd, buffer.data(), buffer.size());
-      if (n > 0) {
-        decoder.feed(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)),
-                     [&](const gyrogate::protocol::GyroSample& s) { samples.push_back(s); });
-      } else if ((p.revents & POLLHUP) != 0) {
-        break;
-      }
-    }
-    ::close(fd);
-  }
+  read_until_hangup(link, decoder, samples);
   const int status = ::pclose(out);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << read(err);
   EXPECT_NE(read(err).find("gyrocal: streamed 500 frames (9000 bytes) in "), std::string::npos)
@@ -749,26 +755,7 @@ TEST_F(GyrocalCli, SimulateStreamsStim300DatagramA7IntoAPty) {
   ASSERT_TRUE(layout.has_value());
   gyrogate::protocol::FrameDecoder decoder(*layout);
   std::vector<gyrogate::protocol::GyroSample> samples;
-  const int fd = ::open(link.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-  EXPECT_GE(fd, 0) << link << ": " << std::strerror(errno);
-  if (fd >= 0) {
-    std::array<std::uint8_t, 4096> buffer{};
-    for (;;) {
-      pollfd p{fd, POLLIN, 0};
-      if (::poll(&p, 1, 60'000) == 0) {
-        ADD_FAILURE() << "no hangup";
-        break;
-      }
-      const ssize_t n = ::read(fd, buffer.data(), buffer.size());
-      if (n > 0) {
-        decoder.feed(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)),
-                     [&](const gyrogate::protocol::GyroSample& s) { samples.push_back(s); });
-      } else if ((p.revents & POLLHUP) != 0) {
-        break;
-      }
-    }
-    ::close(fd);
-  }
+  read_until_hangup(link, decoder, samples);
   const int status = ::pclose(out);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << read(err);
   EXPECT_NE(read(err).find("gyrocal: streamed 300 frames (17700 bytes) in "), std::string::npos)
