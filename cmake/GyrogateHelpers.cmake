@@ -187,10 +187,10 @@ function(gyrogate_unity_batches target)
   get_target_property(sources ${target} SOURCES)
   list(FILTER sources INCLUDE REGEX "\\.cpp$")
   list(LENGTH sources count)
-  math(EXPR batches "(${count} + ${GYROGATE_UNITY_LIBRARY_FILES} - 1) / ${GYROGATE_UNITY_LIBRARY_FILES}")
-  if(batches LESS 1 OR count LESS 2)
+  if(count LESS 2)
     return()
   endif()
+  math(EXPR batches "(${count} + ${GYROGATE_UNITY_LIBRARY_FILES} - 1) / ${GYROGATE_UNITY_LIBRARY_FILES}")
   set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
   # GCC takes a source the unity file includes for a header, and warns of a class whose member's
   # type is in that file's anonymous namespace (-Wsubobject-linkage): in a .cpp that is no defect.

@@ -49,6 +49,7 @@ Expected<std::vector<HeldOutRow>> held_out_table(const std::vector<HeldOutRecord
       }
       outputs.push_back(std::move(out).value());
     }
+    const auto rate_hz = sample_rate_hz(r);  // a recording of under 2 samples has no lag
     for (std::size_t axis = 0; axis < r.axis_count(); ++axis) {
       for (std::size_t k = 0; k < methods.size(); ++k) {
         const std::vector<double>& out = outputs[k][axis];
@@ -68,7 +69,6 @@ Expected<std::vector<HeldOutRow>> held_out_table(const std::vector<HeldOutRecord
         row.mean_error_drift_dps =
             mean_error(out, r.ref_dps(axis), out.size() - tenth, out.size()) -
             mean_error(out, r.ref_dps(axis), 0, tenth);
-        const auto rate_hz = sample_rate_hz(r);  // a recording of under 2 samples has no lag
         if (h.sine_hz && rate_hz) {
           if (const auto d = sine_delay(r.ref_dps(axis), out, *h.sine_hz, rate_hz.value())) {
             row.lag_samples = d->delay_samples;
